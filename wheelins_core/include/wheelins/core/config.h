@@ -71,7 +71,8 @@ struct RunConfig {
   std::string truth_path;     // optional
   std::string odometer_path;  // optional (ODO/INS mode)
   std::string output_dir;     // optional
-  WheelInstallation installation;
+  WheelInstallation installation;   // Wheel-IMU mode
+  BodyInstallation body;             // ODO/INS mode (body IMU + odometer)
   ImuNoise imu_noise;
   InitialConditions initial;
   MechanizationOptions mechanization;

@@ -73,6 +73,13 @@ struct WheelInstallation {
   }
 };
 
+// How a body (chassis) IMU sits in the vehicle, for the ODO/INS baseline
+// with an external odometer (conventions.h, frame v).
+struct BodyInstallation {
+  Mat3 C_v_b = Mat3::Identity();    // rotates b to v
+  Vec3 lever_arm_b = Vec3::Zero();  // IMU centre -> odometer point, in b [m]
+};
+
 // One epoch of a trajectory: an estimator's output or a reference. The point
 // and the frame x it describes are stated by whoever fills it (IMU, wheel
 // centre or vehicle); attitude is C_n_x.
