@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "wheelins/core/error.h"
 #include "wheelins/core/mechanization.h"
 #include "wheelins/core/types.h"
 
@@ -45,6 +46,11 @@ struct ImuSource {
   double time_offset = 0.0;    // [s] added to every IMU timestamp on load
   double max_gap = 0.1;        // [s]; a longer interval is a gap (prediction
                                // only across it, with a warning)
+  bool increments = false;     // file holds increments (rad, m/s), not rates
+  bool drop_non_finite = false;  // drop NaN/Inf records (logged) instead of
+                                 // failing (imu_checks.h)
+  // Where this source was configured (for messages), e.g. "run.yaml".
+  std::string config_file;
 };
 
 // Initial state and its uncertainty.
@@ -110,6 +116,12 @@ class ConfigReader {
   // A list of exactly 3 numbers.
   Vec3 Vector3(const std::string& key) const;
   Vec3 Vector3(const std::string& key, const Vec3& def) const;
+  // Same, each element checked against [lo, hi].
+  Vec3 Vector3(const std::string& key, const Vec3& def, double lo, double hi) const;
+  // A list of numbers of any length (n < 0) or of exactly n.
+  std::vector<double> Numbers(const std::string& key, int n = -1) const;
+  // A 3x3 matrix: a list of 3 rows of 3 numbers, or 9 numbers row by row.
+  Mat3 Matrix3(const std::string& key) const;
   // A path, '~' expanded, relative paths taken from the config file's folder.
   std::string Path(const std::string& key) const;
   std::string Path(const std::string& key, const std::string& def) const;
@@ -122,6 +134,12 @@ class ConfigReader {
 
   const std::string& file() const;
   std::string KeyPath(const std::string& key) const;  // "imu_noise.arw"
+  // Folder of the config file (relative paths are taken from it).
+  const std::string& base_dir() const;
+  // Keys present in this mapping (empty if absent).
+  std::vector<std::string> Keys() const;
+  // An InputError about `key` ("<file>: line L, key a.b: <what>").
+  InputError Error(const std::string& key, const std::string& what) const;
 
  private:
   struct Shared;
@@ -139,6 +157,14 @@ class ConfigReader {
 // for them: pass their names in `module_sections`; they are not checked here.
 RunConfig LoadRunConfig(const std::string& path,
                         const std::vector<std::string>& module_sections = {});
+// Same from an already loaded root reader (ConfigReader::Load(path)), so that
+// a program reads the file once and hands `root.Child("ekf")` etc. to the
+// modules. Checks the unknown keys of everything but `module_sections`.
+RunConfig LoadRunConfig(const ConfigReader& root,
+                        const std::vector<std::string>& module_sections = {});
+// True if the mapping looks like an original Wheel-INS config (has imupath
+// or imunoise).
+bool IsOriginalWheelInsLayout(const ConfigReader& root);
 
 // Expands a leading '~' and makes `path` absolute relative to `base_dir`.
 std::string ResolvePath(const std::string& path, const std::string& base_dir);
