@@ -1,0 +1,251 @@
+// The EKF error state, its perturbation convention, and the generic
+// linearisation of any measurement model (model_state.h) by automatic
+// differentiation.
+//
+// Frames, signs, units: wheelins/core/conventions.h.
+//
+// ---------------------------------------------------------------------------
+// Layout (paper eq. 6): dx = [dr^n, dv^n, phi, d_bg, d_ba, d_sg, d_sa]
+// ---------------------------------------------------------------------------
+//   index  kPos = 0   dr^n   position of the IMU in n [m]
+//          kVel = 3   dv^n   velocity of the IMU in n [m/s]
+//          kAtt = 6   phi    attitude error, resolved in n [rad]
+//          kBg  = 9   d_bg   gyro bias [rad/s]
+//          kBa  = 12  d_ba   accel bias [m/s^2]
+//          kSg  = 15  d_sg   gyro scale factor [-]
+//          kSa  = 18  d_sa   accel scale factor [-]
+//          kFull = 21
+// The reduced states of paper Section IV-B are prefixes of the full one, so
+// the indices never move:
+//   21  full                       (has_bias, has_scale)
+//   15  no scale factors   [dr dv phi bg ba]      (has_bias)
+//    9  no IMU errors      [dr dv phi]
+// States that a layout does not hold are fixed at their current estimate.
+//
+// ---------------------------------------------------------------------------
+// Perturbation: x_true = x_hat (+) dx  (dx is the CORRECTION of the estimate)
+// ---------------------------------------------------------------------------
+//   p_n   = p_n_hat + dr
+//   v_n   = v_n_hat + dv
+//   C_n_b = Exp(phi) C_n_b_hat       (phi in n, left side; to first order
+//                                     C_n_b_hat = (I - [phi x]) C_n_b, the
+//                                     phi-angle model of conventions.h)
+//   bg = bg_hat + d_bg, ba = ba_hat + d_ba, sg = sg_hat + d_sg, sa = sa_hat + d_sa
+// Closed-loop feedback applies exactly this operation (ApplyCorrection) and
+// resets dx to 0.
+// Note the sign against the paper: the paper's dr, dv are "estimate minus
+// truth" (Shin's convention) while its phi has the sign used here; so this
+// layer's H has the paper's sign in the dv (and dr) columns and the opposite
+// sign in the phi column (see docs/models.md and test_factors_wheel.cc).
+//
+// Linearisation: with a model residual r(x) = h(x) - z (predicted minus
+// measured, not whitened),
+//   r(x_hat (+) dx) ~= r(x_hat) + H dx,   H = d r / d dx at dx = 0,
+// computed by ceres::Jet forward-mode differentiation. The EKF innovation is
+// y = -r(x_hat) and the correction dx = K y. Optionally the Jacobian with
+// respect to the installation parameters (calibration),
+//   dq = [d_lever_arm_b (3), d_mount_pitch, d_mount_heading, d_radius_scale]
+// (indices kInstLever, kInstMountPitch, kInstMountHeading, kInstRadiusScale),
+// additive on ModelInstallation, is computed at the same time.
+#pragma once
+
+#include <ceres/jet.h>
+
+#include <Eigen/Core>
+#include <stdexcept>
+#include <string>
+
+#include "wheelins/core/types.h"
+#include "wheelins/factors/model_state.h"
+
+namespace wheelins {
+namespace factors {
+
+// Error-state indices (paper eq. 6).
+constexpr int kPos = 0;
+constexpr int kVel = 3;
+constexpr int kAtt = 6;
+constexpr int kBg = 9;
+constexpr int kBa = 12;
+constexpr int kSg = 15;
+constexpr int kSa = 18;
+constexpr int kFull = 21;
+// Reduced dimensions (paper Section IV-B).
+constexpr int kDimNoScale = 15;  // [dr dv phi bg ba]
+constexpr int kDimNav = 9;       // [dr dv phi]
+
+// Installation-parameter indices (calibration Jacobian).
+constexpr int kInstLever = 0;
+constexpr int kInstMountPitch = 3;
+constexpr int kInstMountHeading = 4;
+constexpr int kInstRadiusScale = 5;
+constexpr int kInstDim = 6;
+
+// Which states an EKF carries; the layout is a prefix of the full state.
+struct ErrorStateLayout {
+  int dim = kFull;
+  bool has_bias = true;   // d_bg, d_ba at kBg, kBa
+  bool has_scale = true;  // d_sg, d_sa at kSg, kSa
+
+  static ErrorStateLayout Full() { return {kFull, true, true}; }
+  static ErrorStateLayout NoScale() { return {kDimNoScale, true, false}; }
+  static ErrorStateLayout NavOnly() { return {kDimNav, false, false}; }
+  static bool IsValidDim(int d) { return d == kFull || d == kDimNoScale || d == kDimNav; }
+  // Layout for a configured dimension 21, 15 or 9; std::invalid_argument
+  // otherwise (the configuration reader reports it as an InputError).
+  static ErrorStateLayout FromDim(int d) {
+    if (d == kFull) return Full();
+    if (d == kDimNoScale) return NoScale();
+    if (d == kDimNav) return NavOnly();
+    throw std::invalid_argument("error-state dimension must be 21, 15 or 9, got " +
+                                std::to_string(d));
+  }
+};
+
+// x_hat (+) dx as a ModelState<T>: dx holds layout.dim values (any scalar T,
+// e.g. double or ceres::Jet); states outside the layout keep x_hat.
+template <typename T>
+ModelState<T> PerturbState(const NavState& x_hat, const ImuErrors& e_hat, const T* dx,
+                           const ErrorStateLayout& layout) {
+  using V3 = Eigen::Map<const Vec3T<T>>;
+  ModelState<T> m = ModelState<T>::FromNav(x_hat, e_hat);
+  m.p_n += V3(dx + kPos);
+  m.v_n += V3(dx + kVel);
+  m.C_n_b = ExpSO3<T>(V3(dx + kAtt)) * m.C_n_b;
+  if (layout.has_bias) {
+    m.bg += V3(dx + kBg);
+    m.ba += V3(dx + kBa);
+  }
+  if (layout.has_scale) {
+    m.sg += V3(dx + kSg);
+    m.sa += V3(dx + kSa);
+  }
+  return m;
+}
+
+// q_hat (+) dq, dq = [d_lever (3), d_mount_pitch, d_mount_heading, d_radius_scale].
+template <typename T>
+ModelInstallation<T> PerturbInstallation(const WheelInstallation& inst, const T* dq) {
+  ModelInstallation<T> m = ModelInstallation<T>::FromInstallation(inst);
+  m.lever_arm_b += Eigen::Map<const Vec3T<T>>(dq + kInstLever);
+  m.mount_pitch += dq[kInstMountPitch];
+  m.mount_heading += dq[kInstMountHeading];
+  m.radius_scale += dq[kInstRadiusScale];
+  return m;
+}
+
+// Closed-loop feedback: x <- x (+) dx (dx of layout.dim values), in double.
+inline void ApplyCorrection(const Eigen::VectorXd& dx, const ErrorStateLayout& layout,
+                            NavState* x, ImuErrors* e) {
+  x->p_n += dx.segment<3>(kPos);
+  x->v_n += dx.segment<3>(kVel);
+  x->q_n_b = Quat(ExpSO3<double>(dx.segment<3>(kAtt)) * x->C_n_b()).normalized();
+  if (layout.has_bias) {
+    e->bg += dx.segment<3>(kBg);
+    e->ba += dx.segment<3>(kBa);
+  }
+  if (layout.has_scale) {
+    e->sg += dx.segment<3>(kSg);
+    e->sa += dx.segment<3>(kSa);
+  }
+}
+
+template <class Model>
+using ResidualVector = Eigen::Matrix<double, Model::kResidualDim, 1>;
+template <class Model>
+using StateJacobian = Eigen::Matrix<double, Model::kResidualDim, Eigen::Dynamic>;
+template <class Model>
+using InstallationJacobian = Eigen::Matrix<double, Model::kResidualDim, kInstDim>;
+
+// The model's residual at x_hat, no Jacobian. Returns the model's status.
+template <class Model>
+bool EvaluateResidual(const Model& model, const NavState& x_hat, const ImuErrors& e_hat,
+                      const WheelInstallation& inst, ResidualVector<Model>* residual) {
+  const ModelState<double> x = ModelState<double>::FromNav(x_hat, e_hat);
+  const ModelInstallation<double> q = ModelInstallation<double>::FromInstallation(inst);
+  return model(x, q, residual->data());
+}
+
+// Residual and H = d r / d dx (Model::kResidualDim x layout.dim) at dx = 0,
+// and, if H_inst is given, d r / d dq (Model::kResidualDim x kInstDim).
+// One forward-mode pass with ceres::Jet (21 or 27 derivative lanes).
+// Returns false (outputs untouched) when the model reports a degenerate
+// geometry (e.g. a vertical axle).
+template <class Model>
+bool Linearize(const Model& model, const NavState& x_hat, const ImuErrors& e_hat,
+               const WheelInstallation& inst, const ErrorStateLayout& layout,
+               ResidualVector<Model>* residual, StateJacobian<Model>* H_x,
+               InstallationJacobian<Model>* H_inst = nullptr) {
+  constexpr int kR = Model::kResidualDim;
+  if (H_inst == nullptr) {
+    using J = ceres::Jet<double, kFull>;
+    J dx[kFull];
+    for (int i = 0; i < kFull; ++i) dx[i] = J(0.0, i);
+    const ModelState<J> x = PerturbState<J>(x_hat, e_hat, dx, layout);
+    const ModelInstallation<J> q = ModelInstallation<J>::FromInstallation(inst);
+    J r[kR];
+    if (!model(x, q, r)) return false;
+    H_x->resize(kR, layout.dim);
+    for (int k = 0; k < kR; ++k) {
+      (*residual)(k) = r[k].a;
+      H_x->row(k) = r[k].v.head(layout.dim).transpose();
+    }
+    return true;
+  }
+  using J = ceres::Jet<double, kFull + kInstDim>;
+  J dx[kFull];
+  J dq[kInstDim];
+  for (int i = 0; i < kFull; ++i) dx[i] = J(0.0, i);
+  for (int i = 0; i < kInstDim; ++i) dq[i] = J(0.0, kFull + i);
+  const ModelState<J> x = PerturbState<J>(x_hat, e_hat, dx, layout);
+  const ModelInstallation<J> q = PerturbInstallation<J>(inst, dq);
+  J r[kR];
+  if (!model(x, q, r)) return false;
+  H_x->resize(kR, layout.dim);
+  for (int k = 0; k < kR; ++k) {
+    (*residual)(k) = r[k].a;
+    H_x->row(k) = r[k].v.head(layout.dim).transpose();
+    H_inst->row(k) = r[k].v.template segment<kInstDim>(kFull).transpose();
+  }
+  return true;
+}
+
+// Convenience form: returns H (kResidualDim x layout.dim) and fills
+// `residual` (may be null). Throws std::runtime_error if the model reports a
+// degenerate geometry; use Linearize() to handle that case without throwing.
+template <class Model>
+StateJacobian<Model> ErrorStateJacobian(const Model& model, const NavState& x_hat,
+                                        const ImuErrors& e_hat,
+                                        const WheelInstallation& inst,
+                                        const ErrorStateLayout& layout,
+                                        ResidualVector<Model>* residual) {
+  ResidualVector<Model> r;
+  StateJacobian<Model> H;
+  if (!Linearize(model, x_hat, e_hat, inst, layout, &r, &H)) {
+    throw std::runtime_error("measurement model: degenerate geometry at t = " +
+                             std::to_string(x_hat.t));
+  }
+  if (residual != nullptr) *residual = r;
+  return H;
+}
+
+// Same, with the installation Jacobian d r / d dq (calibration).
+template <class Model>
+StateJacobian<Model> ErrorStateJacobian(const Model& model, const NavState& x_hat,
+                                        const ImuErrors& e_hat,
+                                        const WheelInstallation& inst,
+                                        const ErrorStateLayout& layout,
+                                        ResidualVector<Model>* residual,
+                                        InstallationJacobian<Model>* H_inst) {
+  ResidualVector<Model> r;
+  StateJacobian<Model> H;
+  if (!Linearize(model, x_hat, e_hat, inst, layout, &r, &H, H_inst)) {
+    throw std::runtime_error("measurement model: degenerate geometry at t = " +
+                             std::to_string(x_hat.t));
+  }
+  if (residual != nullptr) *residual = r;
+  return H;
+}
+
+}  // namespace factors
+}  // namespace wheelins

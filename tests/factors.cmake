@@ -1,0 +1,2 @@
+# Tests of the measurement-model layer (factors/).
+wheelins_test(test_factors_error_state SOURCES test_factors_error_state.cc DEPS factors)

@@ -1,0 +1,86 @@
+// Error-state layout, perturbation convention and autodiff linearisation
+// (wheelins/factors/error_state.h).
+#include <gtest/gtest.h>
+
+#include "wheelins/factors/error_state.h"
+
+namespace wheelins {
+namespace factors {
+namespace {
+
+// A model whose Jacobian is known in closed form:
+// r = C_n_b^T (v_n - u_n) + bg, for fixed u_n.
+struct LinearTestModel {
+  static constexpr int kResidualDim = 3;
+  Vec3 u_n = Vec3(1.0, -2.0, 0.5);
+  template <typename T>
+  bool operator()(const ModelState<T>& x, const ModelInstallation<T>& /*inst*/, T* r) const {
+    Eigen::Map<Vec3T<T>> res(r);
+    res = x.C_n_b.transpose() * (x.v_n - u_n.cast<T>()) + x.bg;
+    return true;
+  }
+};
+
+NavState TestState() {
+  NavState s;
+  s.p_n = Vec3(10.0, -3.0, 0.2);
+  s.v_n = Vec3(2.0, 1.0, -0.1);
+  s.q_n_b = QuatFromEuler(Vec3(0.3, -0.2, 1.1));
+  return s;
+}
+
+TEST(FactorsErrorStateLayout, PrefixDimensions) {
+  EXPECT_EQ(ErrorStateLayout::FromDim(21).dim, kFull);
+  EXPECT_TRUE(ErrorStateLayout::FromDim(21).has_scale);
+  EXPECT_FALSE(ErrorStateLayout::FromDim(15).has_scale);
+  EXPECT_TRUE(ErrorStateLayout::FromDim(15).has_bias);
+  EXPECT_FALSE(ErrorStateLayout::FromDim(9).has_bias);
+  EXPECT_THROW(ErrorStateLayout::FromDim(12), std::invalid_argument);
+}
+
+TEST(FactorsErrorState, PerturbMatchesFeedback) {
+  const NavState x_hat = TestState();
+  ImuErrors e_hat;
+  e_hat.bg = Vec3(1e-3, -2e-3, 5e-4);
+  Eigen::VectorXd dx = Eigen::VectorXd::LinSpaced(kFull, -0.05, 0.05);
+  const ModelState<double> m = PerturbState<double>(x_hat, e_hat, dx.data(), ErrorStateLayout::Full());
+  NavState x = x_hat;
+  ImuErrors e = e_hat;
+  ApplyCorrection(dx, ErrorStateLayout::Full(), &x, &e);
+  EXPECT_LT((m.p_n - x.p_n).norm(), 1e-12);
+  EXPECT_LT((m.v_n - x.v_n).norm(), 1e-12);
+  EXPECT_LT((m.C_n_b - x.C_n_b()).norm(), 1e-12);
+  EXPECT_LT((m.bg - e.bg).norm(), 1e-12);
+  EXPECT_LT((m.sa - e.sa).norm(), 1e-12);
+  // Left perturbation in n: C_hat = (I - [phi x]) C_true to first order.
+  const Vec3 phi = dx.segment<3>(kAtt);
+  const Mat3 C_hat_first_order = (Mat3::Identity() - Skew(phi)) * m.C_n_b;
+  EXPECT_LT((C_hat_first_order - x_hat.C_n_b()).norm(), 2.0 * phi.squaredNorm());
+}
+
+TEST(FactorsErrorState, AutodiffJacobianMatchesClosedForm) {
+  const NavState x_hat = TestState();
+  ImuErrors e_hat;
+  LinearTestModel model;
+  WheelInstallation inst;
+  for (const ErrorStateLayout layout :
+       {ErrorStateLayout::Full(), ErrorStateLayout::NoScale(), ErrorStateLayout::NavOnly()}) {
+    Eigen::Vector3d r;
+    const auto H = ErrorStateJacobian(model, x_hat, e_hat, inst, layout, &r);
+    ASSERT_EQ(H.cols(), layout.dim);
+    const Mat3 C = x_hat.C_n_b();
+    const Vec3 dv_n = x_hat.v_n - model.u_n;
+    EXPECT_LT((r - C.transpose() * dv_n).norm(), 1e-12);
+    EXPECT_LT(((H.block<3, 3>(0, kVel) - C.transpose()).norm()), 1e-12);
+    // (Exp(phi) C)^T w = C^T Exp(-phi) w ~= C^T w + C^T [w x] phi.
+    EXPECT_LT(((H.block<3, 3>(0, kAtt) - C.transpose() * Skew(dv_n)).norm()), 1e-12);
+    EXPECT_LT((H.block<3, 3>(0, kPos).norm()), 1e-15);
+    if (layout.has_bias) {
+      EXPECT_LT(((H.block<3, 3>(0, kBg) - Mat3::Identity()).norm()), 1e-15);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace factors
+}  // namespace wheelins
