@@ -1,0 +1,102 @@
+// Trajectory association: the reference (truth) interpolated at the epochs of
+// an estimate. Estimate and truth may have different rates and spans.
+//
+// Frames and units: wheelins/core/conventions.h (n = NED at the start point,
+// SI inside). Both inputs must be expressed in the same n frame.
+//
+// For each estimate epoch t with truth records t_i <= t <= t_{i+1}:
+//   s = (t - t_i) / (t_{i+1} - t_i)
+//   p_ref(t)   = p_i + s (p_{i+1} - p_i)                  (linear)
+//   psi_ref(t) = psi_i + s WrapPi(psi_{i+1} - psi_i)      (shortest arc)
+//   d_ref(t)   = d_i + s (d_{i+1} - d_i)                  (travelled distance)
+// An estimate epoch outside [t_0, t_N] is dropped (counted in
+// outside_span); one strictly inside a truth interval longer than
+// max_truth_gap is dropped too (counted in in_truth_gap, logged once). Distances of the
+// associated epochs are re-referenced to the first associated epoch
+// (distance 0 there).
+//
+// Which point is compared: the estimate's positions as they are (the point
+// its producer describes, optionally moved by a lever arm, see
+// AssociationOptions::lever_arm_x) against the truth's wheel centre
+// (p_wheel_n, the v-frame origin of a Wheel-IMU) by default, or the truth's
+// IMU position (p_imu_n).
+//
+// Heading: the VEHICLE heading of both. The truth's is rpy_vehicle.z(); the
+// estimate's comes from AssociationOptions::vehicle_heading (default: the
+// heading of the described frame, i.e. the estimate describes the vehicle).
+// For a Wheel-IMU estimate use WheelImuVehicleHeading().
+//
+// Travelled distance of the reference: the truth's `distance` field when it
+// grows over the series; if it is zero throughout (a reference that carries
+// no distance, e.g. an i2Nav .nav file), the 3-D path length of the compared
+// truth point is accumulated instead (documented, logged).
+//
+// Bad input (empty series, non-finite values, times that do not increase, a
+// decreasing distance) throws wheelins::InputError naming the series
+// (AssociationOptions::estimate_name / truth_name), the record and the key.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "wheelins/core/types.h"
+
+namespace wheelins {
+namespace evaluation {
+
+// Which truth position the estimate is compared with.
+enum class TruthPoint { kWheelCentre, kImu };
+
+struct AssociationOptions {
+  TruthPoint truth_point = TruthPoint::kWheelCentre;
+  // A truth interval longer than this [s] is not interpolated across.
+  double max_truth_gap = 1.0;
+  // Lever arm in the estimate's described frame x, applied to the estimate
+  // before comparison: p_compared = p_n + C_n_x l_x (e.g. the IMU-to-wheel-
+  // centre lever arm l^b to compare an IMU trajectory with the wheel centre).
+  Vec3 lever_arm_x = Vec3::Zero();
+  // Vehicle heading [rad] of an estimate epoch. Empty: Heading(C_n_x).
+  std::function<double(const TrajectoryPoint&)> vehicle_heading;
+  // Names used in error messages (typically the file paths).
+  std::string estimate_name = "estimate";
+  std::string truth_name = "truth";
+};
+
+// One estimate epoch paired with the interpolated reference.
+struct AssociatedEpoch {
+  double t = 0.0;                // [s]
+  Vec3 p_est_n = Vec3::Zero();   // estimate position (after lever arm) [m]
+  Vec3 p_ref_n = Vec3::Zero();   // reference position of the compared point [m]
+  double heading_est = 0.0;      // estimate vehicle heading [rad]
+  double heading_ref = 0.0;      // reference vehicle heading [rad]
+  double distance_ref = 0.0;     // reference distance since the first epoch [m]
+};
+
+struct Association {
+  std::vector<AssociatedEpoch> epochs;
+  std::size_t outside_span = 0;   // estimate epochs outside the truth span
+  std::size_t in_truth_gap = 0;   // estimate epochs inside a truth gap
+  bool distance_from_positions = false;  // true: truth distance accumulated
+};
+
+// Pairs every estimate epoch with the truth interpolated at its time.
+// Throws InputError on bad input, and when no epoch can be associated.
+Association Associate(const Trajectory& estimate, const TruthSeries& truth,
+                      const AssociationOptions& options = {});
+
+// Vehicle heading from the attitude C_n_b of a Wheel-IMU (conventions.h,
+// chain C_b^n = C_v^n C_w^v Rx(alpha) C_b^w). The axle direction in n,
+//   a^n = C_n_b C_b_w e_x = C_n_v C_v_w e_x,
+// does not depend on the wheel angle alpha. C_v_w e_x = Rz(AxleYaw) e_x =
+// +-e_y (the vehicle's lateral axis), which Ry(theta_v) leaves unchanged, so
+// for a vehicle of zero roll (C_n_v = Rz(psi_v) Ry(theta_v)) a^n is
+// horizontal and points at psi_v + AxleYaw; hence
+//   psi_v = atan2(a^n_E, a^n_N) - AxleYaw(axle), wrapped to (-pi, pi].
+// Exact for zero vehicle roll (any pitch); otherwise off by about
+// roll * pitch (second order).
+double WheelImuVehicleHeading(const Quat& q_n_b, const WheelInstallation& installation);
+
+}  // namespace evaluation
+}  // namespace wheelins

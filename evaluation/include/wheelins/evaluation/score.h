@@ -1,0 +1,54 @@
+// Scoring of one trajectory against truth: association, alignment and every
+// metric of metrics.h in one call, and their report (table, JSON, CSV).
+//
+// Units: the Scores struct is SI (m, rad, fractions); the report prints
+// the paper's units: drift rates and final error in % of distance, errors in
+// m, heading errors in deg, KITTI translation in % and rotation in deg/100 m.
+#pragma once
+
+#include <string>
+
+#include "wheelins/evaluation/alignment.h"
+#include "wheelins/evaluation/association.h"
+#include "wheelins/evaluation/metrics.h"
+
+namespace wheelins {
+namespace evaluation {
+
+struct ScoreOptions {
+  AssociationOptions association;
+  AlignmentMode alignment = AlignmentMode::kStart;  // the paper's protocol
+  double drift_increment = 100.0;                   // l [m]
+  KittiOptions kitti;
+};
+
+struct Scores {
+  std::size_t epochs = 0;        // associated (scored) estimate epochs
+  std::size_t outside_span = 0;  // estimate epochs outside the truth span
+  std::size_t in_truth_gap = 0;  // estimate epochs inside a truth gap
+  double duration = 0.0;         // [s] first to last associated epoch
+  Alignment alignment;
+  DriftRate drift;
+  HorizontalErrors horizontal;
+  HeadingErrors heading;
+  KittiDrift kitti;
+};
+
+// Associates, aligns (options.alignment) and scores.
+Scores Score(const Trajectory& estimate, const TruthSeries& truth, const ScoreOptions& options);
+// The same on an existing association (aligned here; `association` is not changed).
+Scores Score(const Association& association, const ScoreOptions& options);
+
+// Human-readable table of the figures (the paper's units); `label` names the
+// estimate in the header line.
+std::string FormatTable(const Scores& scores, const std::string& label);
+// One JSON object with the figures in the paper's units, keys with unit
+// suffixes (drift_mean_pct, heading_rms_deg, ...); invalid figures are null.
+std::string ToJson(const Scores& scores, const std::string& label);
+// CSV: a header line and one row per call with the same keys as ToJson
+// (invalid figures empty), for batch tables.
+std::string CsvHeader();
+std::string CsvRow(const Scores& scores, const std::string& label);
+
+}  // namespace evaluation
+}  // namespace wheelins

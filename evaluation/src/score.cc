@@ -1,0 +1,180 @@
+// Scoring and report (see wheelins/evaluation/score.h).
+#include "wheelins/evaluation/score.h"
+
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <utility>
+#include <vector>
+
+namespace wheelins {
+namespace evaluation {
+namespace {
+
+constexpr double kPercent = 100.0;
+constexpr double kPer100m = 100.0;  // rad/m -> rad/100 m
+constexpr int kNameWidth = 36;      // table column widths [characters]
+constexpr int kValueWidth = 14;
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The report's figures, in the paper's units; NaN = not available.
+std::vector<std::pair<std::string, double>> Figures(const Scores& s) {
+  const bool drift = s.drift.valid();
+  const bool kitti = s.kitti.valid();
+  std::vector<std::pair<std::string, double>> f = {
+      {"epochs", static_cast<double>(s.epochs)},
+      {"duration_s", s.duration},
+      {"distance_m", s.horizontal.distance},
+      {"drift_increment_m", s.drift.increment},
+      {"drift_K", static_cast<double>(s.drift.K())},
+      {"drift_mean_pct", drift ? s.drift.mean * kPercent : kNaN},
+      {"drift_std_pct", drift ? s.drift.std * kPercent : kNaN},
+      {"horizontal_rms_m", s.horizontal.rms},
+      {"horizontal_max_m", s.horizontal.max},
+      {"horizontal_final_m", s.horizontal.final},
+      {"horizontal_final_pct",
+       s.horizontal.distance > 0.0 ? s.horizontal.final_fraction * kPercent : kNaN},
+      {"vertical_rms_m", s.horizontal.vertical_rms},
+      {"heading_rms_deg", s.heading.rms * kRadToDeg},
+      {"heading_max_deg", s.heading.max * kRadToDeg},
+      {"kitti_segments", static_cast<double>(s.kitti.segments)},
+      {"kitti_translation_pct", kitti ? s.kitti.translation * kPercent : kNaN},
+      {"kitti_rotation_deg_per_100m", kitti ? s.kitti.rotation * kRadToDeg * kPer100m : kNaN},
+      {"align_yaw_deg", s.alignment.yaw * kRadToDeg},
+      {"align_tx_m", s.alignment.t.x()},
+      {"align_ty_m", s.alignment.t.y()},
+      {"align_tz_m", s.alignment.t.z()},
+  };
+  return f;
+}
+
+std::string Number(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  return buf;
+}
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+Scores Score(const Association& association, const ScoreOptions& options) {
+  Association aligned = association;
+  Scores s;
+  s.alignment = ComputeAlignment(aligned, options.alignment);
+  ApplyAlignment(s.alignment, &aligned);
+  s.epochs = aligned.epochs.size();
+  s.outside_span = aligned.outside_span;
+  s.in_truth_gap = aligned.in_truth_gap;
+  s.duration = aligned.epochs.back().t - aligned.epochs.front().t;
+  s.drift = PaperDriftRate(aligned, options.drift_increment);
+  s.horizontal = HorizontalPositionErrors(aligned);
+  s.heading = VehicleHeadingErrors(aligned);
+  s.kitti = KittiSegmentDrift(aligned, options.kitti);
+  return s;
+}
+
+Scores Score(const Trajectory& estimate, const TruthSeries& truth, const ScoreOptions& options) {
+  return Score(Associate(estimate, truth, options.association), options);
+}
+
+std::string FormatTable(const Scores& s, const std::string& label) {
+  std::ostringstream o;
+  char line[128];
+  const auto row = [&o](const std::string& name, const std::string& value, const char* unit) {
+    o << "  " << std::left << std::setw(kNameWidth) << name << std::right
+      << std::setw(kValueWidth) << (value.empty() ? "n/a" : value) << " " << unit << "\n";
+  };
+  const auto fixed = [](double v, int digits) {
+    if (!std::isfinite(v)) return std::string();
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+    return std::string(buf);
+  };
+  const bool drift = s.drift.valid();
+  o << "Score of " << label << " (alignment: " << AlignmentModeName(s.alignment.mode);
+  if (s.alignment.mode != AlignmentMode::kNone)
+    o << ", yaw " << fixed(s.alignment.yaw * kRadToDeg, 4) << " deg, t = ["
+      << fixed(s.alignment.t.x(), 3) << ", " << fixed(s.alignment.t.y(), 3) << ", "
+      << fixed(s.alignment.t.z(), 3) << "] m" << (s.alignment.degenerate ? ", DEGENERATE" : "");
+  o << ")\n";
+  row("scored epochs", std::to_string(s.epochs), "");
+  if (s.outside_span + s.in_truth_gap > 0)
+    row("dropped epochs (outside / in gap)",
+        std::to_string(s.outside_span) + " / " + std::to_string(s.in_truth_gap), "");
+  row("duration", fixed(s.duration, 2), "s");
+  row("distance (reference)", fixed(s.horizontal.distance, 2), "m");
+  std::snprintf(line, sizeof(line), "drift rate MEAN (l = %g m, K = %d)", s.drift.increment,
+                s.drift.K());
+  row(line, drift ? fixed(s.drift.mean * kPercent, 3) : "", "%");
+  row("drift rate STD", drift ? fixed(s.drift.std * kPercent, 3) : "", "%");
+  row("horizontal error RMS", fixed(s.horizontal.rms, 3), "m");
+  row("horizontal error MAX", fixed(s.horizontal.max, 3), "m");
+  row("horizontal error final", fixed(s.horizontal.final, 3), "m");
+  row("horizontal error final / distance",
+      s.horizontal.distance > 0.0 ? fixed(s.horizontal.final_fraction * kPercent, 3) : "", "%");
+  row("vertical error RMS", fixed(s.horizontal.vertical_rms, 3), "m");
+  row("vehicle heading error RMS", fixed(s.heading.rms * kRadToDeg, 3), "deg");
+  row("vehicle heading error MAX", fixed(s.heading.max * kRadToDeg, 3), "deg");
+  std::snprintf(line, sizeof(line), "KITTI translation (%d segments)", s.kitti.segments);
+  row(line, s.kitti.valid() ? fixed(s.kitti.translation * kPercent, 3) : "", "%");
+  row("KITTI rotation", s.kitti.valid() ? fixed(s.kitti.rotation * kRadToDeg * kPer100m, 4) : "",
+      "deg/100m");
+  for (const KittiLengthError& le : s.kitti.per_length) {
+    if (le.segments == 0) continue;
+    std::snprintf(line, sizeof(line), "    KITTI %4.0f m (%d segments)", le.length, le.segments);
+    o << line << ": " << fixed(le.translation * kPercent, 3) << " %, "
+      << fixed(le.rotation * kRadToDeg * kPer100m, 4) << " deg/100m\n";
+  }
+  return o.str();
+}
+
+std::string ToJson(const Scores& s, const std::string& label) {
+  std::ostringstream o;
+  o << "{\"label\": " << JsonString(label) << ", \"alignment\": "
+    << JsonString(AlignmentModeName(s.alignment.mode));
+  for (const auto& kv : Figures(s)) {
+    const std::string v = Number(kv.second);
+    o << ", " << JsonString(kv.first) << ": " << (v.empty() ? "null" : v);
+  }
+  o << ", \"drift_rates_pct\": [";
+  for (std::size_t k = 0; k < s.drift.rates.size(); ++k)
+    o << (k ? ", " : "") << Number(s.drift.rates[k] * kPercent);
+  o << "]}";
+  return o.str();
+}
+
+std::string CsvHeader() {
+  std::string h = "label,alignment";
+  for (const auto& kv : Figures(Scores{})) h += "," + kv.first;
+  return h;
+}
+
+std::string CsvRow(const Scores& s, const std::string& label) {
+  std::string r = CsvField(label) + "," + AlignmentModeName(s.alignment.mode);
+  for (const auto& kv : Figures(s)) r += "," + Number(kv.second);
+  return r;
+}
+
+}  // namespace evaluation
+}  // namespace wheelins
