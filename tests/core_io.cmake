@@ -1,0 +1,3 @@
+# Core configuration and data I/O tests (issue 2): ConfigReader/LoadRunConfig
+# and the readers/writers of wheelins/core/io.h. Fixtures: tests/data/core_io.
+wheelins_test(test_config SOURCES test_config.cc DEPS wheelins_core)

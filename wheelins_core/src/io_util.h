@@ -1,0 +1,55 @@
+// Internal helpers of the readers and writers (not installed): whole-file
+// reading, little-endian float64 decoding, the text-table tokenizer shared by
+// every text layout of docs/formats.md, and buffered text output.
+#pragma once
+
+#include <cstddef>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace wheelins {
+namespace io_internal {
+
+// The whole file as bytes; InputError (naming the file and the system's
+// reason) when it cannot be opened or read.
+std::string ReadFileBytes(const std::string& path);
+
+// Decodes n little-endian IEEE-754 float64 starting at `bytes`.
+void DecodeFloat64LE(const char* bytes, std::size_t n, double* out);
+// Appends n doubles as little-endian float64 to `out`.
+void EncodeFloat64LE(const double* values, std::size_t n, std::string* out);
+
+// Reads a binary file of records of `fields` float64 each. A file whose size
+// is not a whole number of records is an InputError naming the truncated
+// (last) record. Calls `row(record_number (1-based), values)` per record.
+void ReadFloat64Records(const std::string& path, std::size_t fields,
+                        const std::function<void(std::size_t, const double*)>& row);
+
+// Text tables: fields separated by whitespace and/or commas, '#' comments,
+// blank lines skipped. If `allow_header`, the first non-empty line may be a
+// header (its first field is not a number) and is skipped. Each row must have
+// one of `columns` fields (InputError naming line, expected and found count);
+// a field that is not a number is an InputError naming line and column.
+// "nan" / "inf" parse (the caller decides about them).
+// Calls `row(line_number, values, count)`.
+void ReadTextTable(const std::string& path, const std::vector<std::size_t>& columns,
+                   bool allow_header,
+                   const std::function<void(std::size_t, const double*, std::size_t)>& row);
+
+// Throws InputError(path, "line N", "column C (<name>): non-finite value ...")
+// if values[i] is not finite for any i in [0, n).
+void RequireFinite(const std::string& path, const std::string& where, const double* values,
+                   std::size_t n, const char* const* names);
+
+// Opens a file for writing (truncates); InputError when it cannot.
+std::FILE* OpenForWrite(const std::string& path, bool binary);
+// Writes and closes; InputError on a short write or a close error.
+void WriteAndClose(std::FILE* f, const std::string& path, const std::string& data);
+
+// "%.17g" of a value (full precision, for files that must round-trip).
+void AppendG17(std::string* out, double x);
+
+}  // namespace io_internal
+}  // namespace wheelins
