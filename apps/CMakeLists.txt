@@ -1,0 +1,19 @@
+# Command-line programs: thin gflags/glog front ends over the libraries.
+# wheelins_app(name SOURCES ... DEPS ...)
+# Debian's gflags config defines the target "gflags" (no namespace unless
+# GFLAGS_USE_TARGET_NAMESPACE); use whichever exists.
+if(TARGET gflags::gflags)
+  set(WHEELINS_GFLAGS_TARGET gflags::gflags)
+else()
+  set(WHEELINS_GFLAGS_TARGET gflags)
+endif()
+function(wheelins_app name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} ${WHEELINS_GFLAGS_TARGET} glog::glog)
+  target_compile_options(${name} PRIVATE ${WHEELINS_WARNINGS})
+  install(TARGETS ${name} RUNTIME DESTINATION bin)
+endfunction()
+
+wheelins_app(wheelins_score SOURCES wheelins_score.cc DEPS evaluation wheelins_core)
+wheelins_app(wheelins_import_wid SOURCES wheelins_import_wid.cc DEPS importers wheelins_core)

@@ -1,0 +1,112 @@
+// wheelins_import_wid: one WID trial IMU -> a toolkit dataset (docs/wid.md).
+//
+//   wheelins_import_wid --trial DIR --imu IMU2 --output DATASET [--radius 0.29]
+//   wheelins_import_wid --trial DIR --imu CAR --odometer_imu IMU2 --output DATASET
+//   wheelins_import_wid --trial DIR --imu IMU3 --align_only
+//
+// Reads DIR/<imu>.csv (Xsens DOT) and DIR/GNSS.csv, estimates the time
+// offset, axle, radius, heading and lever arm (importers/wid_trial.h), writes
+// the dataset (importers/wid_dataset.h) and prints the summary.
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "wheelins/core/error.h"
+#include "wheelins/importers/wid_dataset.h"
+#include "wheelins/importers/wid_trial.h"
+
+DEFINE_string(trial, "", "WID trial folder (holds GNSS.csv and the DOT files)");
+DEFINE_string(imu, "", "DOT file name without .csv: IMU1..IMU4, IMUk_radial, CAR");
+DEFINE_string(output, "", "dataset folder to write (not needed with --align_only)");
+DEFINE_double(radius, 0.29, "rolling radius written to the config [m]");
+DEFINE_string(kind, "auto", "auto | wheel | body (auto: a wheel spins >= 10 turns)");
+DEFINE_string(axle_axis, "auto", "auto | x | y | z: IMU axis along the axle");
+DEFINE_string(axle_direction, "auto", "auto | right | left: where +axle points");
+DEFINE_string(odometer_imu, "IMU2", "body IMU: hub IMU whose wheel speed is the odometer");
+DEFINE_string(lever_arm, "", "override the lever arm 'x,y,z' [m] (IMU centre -> wheel centre, in b)");
+DEFINE_double(max_gap, 0.1, "an IMU interval longer than this is a gap [s]");
+DEFINE_double(heading_distance, 5.0, "initial heading: first metres of the reference track [m]");
+DEFINE_double(max_lag, 30.0, "time alignment search range [s]");
+DEFINE_bool(align_only, false, "only print the import summary (alignment), write nothing");
+
+namespace {
+
+using wheelins::AxleDirection;
+using wheelins::Vec3;
+namespace imp = wheelins::importers;
+
+imp::WidImportOptions OptionsFromFlags() {
+  imp::WidImportOptions o;
+  o.radius = FLAGS_radius;
+  o.max_gap = FLAGS_max_gap;
+  o.heading_distance = FLAGS_heading_distance;
+  o.alignment.max_lag = FLAGS_max_lag;
+  if (FLAGS_kind == "wheel") o.kind = imp::ImuKind::kWheel;
+  else if (FLAGS_kind == "body") o.kind = imp::ImuKind::kBody;
+  else if (FLAGS_kind != "auto") throw std::invalid_argument("--kind: auto, wheel or body");
+  if (FLAGS_axle_axis == "x" || FLAGS_axle_axis == "y" || FLAGS_axle_axis == "z")
+    o.axle_axis = FLAGS_axle_axis[0] - 'x';
+  else if (FLAGS_axle_axis != "auto") throw std::invalid_argument("--axle_axis: auto, x, y or z");
+  if (FLAGS_axle_direction == "right") o.axle_direction = AxleDirection::kRight;
+  else if (FLAGS_axle_direction == "left") o.axle_direction = AxleDirection::kLeft;
+  else if (FLAGS_axle_direction != "auto")
+    throw std::invalid_argument("--axle_direction: auto, right or left");
+  return o;
+}
+
+Vec3 ParseVec3(const std::string& s) {
+  Vec3 v;
+  char c1 = 0, c2 = 0;
+  std::istringstream is(s);
+  if (!(is >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',')
+    throw std::invalid_argument("--lever_arm: expected 'x,y,z', got '" + s + "'");
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage("wheelins_import_wid --trial DIR --imu IMU2 --output DATASET");
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  FLAGS_logtostderr = true;
+  google::InitGoogleLogging(argv[0]);
+  try {
+    if (FLAGS_trial.empty() || FLAGS_imu.empty())
+      throw std::invalid_argument("--trial and --imu are required");
+    if (!FLAGS_align_only && FLAGS_output.empty())
+      throw std::invalid_argument("--output is required (or --align_only)");
+    const imp::WidImportOptions options = OptionsFromFlags();
+    const imp::WidImuImport data = imp::ImportWidImu(FLAGS_trial, FLAGS_imu, options);
+    std::cout << imp::Summary(data);
+    if (FLAGS_align_only) return 0;
+
+    imp::WidDatasetOptions out;
+    out.radius = FLAGS_radius;
+    out.trial_label = FLAGS_trial + " " + FLAGS_imu;
+    if (!FLAGS_lever_arm.empty()) out.lever_arm_b = ParseVec3(FLAGS_lever_arm);
+    imp::WidImuImport wheel;
+    if (data.kind == imp::ImuKind::kBody) {
+      imp::WidImportOptions wheel_options = options;
+      wheel_options.kind = imp::ImuKind::kWheel;
+      wheel_options.axle_axis.reset();
+      wheel_options.axle_direction.reset();
+      wheel = imp::ImportWidImu(FLAGS_trial, FLAGS_odometer_imu, wheel_options);
+      std::cout << "odometer from " << FLAGS_odometer_imu << ":\n" << imp::Summary(wheel);
+      out.odometer = &wheel;
+    }
+    const imp::WidDatasetFiles files = imp::WriteWidDataset(data, out, FLAGS_output);
+    std::cout << "wrote " << files.imu << ", " << files.truth
+              << (files.odometer.empty() ? "" : ", " + files.odometer) << ", " << files.config
+              << ", " << files.summary << "\n";
+  } catch (const wheelins::InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

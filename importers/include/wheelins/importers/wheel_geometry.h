@@ -1,0 +1,128 @@
+// What a wheel IMU recording and its reference say about the installation:
+// the axle axis and direction, the rolling radius implied by the reference
+// distance, the initial heading from the reference track, the lever arm from
+// the centripetal acceleration, and the standstill at the start. Frames and
+// signs: wheelins/core/conventions.h.
+#pragma once
+
+#include <string>
+
+#include "wheelins/core/conventions.h"
+#include "wheelins/core/types.h"
+
+namespace wheelins {
+namespace importers {
+
+// ---------------------------------------------------------------------------
+// Axle axis
+// ---------------------------------------------------------------------------
+// The axle is the IMU axis carrying most of the gyro energy (sum of omega^2
+// over the recording): a rolling wheel spins about its axle at v/r, far more
+// than it turns about any other axis. axle_b = +e_axis, the w-frame x axis.
+// The direction (where +e_axis points) follows from the sign of the net
+// wheel angle theta = integral of omega_axis dt: rolling forward spins at
+// -v/r about an axle pointing right (conventions.h), so a negative net angle
+// means +e_axis points to the vehicle's right, a positive one to the left.
+// This assumes the recording travels forward on the whole (true of any
+// drive); the caller can override it.
+// C_w0_b is the cyclic permutation taking e_axis to w x, e_{axis+1} to w y,
+// e_{axis+2} to w z (a proper rotation, det +1).
+struct AxleEstimate {
+  int axis = 0;                    // 0, 1, 2 = IMU x, y, z
+  double energy_fraction = 0.0;    // share of sum omega^2 on that axis
+  double net_angle = 0.0;          // integral of omega_axis dt [rad]
+  AxleDirection direction = AxleDirection::kRight;
+  Vec3 axle_b = Vec3::UnitX();
+  Mat3 C_w0_b = Mat3::Identity();
+};
+AxleEstimate DetectAxle(const ImuSeries& imu);
+
+// The cyclic permutation for an axle along IMU axis `axis` (see above).
+Mat3 AxleAxisRotation(int axis);
+
+// ---------------------------------------------------------------------------
+// Standstill at the start
+// ---------------------------------------------------------------------------
+// Time [s, reference clock] of the first reference epoch farther than
+// `min_distance` (horizontal) from the first epoch: the vehicle stands still
+// before it.
+double FirstMotionTime(const TruthSeries& reference, double min_distance = 0.2);
+
+// ---------------------------------------------------------------------------
+// Implied radius
+// ---------------------------------------------------------------------------
+// r = D / |theta|: D the reference horizontal path length between t_begin and
+// t_end (reference clock), theta the wheel angle integrated from the gyro,
+// sum over samples of (omega_spin - b_spin) dt, over the same span mapped to
+// the sensor clock (t_sensor = t_ref + L). b_spin is the mean spin rate over
+// the standstill before `static_end` (sensor clock; no correction if
+// static_end <= the first sample). The reference's path length includes its
+// noise at stops (~1 cm per epoch for RTK); reversing would shorten theta.
+struct RadiusEstimate {
+  double radius = 0.0;             // [m]
+  double reference_distance = 0.0; // D [m]
+  double wheel_angle = 0.0;        // |theta| [rad]
+  double spin_bias = 0.0;          // b_spin [rad/s]
+};
+RadiusEstimate ImpliedRadius(const ImuSeries& imu, const Vec3& axle_b, double offset,
+                             const TruthSeries& reference, double static_end);
+
+// ---------------------------------------------------------------------------
+// Initial heading
+// ---------------------------------------------------------------------------
+// Heading psi = atan2(dE, dN) of the displacement from the first reference
+// epoch to the first epoch at least `distance` metres (horizontal) from it:
+// the direction of the first metres of motion. The reference point is the
+// GNSS antenna, not the wheel: a turn within those metres biases it.
+struct HeadingEstimate {
+  double heading = 0.0;  // [rad], in (-pi, pi]
+  double t = 0.0;        // time of the epoch used [s]
+  double distance = 0.0; // its distance from the start [m]
+  bool found = false;
+};
+HeadingEstimate InitialHeading(const TruthSeries& reference, double distance = 5.0);
+
+// ---------------------------------------------------------------------------
+// Lever arm from the centripetal acceleration
+// ---------------------------------------------------------------------------
+// A rigid IMU at p^b from the wheel centre (l^b = -p^b, IMU centre -> wheel
+// centre, conventions.h) reads
+//   f^b = f_centre^b + omega_dot x p + omega x (omega x p)
+//       = f_centre^b - M(omega, omega_dot) l^b,  M = [omega_dot x] + [omega x]^2.
+// While the wheel rolls, gravity and the hub acceleration rotate in b at the
+// spin rate and average out; they are modelled as a constant c plus noise.
+// Least squares of f_k = c - M_k l over the samples whose spin rate exceeds
+// min_rate (omega_dot by central differences). The component of l along the
+// axle is not observable from a spin about the axle ([omega x]^2 and
+// [omega_dot x] annihilate it), so l is solved in the wheel plane only
+// (l = P l_2, P an orthonormal basis of the plane normal to axle_b) and its
+// axle component is 0: 5 unknowns (c, l_2).
+struct LeverArmEstimate {
+  Vec3 lever_arm_b = Vec3::Zero();  // l^b [m], in the wheel plane
+  Vec3 constant_b = Vec3::Zero();   // c [m/s^2]
+  double rms_residual = 0.0;        // [m/s^2]
+  int samples = 0;
+  bool valid = false;
+};
+LeverArmEstimate EstimateLeverArm(const ImuSeries& imu, const Vec3& axle_b, double min_rate = 5.0);
+
+// ---------------------------------------------------------------------------
+// Body IMU (chassis): rotation to the vehicle frame
+// ---------------------------------------------------------------------------
+// Roll and pitch from the mean specific force over the standstill
+// (f^v = [0, 0, -g] at rest, FRD); the yaw of the IMU in the vehicle from the
+// longitudinal acceleration: the levelled horizontal specific force f_h is
+// regressed on the reference's forward acceleration a = d|v|/dt (mapped to
+// the sensor clock with L): the forward axis is the direction of
+// sum a_k f_h,k. C_v_b = Rz(-yaw_b) * levelling.
+struct BodyMountEstimate {
+  Mat3 C_v_b = Mat3::Identity();
+  Vec3 rpy_b_in_v = Vec3::Zero();  // Euler ZYX of C_v_b [rad]
+  double fit_correlation = 0.0;    // corr of a_k with the forward component
+  bool valid = false;
+};
+BodyMountEstimate EstimateBodyMount(const ImuSeries& imu, double offset,
+                                    const TruthSeries& reference, double static_end);
+
+}  // namespace importers
+}  // namespace wheelins

@@ -1,0 +1,57 @@
+// Writes an imported WID IMU (wid_trial.h) as a toolkit dataset folder:
+//   imu.bin       Wheel-INS binary IMU file (io.h), the SENSOR clock (the
+//                 DOT file's first row at t = 0), rad/s and m/s^2;
+//   truth.txt     the project truth file (io.h): the reference update epochs
+//                 only, local NED about the first epoch, REFERENCE clock. The
+//                 point is the GNSS antenna; attitudes and p_imu_n are NaN;
+//   odometer.txt  (body IMU only) forward wheel speed of another hub IMU in
+//                 the reference clock (wid_trial.h WheelOdometer);
+//   config.yaml   native run configuration (docs/config.md): imu.time_offset
+//                 = -L puts the IMU in the reference clock; start/end times
+//                 bound the run to the reference; installation (axle_axis,
+//                 axle_direction, wheel_radius, lever_arm) or body (C_v_b);
+//                 initial.vehicle_heading from the reference track;
+//                 initial.static_duration the standstill at the start;
+//                 imu_noise the starting values of kDot* below;
+//   import_summary.txt  the printed summary.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "wheelins/importers/wid_trial.h"
+
+namespace wheelins {
+namespace importers {
+
+// Starting noise values for an Xsens DOT, in configuration units
+// (docs/config.md). Datasheet-order white noise; biases and scale factors
+// loose (the README reports gyro biases of a few deg/s).
+constexpr double kDotArwDegPerSqrtHour = 0.5;
+constexpr double kDotVrwMPerSecPerSqrtHour = 0.1;
+constexpr double kDotGyroBiasStdDegPerHour = 3600.0;
+constexpr double kDotAccelBiasStdMilliGal = 5000.0;
+constexpr double kDotScaleStdPpm = 5000.0;
+constexpr double kDotCorrTimeHours = 1.0;
+// In-plane lever arms shorter than this are written as zero (a hub IMU: the
+// fit only measures mounting noise there).
+constexpr double kMinWrittenLeverArm = 0.03;  // [m]
+
+struct WidDatasetOptions {
+  double radius = 0.29;                 // [m] written to the config
+  std::optional<Vec3> lever_arm_b;      // override the estimate [m]
+  const WidImuImport* odometer = nullptr;  // body IMU: the wheel IMU for odometer.txt
+  std::string trial_label;              // written in the config's comments
+};
+
+struct WidDatasetFiles {
+  std::string imu, truth, odometer, config, summary;
+};
+
+// Creates `output_dir` if needed and writes the files above. Throws
+// InputError if a file cannot be written.
+WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions& options,
+                                const std::string& output_dir);
+
+}  // namespace importers
+}  // namespace wheelins
