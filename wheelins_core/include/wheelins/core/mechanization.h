@@ -3,13 +3,13 @@
 // Frames, signs and units: wheelins/core/conventions.h. Samples hold rates
 // averaged over their interval (t_{k-1}, t_k].
 //
-// Attitude (two-sample coning):
-//   dtheta_k = omega_k dt_k,  phi_k = dtheta_k + 1/12 dtheta_{k-1} x dtheta_k
+// Attitude:
+//   dtheta_k = omega_k dt_k,  phi_k = dtheta_k + ConingCorrection(dtheta_{k-1}, dtheta_k)
 //   C_n_b(k) = Exp(-omega_ie^n dt_k) C_n_b(k-1) Exp(phi_k)
 // Velocity: the specific-force increment is rotated with the exact rotation
 //   over the interval, assuming the angular rate and the specific force in n
 //   are constant across it:
-//   dv^n_f = C_n_b(k-1) Jr^-1(dtheta_k) f_k dt_k,
+//   dv^n_f = C_n_b(k-1) (Jr^-1(dtheta_k) f_k dt_k + SpinScullingCorrection(...)),
 //   where Jr is the right Jacobian of SO(3) (Jr(x) = int_0^1 Exp(-s x) ds).
 //   This is exact for a gyro spinning at a constant rate in a constant
 //   specific-force field (a wheel rolling at constant speed); the classic
@@ -17,6 +17,42 @@
 //   there (0.01-0.02 m/s^2 at wheel rates), see conventions.md. For slowly
 //   rotating bodies both agree to second order.
 //   v^n(k) = v^n(k-1) + dv^n_f + (g^n - 2 omega_ie^n x v^n(k-1)) dt_k
+//
+// Why the textbook coning term is not enough on a wheel (derivation; tests in
+// tests/test_mechanization.cc, RollingWheelOnACircle and SmokeDataset).
+// A wheel spinning at Omega about its axle while the vehicle turns at psi'
+// moves as C(t) = Exp(w_n t) C0 Exp(w_b t): a rate w_b constant in b (the
+// spin) and a rate w_n constant in n (the turn). Over one interval, with
+// theta = w_b dt, K = [theta x], E = Exp(theta) and u = C_n_b(k-1)^T w_n
+// (small, first order):
+//   exact increment   phi = theta + Jl^-1(theta) u dt    (Jl(x) = Jr(-x))
+//   averaged samples  dtheta_k = theta + Jr(theta) u dt,
+//                     dtheta_k - dtheta_{k-1} = Jr(theta) (I - E) u dt.
+// The textbook phi = dtheta_k + dtheta_{k-1} x dtheta_k / 12 then errs by
+// K^3 u dt / 24 per sample: in b it turns with the spin, so in n it does not
+// average out but is a steady tilt rate Omega^3 psi' dt^3 / 24 about the
+// vehicle's forward axis (at 15 rad/s, 200 Hz, R = 20 m: 2.8 cm of position
+// error after 20 s, growing as t^3). Solving the two sample equations for u gives, for
+// every spin angle |theta| < 2 pi, exactly (to first order in u):
+//   phi = dtheta_k + M(theta) (dtheta_k - dtheta_{k-1}),  M = a K + b K^2,
+//   a = g cos(x) / |theta|,  b = -g sin(x) / |theta|^2,  x = |theta| / 2,
+//   g = |theta| (s - 1/s) / (4 sin^2 x),  s = x / sin(x);
+//   a = 1/12 - |theta|^2/360 + ..., b = -(1/24 + |theta|^2/480) + ...
+// whose first term is the textbook one (ConingCorrection).
+// Velocity in the same model, with the specific force co-rotating with the
+// turn (f^n(t) = Exp(w_n t) f^n: gravity is along a vertical w_n):
+//   exact dv = C_n_b(k-1) Jl(u dt) Jr^-1(theta) f_k dt.
+// Expanded to the first order in u and in theta and written with the
+// samples, its difference from C_n_b(k-1) Jr^-1(dtheta_k) f_k dt is
+//   (dtheta_k (dtheta_k . e_perp) / |dtheta_k|^2) / 12 - e_perp / 6,
+//   e_perp = d_perp x dvel_k,
+// with d_perp the part of d = dtheta_k - dtheta_{k-1} perpendicular to
+// dtheta_k (the turn of the rate axis). The part of d along dtheta_k (a
+// changing spin rate: the wheel accelerating) is the textbook case of a
+// rate that changes linearly along a fixed axis, whose correction is
+// -d_axial x dvel_k / 12. SpinScullingCorrection returns the sum; every term
+// is bounded by |d| |dvel_k| (no division by a small angle survives), so
+// noise is not amplified, and for a slowly rotating body it is second order.
 // Position (trapezoidal): p^n(k) = p^n(k-1) + (v^n(k-1) + v^n(k)) dt_k / 2.
 //
 // omega_ie^n = Omega [cos(lat), 0, -sin(lat)] when Earth rotation is enabled
@@ -27,6 +63,19 @@
 #include "wheelins/core/types.h"
 
 namespace wheelins {
+
+// The attitude correction phi_k - dtheta_k of the header comment:
+//   a(|dtheta_k|) K d + b(|dtheta_k|) K^2 d,  K = [dtheta_k x],
+//   d = dtheta_k - dtheta_{k-1}
+// (= dtheta_{k-1} x dtheta_k / 12 + dtheta_k x (dtheta_k x dtheta_{k-1}) / 24
+//  + O(theta^4 |d|)).
+Vec3 ConingCorrection(const Vec3& dtheta_prev, const Vec3& dtheta);
+
+// The velocity correction of the header comment (in b at t_{k-1}, [m/s]):
+//   -d_axial x dvel / 12 + (dtheta (dtheta . e_perp) / |dtheta|^2) / 12 - e_perp / 6,
+//   d = dtheta - dtheta_prev = d_axial (along dtheta) + d_perp,
+//   e_perp = d_perp x dvel.
+Vec3 SpinScullingCorrection(const Vec3& dtheta_prev, const Vec3& dtheta, const Vec3& dvel);
 
 struct MechanizationOptions {
   double gravity = kDefaultGravity;  // |g^n| [m/s^2]
