@@ -1,2 +1,3 @@
 # Tests of the measurement-model layer (factors/).
 wheelins_test(test_factors_error_state SOURCES test_factors_error_state.cc DEPS factors)
+wheelins_test(test_factors_models SOURCES test_factors_models.cc DEPS factors)

@@ -1,6 +1,6 @@
 // Non-template parts of the measurement-model layer (wheelins/factors/).
 // Conventions: wheelins/core/conventions.h.
-#include "wheelins/factors/error_state.h"
+#include "wheelins/factors/models.h"
 
 namespace wheelins {
 namespace factors {

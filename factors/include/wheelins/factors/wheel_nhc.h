@@ -1,0 +1,94 @@
+// Wheel-IMU wheel speed + non-holonomic constraints (the Wheel-INS
+// observation, paper Section III-B, eq. for delta z_v).
+//
+// Frames, signs, units: wheelins/core/conventions.h.
+//
+// Measurement: the raw gyro averaged over the speed window, omega~^b, and
+// the noise of the three rows. With the state's gyro errors (paper eq. 8)
+//   omega_ib^b = (omega~^b - b_g) ./ (1 + s_g)
+//   omega_nb^b = omega_ib^b - C_b_n omega_ie^n           (omega_ie^n: member, 0 default)
+// the measured wheel-centre velocity in v is
+//   z = [v, 0, 0]^T,  v = AxleSign(axle) * r * k_r * (C_w_b omega_nb^b)_x
+// (the spin is taken from omega_nb^b, Earth rate removed when omega_ie^n is
+// given: the wheel spins relative to the ground, and a real gyro also senses
+// the Earth rate along the axle; with omega_ie^n = 0, omega_nb = omega_ib as
+// in the paper and conventions.h)
+// (r: nominal radius, k_r: radius_scale, C_w_b = Rz(d_psi) Ry(d_theta) C_w0_b),
+// and the predicted one
+//   h(x) = C_v_n ( v^n + C_n_b (omega_nb^b x l^b) ).
+// Residual r = h(x) - z, rows [speed, lateral, vertical] (kRowSpeed, ...),
+// not whitened; SqrtInformation() = diag(1/sigma).
+//
+// The vehicle frame C_v_n. The paper sets psi_v = psi_b - 90 deg with
+// roll = pitch = 0; that is exact only when the IMU x axis is a right-pointing
+// axle (C_w_b = I). The general choice used here: the axle is the one
+// direction the Wheel-IMU knows in the vehicle, so the vehicle y axis is the
+// horizontal projection of the axle direction in n,
+//   a^n = C_n_b C_b_w e_x,  y_v = +a_h (right axle), -a_h (left axle),
+//   psi_v = atan2(a_E, a_N) - AxleYaw(axle),  C_n_v = Rz(psi_v),
+// with the vehicle level (roll = pitch = 0, as the paper: a Wheel-IMU cannot
+// see the vehicle pitch, which is its roll about the axle). It reduces to
+// the paper's choice for C_w_b = I and a right axle, holds for any nominal
+// axes C_w0_b, both axle directions and mounting angles, and is
+// differentiated with the rest (its phi-dependence is the paper's
+// delta psi term, generalised).
+//
+// Difference from the paper's printed delta z_v: the measured speed depends
+// on b_g, s_g through omega_ib^b, so the speed row of H gets the extra term
+//   d(-v)/d(d_bg) = AxleSign r k_r (C_w_b)_row0 diag(1 ./ (1 + s_g))
+// (right axle, C_w_b = I: -r e_x^T, the paper's -r delta omega_x of its
+// wheel-speed equation, which its final delta z_v leaves out).
+//
+// Used by: the EKF in Wheel-IMU mode (every update interval), the smoother
+// (ModelCost<WheelNhcModel>), the calibration (installation Jacobian).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "wheelins/factors/cost.h"
+#include "wheelins/factors/model_util.h"
+
+namespace wheelins {
+namespace factors {
+
+struct WheelNhcModel {
+  static constexpr int kResidualDim = 3;
+  static constexpr int kRowSpeed = 0;
+  static constexpr int kRowLateral = 1;
+  static constexpr int kRowVertical = 2;
+
+  Vec3 gyro_raw_b = Vec3::Zero();  // averaged raw gyro over the speed window [rad/s]
+  Vec3 omega_ie_n = Vec3::Zero();  // Earth rate in n [rad/s]; zero = ignored
+  double sigma_speed = 0.05;       // [m/s]
+  double sigma_lateral = 0.05;     // [m/s]
+  double sigma_vertical = 0.05;    // [m/s]
+
+  template <typename T>
+  bool operator()(const ModelState<T>& x, const ModelInstallation<T>& inst, T* residual) const {
+    const Mat3T<T> C_w_b = inst.C_w_b();
+    Mat3T<T> C_n_v;
+    if (!LevelVehicleFromAxle(x.C_n_b, C_w_b, inst.nominal.axle, &C_n_v)) return false;
+    const Vec3T<T> omega_ib_b = CorrectedGyro(gyro_raw_b, x);
+    const Vec3T<T> omega_nb_b = BodyRateWrtNav(omega_ib_b, x.C_n_b, omega_ie_n);
+    const Vec3T<T> v_wheel_n = x.v_n + x.C_n_b * omega_nb_b.cross(inst.lever_arm_b);
+    const Vec3T<T> v_wheel_v = C_n_v.transpose() * v_wheel_n;
+    const T speed =
+        T(AxleSign(inst.nominal.axle)) * inst.wheel_radius() * (C_w_b * omega_nb_b).x();
+    residual[kRowSpeed] = v_wheel_v.x() - speed;
+    residual[kRowLateral] = v_wheel_v.y();
+    residual[kRowVertical] = v_wheel_v.z();
+    return true;
+  }
+
+  Eigen::Matrix3d SqrtInformation() const {
+    return Vec3(1.0 / sigma_speed, 1.0 / sigma_lateral, 1.0 / sigma_vertical).asDiagonal();
+  }
+
+  // Smoother cost over p_n, q_n_b, v_n, bg, sg (cost.h).
+  static ceres::CostFunction* Create(const WheelNhcModel& m, const WheelInstallation& inst) {
+    return ModelCost<WheelNhcModel>::Create(m, inst);
+  }
+};
+
+}  // namespace factors
+}  // namespace wheelins
