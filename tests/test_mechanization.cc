@@ -173,6 +173,72 @@ TEST(AnalyticMotion, WheelRollsWithoutSlippingOnBothSides) {
 }
 
 // ---------------------------------------------------------------------------
+// The correction terms of mechanization.h
+// ---------------------------------------------------------------------------
+
+// The closed form and the series of ConingCorrection's coefficients meet at
+// the series threshold (1e-2 rad), and for small angles the correction is
+// the textbook dtheta_{k-1} x dtheta_k / 12 plus dtheta_k x (dtheta_k x
+// dtheta_{k-1}) / 24.
+TEST(MechanizationTerms, ConingCorrectionSeriesAndClosedFormAgree) {
+  const Vec3 axis = Vec3(0.8, -0.36, 0.48).normalized();
+  const Vec3 turn(0.0, 3e-3, -2e-3);
+  constexpr double kThreshold = 1e-2, kEps = 1e-9;
+  const Vec3 below = ConingCorrection(kThreshold * (1.0 - kEps) * axis + turn,
+                                      kThreshold * (1.0 - kEps) * axis);
+  const Vec3 above = ConingCorrection(kThreshold * (1.0 + kEps) * axis + turn,
+                                      kThreshold * (1.0 + kEps) * axis);
+  // The series is accurate to O(theta^4) ~ 1e-8 relative.
+  EXPECT_LT((below - above).norm(), 1e-7 * below.norm());
+  for (double theta : {1e-3, 5e-2, 0.2}) {
+    const Vec3 cur = theta * axis, prev = cur + Vec3(1e-4, -2e-4, 3e-4);
+    const Vec3 low_order = prev.cross(cur) / 12.0 + cur.cross(cur.cross(prev)) / 24.0;
+    const Vec3 c = ConingCorrection(prev, cur);
+    // The next terms are O(theta^3 |d|) relative to the first.
+    EXPECT_LT((c - low_order).norm(), theta * theta * (prev.cross(cur)).norm()) << theta;
+  }
+}
+
+// Per sample, on a wheel that spins at 15 rad/s and turns (the model of the
+// derivation), the corrected increment matches the exact one
+// Log(C_n_b(k-1)^T C_n_b(k)) far better than the textbook term does.
+TEST(MechanizationTerms, ConingCorrectionIsExactForASpinningTurningWheel) {
+  WheelInstallation inst;
+  inst.wheel_radius = kWheelRadius;
+  const WheelImuMotion m(
+      std::make_shared<CirclePath>(Vec3::Zero(), 0.2, kWheelSpeed, 5.0, 1.0), inst, 0.3);
+  const double dt = 1.0 / kRate;
+  const double t1 = 3.0;
+  const ImuSample prev = AveragedSample(m, t1 - 2.0 * dt, t1 - dt, {});
+  const ImuSample cur = AveragedSample(m, t1 - dt, t1, {});
+  const Vec3 dth_prev = prev.gyro * dt, dth = cur.gyro * dt;
+  const Vec3 exact = LogSO3(m.At(t1 - dt).C_n_b.transpose() * m.At(t1).C_n_b);
+  const double err_classic = (dth + dth_prev.cross(dth) / 12.0 - exact).norm();
+  const double err_mech = (dth + ConingCorrection(dth_prev, dth) - exact).norm();
+  std::printf("[ measured ] one-sample increment error: classic %.3e rad, mechanization %.3e rad\n",
+              err_classic, err_mech);
+  EXPECT_LT(err_mech, 0.01 * err_classic);
+}
+
+// SpinScullingCorrection: zero for a constant rate; for a rate changing
+// along a fixed axis it is -d x dvel / 12; it is bounded by |d| |dvel| even
+// for a vanishing rotation.
+TEST(MechanizationTerms, SpinScullingCorrectionCases) {
+  const Vec3 dvel(0.01, -0.02, 0.05);
+  const Vec3 dth(0.07, 0.01, -0.02);
+  EXPECT_LT(SpinScullingCorrection(dth, dth, dvel).norm(), 1e-18);
+  const Vec3 d_axial = 0.01 * dth;
+  EXPECT_LT((SpinScullingCorrection(dth - d_axial, dth, dvel) + d_axial.cross(dvel) / 12.0)
+                .norm(), 1e-15);
+  const Vec3 d(1e-6, -2e-6, 5e-7);
+  for (double theta : {0.0, 1e-12, 1e-3}) {
+    const Vec3 cur = theta * Vec3::UnitX();
+    EXPECT_LE(SpinScullingCorrection(cur - d, cur, dvel).norm(),
+              (1.0 / 12.0 + 1.0 / 6.0) * d.norm() * dvel.norm() * (1.0 + 1e-12));
+  }
+}
+
+// ---------------------------------------------------------------------------
 // Mechanization on analytic motions
 // ---------------------------------------------------------------------------
 TEST(Mechanization, AtRestLevelAndTilted) {
