@@ -437,6 +437,24 @@ TEST(EvaluationKitti, SegmentCountAndHeadingDrift) {
   }
   EXPECT_EQ(k.segments, total);
 
+  // Accumulated distances that fall a hair short of the step multiples (as
+  // path lengths of rounded positions do), within the relative tolerance at
+  // 20 m and beyond but not at 10 m (where the start moves to 11 m): the
+  // search terminates and finds one start per step. Lengths off the 1 m grid
+  // keep segment ends away from ties.
+  KittiOptions off_grid;
+  off_grid.lengths = {95.0, 195.0, 295.0};
+  const double shortfall = 1.5 * kDistanceTolerance * off_grid.step_distance;
+  TruthSeries rounded = truth;
+  for (std::size_t i = 10; i < rounded.size(); i += 10) rounded[i].distance -= shortfall;
+  const KittiDrift kr = KittiSegmentDrift(Associate(est, rounded), off_grid);
+  for (const KittiLengthError& le : kr.per_length) {
+    // Starts every 10 m (one at 11 m); the end one step past d_f + L must exist.
+    const int expected = static_cast<int>(
+        std::floor((D - le.length - kStepDistance) / off_grid.step_distance)) + 1;
+    EXPECT_EQ(le.segments, expected) << le.length;
+  }
+
   // Frame stepping: every 100th epoch.
   KittiOptions frames;
   frames.step_frames = 100;

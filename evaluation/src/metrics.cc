@@ -99,15 +99,15 @@ KittiDrift KittiSegmentDrift(const Association& association, const KittiOptions&
   } else {
     if (!(options.step_distance > 0.0))
       throw InputError("", "key KITTI step distance", "must be > 0");
-    for (double next = 0.0;;) {
-      const auto it = std::lower_bound(d.begin(), d.end(),
-                                       next - kDistanceTolerance * std::max(1.0, next));
-      if (it == d.end()) break;
-      const std::size_t i = static_cast<std::size_t>(std::distance(d.begin(), it));
+    // One pass: an epoch starts a segment when its distance reaches the next
+    // multiple of the step; the multiple then advances past that distance.
+    double next = 0.0;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      if (d[i] < next - kDistanceTolerance * std::max(1.0, next)) continue;
       starts.push_back(i);
-      // Next multiple of the step strictly past this epoch's distance.
-      next = (std::floor(d[i] / options.step_distance + kDistanceTolerance) + 1.0) *
-             options.step_distance;
+      next = std::max(next + options.step_distance,
+                      (std::floor(d[i] / options.step_distance + kDistanceTolerance) + 1.0) *
+                          options.step_distance);
     }
   }
 
