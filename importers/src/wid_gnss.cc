@@ -24,6 +24,8 @@ constexpr double kMaxLonDeg = 180.0;
 // A stretch without a change longer than this many update periods is a hold.
 constexpr double kHoldPeriods = 1.5;
 constexpr int kMaxLoggedDrops = 20;
+// Below this horizontal speed the track direction is noise [m/s].
+constexpr double kMinCourseSpeed = 0.5;
 constexpr char kSep = ',';
 
 struct Row {
@@ -170,7 +172,6 @@ TruthSeries ToLocalNed(const WidGnss& gnss, Geodetic* origin) {
     TruthRecord r;
     r.t = e.t;
     r.p_wheel_n = ned.ToNed(e.position);
-    r.rpy_vehicle = Vec3::Constant(nan);
     r.rpy_imu = Vec3::Constant(nan);
     r.p_imu_n = Vec3::Constant(nan);
     truth.push_back(r);
@@ -185,6 +186,21 @@ TruthSeries ToLocalNed(const WidGnss& gnss, Geodetic* origin) {
       truth[i].distance = truth[i - 1].distance + d.head<2>().norm();
     }
   }
+  // Course over ground as the vehicle attitude (see the header): roll 0,
+  // pitch = track slope, yaw = track direction while faster than
+  // kMinCourseSpeed; held through slow stretches, back-filled at the start.
+  int first_valid = -1;
+  Vec3 held = Vec3::Zero();
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const Vec3& v = truth[i].v_wheel_n;
+    const double vh = v.head<2>().norm();
+    if (vh > kMinCourseSpeed) {
+      held = Vec3(0.0, std::atan2(-v.z(), vh), std::atan2(v.y(), v.x()));
+      if (first_valid < 0) first_valid = static_cast<int>(i);
+    }
+    truth[i].rpy_vehicle = held;
+  }
+  for (int i = 0; i < first_valid; ++i) truth[i].rpy_vehicle = truth[first_valid].rpy_vehicle;
   return truth;
 }
 

@@ -84,7 +84,11 @@ WidGnss ReadWidGnssCsv(const std::string& path, const GnssReadOptions& options =
 // WGS-84). The record describes the GNSS antenna (the only point the file
 // gives): p_wheel_n holds its position, v_wheel_n the central-difference
 // velocity between neighbouring epochs, distance the accumulated horizontal
-// path length; attitudes and p_imu_n are not in the file and are NaN.
+// path length. The file has no attitude: rpy_vehicle is the COURSE over
+// ground (roll 0, pitch = atan2(-v_d, |v_h|), yaw = atan2(v_e, v_n)) while
+// |v_h| > 0.5 m/s, held through slower stretches and back-filled before the
+// first motion -- a derived stand-in, not a measured attitude (heading is not
+// scored on WID). rpy_imu and p_imu_n are not available and are NaN.
 TruthSeries ToLocalNed(const WidGnss& gnss, Geodetic* origin = nullptr);
 
 std::string Summary(const WidGnss& gnss);
