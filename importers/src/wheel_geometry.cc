@@ -149,7 +149,7 @@ LeverArmEstimate EstimateLeverArm(const ImuSeries& imu, const Vec3& axle_b, doub
 }
 
 BodyMountEstimate EstimateBodyMount(const ImuSeries& imu, double offset, const TruthSeries& ref,
-                                    double static_end) {
+                                    double static_end, double smoothing_window) {
   BodyMountEstimate e;
   Vec3 f0 = Vec3::Zero();
   int n = 0;
@@ -169,13 +169,35 @@ BodyMountEstimate EstimateBodyMount(const ImuSeries& imu, double offset, const T
         dt > 0.0 ? (ref[b].v_wheel_n.head<2>().norm() - ref[a].v_wheel_n.head<2>().norm()) / dt : 0.0;
   }
   auto val = [](const TruthRecord& r) { return r.distance; };
-  Vec3 u = Vec3::Zero();
-  std::vector<std::pair<double, Vec3>> pairs;
+  std::vector<std::pair<double, Vec3>> raw;
   for (const ImuSample& s : imu) {
     const double t_ref = s.t - offset;
     if (t_ref < ref.front().t || t_ref > ref.back().t) continue;
-    const double a = InterpolateAt(acc, t_ref, val);
-    const Vec3 f_h = s.accel - s.accel.dot(z_v) * z_v;
+    raw.emplace_back(InterpolateAt(acc, t_ref, val), s.accel - s.accel.dot(z_v) * z_v);
+  }
+  if (raw.empty()) return e;
+  // Centred moving average of both over smoothing_window (sample count from
+  // the median interval): the double-differenced reference is noisy and the
+  // chassis vibrates.
+  std::vector<double> dts;
+  for (const ImuSample& s : imu)
+    if (s.dt > 0.0) dts.push_back(s.dt);
+  std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
+  const long half = dts.empty() ? 0 : std::lround(0.5 * smoothing_window / dts[dts.size() / 2]);
+  const long n_raw = static_cast<long>(raw.size());
+  std::vector<double> pa(n_raw + 1, 0.0);
+  std::vector<Vec3> pf(n_raw + 1, Vec3::Zero());
+  for (long i = 0; i < n_raw; ++i) {
+    pa[i + 1] = pa[i] + raw[i].first;
+    pf[i + 1] = pf[i] + raw[i].second;
+  }
+  std::vector<std::pair<double, Vec3>> pairs;
+  Vec3 u = Vec3::Zero();
+  for (long i = 0; i < n_raw; ++i) {
+    const long lo = std::max(0L, i - half), hi = std::min(n_raw, i + half + 1);
+    const double m = static_cast<double>(hi - lo);
+    const double a = (pa[hi] - pa[lo]) / m;
+    const Vec3 f_h = (pf[hi] - pf[lo]) / m;
     u += a * f_h;
     pairs.emplace_back(a, f_h);
   }

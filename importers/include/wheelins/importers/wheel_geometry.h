@@ -113,8 +113,10 @@ LeverArmEstimate EstimateLeverArm(const ImuSeries& imu, const Vec3& axle_b, doub
 // (f^v = [0, 0, -g] at rest, FRD); the yaw of the IMU in the vehicle from the
 // longitudinal acceleration: the levelled horizontal specific force f_h is
 // regressed on the reference's forward acceleration a = d|v|/dt (mapped to
-// the sensor clock with L): the forward axis is the direction of
-// sum a_k f_h,k. C_v_b = Rz(-yaw_b) * levelling.
+// the sensor clock with L), both smoothed by a centred moving average of
+// smoothing_window seconds: the forward axis x_v is the direction of
+// sum a_k f_h,k; z_v = -mean(f) at rest, y_v = z_v x x_v; C_v_b has rows
+// x_v, y_v, z_v. The vehicle's pitch at the standstill is absorbed into it.
 struct BodyMountEstimate {
   Mat3 C_v_b = Mat3::Identity();
   Vec3 rpy_b_in_v = Vec3::Zero();  // Euler ZYX of C_v_b [rad]
@@ -122,7 +124,8 @@ struct BodyMountEstimate {
   bool valid = false;
 };
 BodyMountEstimate EstimateBodyMount(const ImuSeries& imu, double offset,
-                                    const TruthSeries& reference, double static_end);
+                                    const TruthSeries& reference, double static_end,
+                                    double smoothing_window = 1.0);
 
 }  // namespace importers
 }  // namespace wheelins
