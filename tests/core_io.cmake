@@ -1,3 +1,4 @@
 # Core configuration and data I/O tests (issue 2): ConfigReader/LoadRunConfig
 # and the readers/writers of wheelins/core/io.h. Fixtures: tests/data/core_io.
 wheelins_test(test_config SOURCES test_config.cc DEPS wheelins_core)
+wheelins_test(test_io SOURCES test_io.cc DEPS wheelins_core)

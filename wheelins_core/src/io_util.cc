@@ -109,8 +109,11 @@ void ReadTextTable(const std::string& path, const std::vector<std::size_t>& colu
     std::size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();
     ++line_no;
-    std::size_t stop = text.find('#', pos);
-    if (stop == std::string::npos || stop > end) stop = end;
+    // Comment start within this line only (searching the rest of the file
+    // for '#' would make reading quadratic).
+    const void* hash = std::memchr(text.data() + pos, '#', end - pos);
+    const std::size_t stop =
+        hash ? static_cast<std::size_t>(static_cast<const char*>(hash) - text.data()) : end;
     // Tokenize [pos, stop).
     values.clear();
     std::size_t i = pos;

@@ -26,8 +26,10 @@ constexpr double kQuatNormTolerance = 1e-3;
 constexpr int kTimeDecimals = 9;
 constexpr int kLengthDecimals = 6;  // m, m/s
 constexpr int kAngleDecimals = 9;   // deg, quaternion components
-// The fast fixed-point path is exact while |x| * 10^decimals < 2^63.
-constexpr double kFastLimit = 1e9;
+// The fast fixed-point path is used while |x| * 10^decimals < 2^53, where
+// the scaled value is an exactly representable integer after rounding (the
+// result differs from printf only at exact rounding ties).
+constexpr double kFastLimit = 9007199254740992.0;  // 2^53
 constexpr int kMaxFastDecimals = 9;
 constexpr std::size_t kBufferBytes = 1 << 20;
 constexpr std::size_t kMaxRowBytes = 1024;
@@ -47,16 +49,20 @@ char* AppendFixed(char* out, double x, int decimals) {
     std::memcpy(out, s, n);
     return out + n;
   }
-  if (std::abs(x) >= kFastLimit || decimals < 0 || decimals > kMaxFastDecimals) {
-    return out + std::snprintf(out, 64, "%.*f", decimals < 0 ? 0 : decimals, x);
-  }
   static const std::uint64_t kPow10[kMaxFastDecimals + 1] = {
       1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000, 1000000000};
+  if (decimals < 0 || decimals > kMaxFastDecimals ||
+      std::abs(x) * static_cast<double>(kPow10[decimals]) >= kFastLimit) {
+    return out + std::snprintf(out, 64, "%.*f", decimals < 0 ? 0 : decimals, x);
+  }
   const std::uint64_t scale = kPow10[decimals];
-  const std::uint64_t scaled = static_cast<std::uint64_t>(std::llround(std::abs(x) * scale));
+  // The product in long double (64-bit mantissa on x86) is exact for these
+  // magnitudes, so the rounding matches printf's.
+  const long double product = std::fabs(static_cast<long double>(x)) * scale;
+  const std::uint64_t scaled = static_cast<std::uint64_t>(std::llround(product));
   std::uint64_t int_part = scaled / scale;
   std::uint64_t frac = scaled % scale;
-  if (x < 0.0 && scaled != 0) *out++ = '-';
+  if (std::signbit(x)) *out++ = '-';  // as printf: "-0.000" for small negatives
   char digits[24];
   int n = 0;
   do {

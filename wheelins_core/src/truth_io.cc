@@ -1,6 +1,8 @@
 // Truth readers and writers: the project's truth file and the i2Nav `.nav`
 // reference layout (wheelins/core/io.h, docs/formats.md).
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
 
@@ -150,6 +152,12 @@ NavReference ReadI2NavReference(const std::string& path) {
   });
   CheckTimes(path, ref.records, lines);
   return ref;
+}
+
+TruthSeries ReadTruthFile(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".nav" ? ReadI2NavReference(path).records : ReadTruth(path);
 }
 
 }  // namespace wheelins

@@ -102,6 +102,9 @@ struct NavReference {
   Geodetic origin;  // the first record, origin of n
 };
 NavReference ReadI2NavReference(const std::string& path);
+// Truth by extension: ".nav" -> ReadI2NavReference(path).records, anything
+// else -> ReadTruth (the RunConfig::truth_path rule, docs/config.md).
+TruthSeries ReadTruthFile(const std::string& path);
 
 // ---------------------------------------------------------------------------
 // Trajectories
@@ -150,8 +153,10 @@ class TrajectoryWriter {
   std::size_t rows_ = 0;
 };
 
-// Appends x with `decimals` digits after the point ("%.<decimals>f" rounding,
-// exact for |x| < 1e9), returns the new end. Non-finite values print as
+// Appends x with `decimals` digits after the point, as "%.<decimals>f" does
+// (a fixed-point fast path while |x| 10^decimals < 2^53, which may differ
+// from printf by one unit in the last digit at exact rounding ties; printf
+// beyond), returns the new end. Non-finite values print as
 // "nan", "inf", "-inf". `out` must have room for 64 characters.
 char* AppendFixed(char* out, double x, int decimals);
 
