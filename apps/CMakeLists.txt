@@ -17,3 +17,4 @@ endfunction()
 
 wheelins_app(wheelins_score SOURCES wheelins_score.cc DEPS evaluation wheelins_core)
 wheelins_app(wheelins_import_wid SOURCES wheelins_import_wid.cc DEPS importers wheelins_core)
+wheelins_app(wheelins_simulate SOURCES wheelins_simulate.cc DEPS simulator wheelins_core)

@@ -1,0 +1,107 @@
+// Sensor error models: IMU (gyro and accelerometer triads) and odometer.
+// Error convention (conventions.h "IMU errors", paper eq. 8), per triad:
+//   measured = (I + diag(s(t)) + N) true + b(t) + w,
+//   b(t) = b0 + x_b(t),   s(t) = s0 + x_s(t),
+// b0, s0 turn-on values (drawn once, N(0, std^2) per axis), x_b, x_s
+// first-order Gauss-Markov drifts, x_k = e^{-dt/tau} x_{k-1}
+// + std sqrt(1 - e^{-2 dt/tau}) n_k, started in steady state (x_0 ~ N(0, std^2));
+// N the axis non-orthogonality: zero diagonal, off-diagonal entries
+// N(0, nonorth^2) drawn once; w white noise of the sample (a rate averaged
+// over dt): std = arw / sqrt(dt) (gyro), vrw / sqrt(dt) (accelerometer).
+// Each error source draws from its own stream (random.h), so switching one
+// off does not change the others.
+//
+// Classes: Mems() is the ICM-20602 of the paper's Table 1 (gyro bias
+// 200 deg/h, ARW 0.24 deg/sqrt(h), accelerometer bias 0.01 m/s^2 = 1000 mGal,
+// VRW 3 m/s/sqrt(h)); Tactical() is the POS320 of the same table (0.5 deg/h,
+// 0.05 deg/sqrt(h), 0.00025 m/s^2, 0.1 m/s/sqrt(h)). The turn-on bias takes
+// the table's bias; the GM drift, scale factors and non-orthogonality are
+// typical values for the class (stated in sensor_model.cc).
+//
+// Odometer: measured = (1 + scale) v + n, n ~ N(0, noise_std^2), v the
+// forward speed of the odometer point averaged over the odometer interval.
+#pragma once
+
+#include <cstdint>
+
+#include "wheelins/core/types.h"
+#include "wheelins/simulator/random.h"
+
+namespace wheelins::simulator {
+
+struct TriadErrorSpec {
+  double bias_turn_on = 0.0;   // std [rad/s] or [m/s^2]
+  double bias_gm_std = 0.0;    // steady-state std of the drift
+  double bias_corr_time = 3600.0;  // [s]
+  double scale_turn_on = 0.0;  // std [-]
+  double scale_gm_std = 0.0;
+  double scale_corr_time = 3600.0;  // [s]
+  double nonorthogonality = 0.0;    // std of off-diagonal coupling [rad]
+  double white_noise = 0.0;    // ARW [rad/sqrt(s)] or VRW [m/s/sqrt(s)]
+};
+
+struct ImuErrorSpec {
+  TriadErrorSpec gyro;
+  TriadErrorSpec accel;
+  static ImuErrorSpec None() { return {}; }
+  static ImuErrorSpec Mems();
+  static ImuErrorSpec Tactical();
+};
+
+// The realised errors of one triad (what a calibration would find).
+struct TriadErrors {
+  Vec3 bias = Vec3::Zero();    // b(t) at the current sample
+  Vec3 scale = Vec3::Zero();   // s(t)
+  Mat3 nonorthogonality = Mat3::Zero();  // N
+};
+
+class TriadErrorModel {
+ public:
+  TriadErrorModel(const TriadErrorSpec& spec, std::uint64_t seed, std::uint64_t stream);
+  // Advances the drifts by dt (not for the first sample) and returns the
+  // measured value of `truth`.
+  Vec3 Apply(const Vec3& truth, double dt, bool first);
+  const TriadErrors& current() const { return current_; }
+
+ private:
+  static void AdvanceGm(Vec3* x, double std, double tau, double dt, Rng* rng);
+  TriadErrorSpec spec_;
+  Rng rng_bias_gm_, rng_scale_gm_, rng_white_;
+  Vec3 bias0_ = Vec3::Zero(), scale0_ = Vec3::Zero();
+  Vec3 bias_gm_ = Vec3::Zero(), scale_gm_ = Vec3::Zero();
+  TriadErrors current_;
+};
+
+class ImuErrorModel {
+ public:
+  ImuErrorModel(const ImuErrorSpec& spec, std::uint64_t seed, std::uint64_t stream);
+  // `truth.dt` is the sample interval (the first sample's value is used only
+  // for the white noise).
+  ImuSample Apply(const ImuSample& truth);
+  // Errors at the current sample, in the core's type (bias, scale).
+  ImuErrors current() const;
+  const TriadErrorModel& gyro() const { return gyro_; }
+  const TriadErrorModel& accel() const { return accel_; }
+
+ private:
+  TriadErrorModel gyro_, accel_;
+  bool first_ = true;
+};
+
+struct OdometerSpec {
+  double rate = 20.0;        // [Hz], 10 to 50
+  double noise_std = 0.0;    // [m/s]
+  double scale = 0.0;        // [-]
+};
+
+class OdometerErrorModel {
+ public:
+  OdometerErrorModel(const OdometerSpec& spec, std::uint64_t seed, std::uint64_t stream);
+  double Apply(double true_speed);
+
+ private:
+  OdometerSpec spec_;
+  Rng rng_;
+};
+
+}  // namespace wheelins::simulator

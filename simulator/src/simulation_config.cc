@@ -1,0 +1,222 @@
+// Simulation definition reader; keys and units in docs/datasets.md.
+#include "wheelins/simulator/simulation_config.h"
+
+#include <climits>
+#include <cmath>
+
+#include "wheelins/core/config.h"
+#include "wheelins/core/error.h"
+
+namespace wheelins::simulator {
+
+namespace {
+constexpr double kMaxRate = 10000.0;        // [Hz]
+constexpr double kMaxAbsTime = 1e7;         // [s]
+constexpr double kMaxLength = 1e6;          // [m]
+constexpr double kMaxCurvature = 100.0;     // [1/m]
+constexpr double kMaxAngleDeg = 360.0;
+constexpr double kMaxSlopeDeg = 30.0;
+constexpr double kMaxSpeed = 100.0;         // [m/s]
+constexpr double kMaxAccel = 20.0;          // [m/s^2]
+constexpr double kMaxDuration = 1e6;        // [s]
+constexpr double kMaxLeverArm = 5.0;        // [m]
+constexpr double kMinWheelRadius = 0.01;    // [m]
+constexpr double kMaxWheelRadius = 5.0;     // [m]
+constexpr double kMaxOffset = 1.0;          // [m]
+constexpr int kMaxSubsteps = 64;
+constexpr int kSegmentStride = 3;           // length, curvature_begin, curvature_end
+constexpr int kBumpStride = 3;              // start, length, peak angle
+constexpr int kPhaseStride = 2;             // speed, duration
+constexpr double kMinOdoRate = 1.0, kMaxOdoRate = 1000.0;
+
+std::vector<double> Strided(const ConfigReader& r, const std::string& key, int stride,
+                            const char* what) {
+  if (!r.Has(key)) return {};
+  std::vector<double> v = r.Numbers(key);
+  if (v.size() % stride != 0) {
+    throw r.Error(key, std::string("expected groups of ") + std::to_string(stride) + " numbers (" +
+                           what + "), got " + std::to_string(v.size()) + " numbers");
+  }
+  return v;
+}
+
+void ReadBumps(const ConfigReader& r, const std::string& key, std::vector<double>* start,
+               std::vector<double>* length, std::vector<double>* peak) {
+  const std::vector<double> v = Strided(r, key, kBumpStride, "start [m], length [m], peak [deg]");
+  for (std::size_t i = 0; i < v.size(); i += kBumpStride) {
+    if (!(v[i + 1] > 0.0) || std::abs(v[i + 2]) > kMaxSlopeDeg) {
+      throw r.Error(key, "group " + std::to_string(i / kBumpStride) +
+                             ": length must be > 0 and |peak| <= " + std::to_string(kMaxSlopeDeg) +
+                             " deg");
+    }
+    start->push_back(v[i]);
+    length->push_back(v[i + 1]);
+    peak->push_back(v[i + 2] * kDegToRad);
+  }
+}
+
+ImuErrorSpec ReadSensor(const ConfigReader& r, std::string* name) {
+  *name = r.Choice("sensor", "none", {"none", "mems", "tactical"});
+  return SensorClass(*name);
+}
+}  // namespace
+
+ImuErrorSpec SensorClass(const std::string& name) {
+  if (name == "mems") return ImuErrorSpec::Mems();
+  if (name == "tactical") return ImuErrorSpec::Tactical();
+  return ImuErrorSpec::None();
+}
+
+void SimulationConfig::DisableErrors() {
+  wheel_errors = ImuErrorSpec::None();
+  body_errors = ImuErrorSpec::None();
+  wheel_sensor = body_sensor = "none";
+  earth_rotation = false;
+  slip_gain = 0.0;
+  route.nhc_lateral = route.nhc_vertical = 0.0;
+  odometer.noise_std = 0.0;
+  odometer.scale = 0.0;
+}
+
+SimulationConfig LoadSimulationConfig(const std::string& path) {
+  const ConfigReader root = ConfigReader::Load(path);
+  SimulationConfig c;
+  c.file = path;
+  c.name = root.String("name");
+  c.seed = static_cast<std::uint64_t>(root.Integer("seed", 1, 0, INT_MAX));
+  c.imu_rate = root.Number("imu_rate", c.imu_rate, 1.0, kMaxRate);
+  c.substeps = root.Integer("substeps", c.substeps, 1, kMaxSubsteps);
+  c.truth_rate = root.Number("truth_rate", c.imu_rate, 0.0, c.imu_rate);
+  const double ratio = c.imu_rate / c.truth_rate;
+  if (c.truth_rate > 0.0 && std::abs(ratio - std::round(ratio)) > 1e-9) {
+    throw root.Error("truth_rate", "must divide imu_rate (" + std::to_string(c.imu_rate) + " Hz)");
+  }
+  c.start_time = root.Number("start_time", 0.0, -kMaxAbsTime, kMaxAbsTime);
+  c.gravity = root.Number("gravity", c.gravity, 9.0, 10.5);
+  c.earth_rotation = root.Bool("earth_rotation", c.earth_rotation);
+  c.latitude = root.Number("latitude", 0.0, -90.0, 90.0) * kDegToRad;
+
+  // Route.
+  const ConfigReader route = root.Child("route", true);
+  RouteSpec& rs = c.route;
+  const std::string type =
+      route.Choice("type", "straight", {"kml", "straight", "circle", "figure_eight", "segments"});
+  rs.type = type == "kml"            ? RouteType::kKml
+            : type == "circle"       ? RouteType::kCircle
+            : type == "figure_eight" ? RouteType::kFigureEight
+            : type == "segments"     ? RouteType::kSegments
+                                     : RouteType::kStraight;
+  if (rs.type == RouteType::kKml) {
+    rs.kml_path = route.Path("kml");
+    rs.smoothing.resample_step = route.Number("resample_step", rs.smoothing.resample_step, 0.01, 10.0);
+    rs.smoothing.smoothing_sigma = route.Number("smoothing_sigma", rs.smoothing.smoothing_sigma, 0.0, 100.0);
+    rs.smoothing.heading_sigma = route.Number("heading_sigma", rs.smoothing.heading_sigma, 0.0, 100.0);
+  }
+  rs.length = route.Number("length", rs.length, 1.0, kMaxLength);
+  rs.radius = route.Number("radius", rs.radius, 0.1, kMaxLength);
+  rs.transition = route.Number("transition", rs.transition, 0.01, kMaxLength);
+  rs.lead_in = route.Number("lead_in", rs.lead_in, 0.01, kMaxLength);
+  rs.initial_heading = route.Number("initial_heading", 0.0, -kMaxAngleDeg, kMaxAngleDeg) * kDegToRad;
+  rs.loop_segments = route.Bool("loop", false);
+  const std::vector<double> seg =
+      Strided(route, "segments", kSegmentStride, "length [m], curvature begin, end [1/m]");
+  for (std::size_t i = 0; i < seg.size(); i += kSegmentStride) {
+    if (!(seg[i] > 0.0) || std::abs(seg[i + 1]) > kMaxCurvature || std::abs(seg[i + 2]) > kMaxCurvature) {
+      throw route.Error("segments", "segment " + std::to_string(i / kSegmentStride) +
+                                        ": length must be > 0, |curvature| <= 100 1/m");
+    }
+    rs.segments.push_back({seg[i], seg[i + 1], seg[i + 2]});
+  }
+  if (rs.type == RouteType::kSegments && rs.segments.empty()) {
+    throw route.Error("segments", "route type 'segments' needs at least one segment");
+  }
+  ReadBumps(route, "hills", &rs.hill_start, &rs.hill_length, &rs.hill_pitch);
+  ReadBumps(route, "banks", &rs.bank_start, &rs.bank_length, &rs.bank_roll);
+  const ConfigReader rough = route.Child("roughness");
+  rs.rough_pitch = rough.Number("pitch", 0.0, 0.0, kMaxSlopeDeg) * kDegToRad;
+  rs.rough_roll = rough.Number("roll", 0.0, 0.0, kMaxSlopeDeg) * kDegToRad;
+  if (rough.Has("wavelengths")) rs.rough_wavelengths = rough.Numbers("wavelengths");
+  const ConfigReader nhc = route.Child("nhc");
+  rs.nhc_lateral = nhc.Number("lateral", 0.0, 0.0, kMaxOffset);
+  rs.nhc_vertical = nhc.Number("vertical", 0.0, 0.0, kMaxOffset);
+  if (nhc.Has("wavelengths")) rs.nhc_wavelengths = nhc.Numbers("wavelengths");
+  for (const auto* list : {&rs.rough_wavelengths, &rs.nhc_wavelengths}) {
+    for (double w : *list) {
+      if (!(w > 0.0)) throw route.Error("wavelengths", "wavelengths must be > 0 m");
+    }
+  }
+
+  // Speed.
+  const ConfigReader speed = root.Child("speed", true);
+  SpeedSpec& ss = c.speed;
+  ss.type = speed.Choice("type", "phases", {"record", "phases"}) == "record" ? SpeedType::kRecord
+                                                                           : SpeedType::kPhases;
+  if (ss.type == SpeedType::kRecord) {
+    ss.record_path = speed.Path("record");
+    ss.stop_threshold = speed.Number("stop_threshold", ss.stop_threshold, 0.0, 1.0);
+  } else {
+    const std::vector<double> ph = Strided(speed, "phases", kPhaseStride, "speed [m/s], duration [s]");
+    for (std::size_t i = 0; i < ph.size(); i += kPhaseStride) {
+      if (ph[i] < 0.0 || ph[i] > kMaxSpeed || ph[i + 1] < 0.0 || ph[i + 1] > kMaxDuration) {
+        throw speed.Error("phases", "phase " + std::to_string(i / kPhaseStride) +
+                                        ": speed in [0, 100] m/s, duration >= 0 s");
+      }
+      ss.phases.push_back({ph[i], ph[i + 1]});
+    }
+    if (ss.phases.empty()) throw speed.Error("phases", "speed type 'phases' needs at least one phase");
+  }
+  ss.max_accel = speed.Number("max_accel", ss.max_accel, 1e-3, kMaxAccel);
+  ss.static_start = speed.Number("static_start", 0.0, 0.0, kMaxDuration);
+  ss.static_end = speed.Number("static_end", 0.0, 0.0, kMaxDuration);
+  ss.duration = speed.Number("duration", -1.0, -1.0, kMaxDuration);
+
+  // Vehicle and Wheel-IMU.
+  const ConfigReader veh = root.Child("vehicle", true);
+  c.wheel_side = veh.Choice("wheel_side", "right", {"left", "right"}) == "left" ? WheelSide::kLeft
+                                                                             : WheelSide::kRight;
+  c.slip_gain = veh.Number("slip_gain", 0.0, 0.0, 1.0);
+  c.odometer_point_v = veh.Vector3("odometer_point", Vec3::Zero(), -kMaxLeverArm, kMaxLeverArm);
+
+  const ConfigReader wi = root.Child("wheel_imu", true);
+  WheelInstallation& w = c.wheel;
+  w.axle = wi.Choice("axle_direction", "right", {"right", "left"}) == "right" ? AxleDirection::kRight
+                                                                            : AxleDirection::kLeft;
+  if (wi.Has("C_w0_b") && wi.Has("rpy_w0_b")) throw wi.Error("C_w0_b", "give only one of C_w0_b, rpy_w0_b");
+  if (wi.Has("C_w0_b")) {
+    w.C_w0_b = wi.Matrix3("C_w0_b");
+    if ((w.C_w0_b.transpose() * w.C_w0_b - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
+        w.C_w0_b.determinant() < 0.0) {
+      throw wi.Error("C_w0_b", "not a rotation matrix");
+    }
+  } else {
+    w.C_w0_b = EulerToMatrix<double>(
+        wi.Vector3("rpy_w0_b", Vec3::Zero(), -kMaxAngleDeg, kMaxAngleDeg) * kDegToRad);
+  }
+  w.mount_pitch = wi.Number("mount_pitch", 0.0, -kMaxSlopeDeg, kMaxSlopeDeg) * kDegToRad;
+  w.mount_heading = wi.Number("mount_heading", 0.0, -kMaxSlopeDeg, kMaxSlopeDeg) * kDegToRad;
+  w.lever_arm_b = wi.Vector3("lever_arm", Vec3::Zero(), -kMaxLeverArm, kMaxLeverArm);
+  w.wheel_radius = wi.Number("wheel_radius", kMinWheelRadius, kMaxWheelRadius);
+  c.wheel_errors = ReadSensor(wi, &c.wheel_sensor);
+
+  // Body IMU (optional).
+  const ConfigReader bi = root.Child("body_imu");
+  c.body_enabled = bi.Bool("enabled", root.Has("body_imu"));
+  c.body.C_v_b = EulerToMatrix<double>(
+      bi.Vector3("rpy_v_b", Vec3::Zero(), -kMaxAngleDeg, kMaxAngleDeg) * kDegToRad);
+  c.body.lever_arm_b = bi.Vector3("lever_arm", Vec3::Zero(), -kMaxLeverArm, kMaxLeverArm);
+  c.body_errors = ReadSensor(bi, &c.body_sensor);
+
+  const ConfigReader odo = root.Child("odometer");
+  c.odometer.rate = odo.Number("rate", c.odometer.rate, kMinOdoRate, kMaxOdoRate);
+  c.odometer.noise_std = odo.Number("noise_std", 0.0, 0.0, 10.0);
+  c.odometer.scale = odo.Number("scale", 0.0, -0.5, 0.5);
+
+  const ConfigReader est = root.Child("estimator");
+  c.wheel_speed_std = est.Vector3("wheel_speed_std", c.wheel_speed_std, 0.0, 10.0);
+  c.update_interval = est.Number("update_interval", c.update_interval, 0.0, 100.0);
+
+  root.CheckNoUnknownKeys();
+  return c;
+}
+
+}  // namespace wheelins::simulator
