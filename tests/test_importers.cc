@@ -146,7 +146,12 @@ TEST(WidGnss, LocalNedAboutTheFirstEpoch) {
   EXPECT_NEAR(ref[1].p_wheel_n.y(), 0.0, 1e-6);
   EXPECT_NEAR(ref[1].distance, north, 1e-4);
   EXPECT_NEAR(ref[1].v_wheel_n.x(), 2.0 * north / (ref[2].t - ref[0].t), 1e-3);
-  EXPECT_TRUE(std::isnan(ref[1].rpy_vehicle.x()));
+  // No attitude in the file: the vehicle attitude is the course over ground
+  // (due north here, level), the IMU attitude is not available.
+  for (const TruthRecord& r : ref) {
+    EXPECT_LT(r.rpy_vehicle.norm(), 1e-6);
+    EXPECT_TRUE(std::isnan(r.rpy_imu.x()));
+  }
 }
 
 // A smooth speed profile: stops and drives of a few seconds.
