@@ -13,6 +13,8 @@
 #include <ceres/manifold.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -160,6 +162,19 @@ CeresJacobians EvaluateCeres(const Model& model, const Scenario& s, bool with_in
   return out;
 }
 
+// Worst errors seen by CheckModel in the current test, printed at its end.
+struct WorstErrors {
+  double numeric_state = 0.0;
+  double numeric_installation = 0.0;
+  double ceres = 0.0;
+  void Print(const char* model) const {
+    std::printf("[ measured ] %s: worst column-relative error, H vs numeric %.2e, "
+                "H_inst vs numeric %.2e, Ceres vs S*H %.2e\n",
+                model, numeric_state, numeric_installation, ceres);
+  }
+};
+WorstErrors g_worst;
+
 // Runs (a) and (b) for one model on one scenario.
 template <class Model>
 void CheckModel(const Model& model, const Scenario& s, const std::string& what) {
@@ -174,11 +189,15 @@ void CheckModel(const Model& model, const Scenario& s, const std::string& what) 
 
   // (a) autodiff H vs numeric, state and installation.
   const Eigen::MatrixXd H_num = NumericStateJacobian(model, s);
+  g_worst.numeric_state = std::max(g_worst.numeric_state, test::ColumnwiseRelativeError(H, H_num));
   EXPECT_LT(test::ColumnwiseRelativeError(H, H_num), kNumericRelTol) << "H\n"
                                                                      << H << "\nnumeric\n"
                                                                      << H_num;
   const Eigen::MatrixXd H_inst_num = NumericInstallationJacobian(model, s);
   const Eigen::MatrixXd H_inst_dyn = H_inst;
+  g_worst.numeric_installation =
+      std::max(g_worst.numeric_installation,
+               test::ColumnwiseRelativeError(H_inst_dyn, H_inst_num, H.norm()));
   EXPECT_LT(test::ColumnwiseRelativeError(H_inst_dyn, H_inst_num, H.norm()), kNumericRelTol)
       << "H_inst\n" << H_inst_dyn << "\nnumeric\n" << H_inst_num;
 
@@ -202,6 +221,7 @@ void CheckModel(const Model& model, const Scenario& s, const std::string& what) 
     // The smoother's blocks carry no accelerometer errors.
     H_white.middleCols<3>(kBa).setZero();
     H_white.middleCols<3>(kSa).setZero();
+    g_worst.ceres = std::max(g_worst.ceres, test::ColumnwiseRelativeError(c.H_x, H_white));
     EXPECT_LT(test::ColumnwiseRelativeError(c.H_x, H_white), kAutodiffRelTol)
         << "ceres\n" << c.H_x << "\nS*H\n" << H_white;
     if (with_installation) {
@@ -224,6 +244,7 @@ TEST(FactorsManifold, EigenQuaternionPlusIsLeftExpOfTwiceTangent) {
 }
 
 TEST(FactorsWheelNhc, JacobiansNumericAndCeres) {
+  g_worst = WorstErrors{};
   std::mt19937 rng(test::kSeed);
   for (int k = 0; k < kNumScenarios; ++k) {
     const Scenario s = test::RandomWheelScenario(&rng, k);
@@ -235,9 +256,11 @@ TEST(FactorsWheelNhc, JacobiansNumericAndCeres) {
     m.sigma_vertical = 0.08;
     CheckModel(m, s, s.label);
   }
+  g_worst.Print("WheelNhcModel");
 }
 
 TEST(FactorsOdoNhc, JacobiansNumericAndCeres) {
+  g_worst = WorstErrors{};
   std::mt19937 rng(test::kSeed + 1);
   for (int k = 0; k < kNumScenarios; ++k) {
     const Scenario s = test::RandomWheelScenario(&rng, k);
@@ -249,9 +272,11 @@ TEST(FactorsOdoNhc, JacobiansNumericAndCeres) {
     m.body.lever_arm_b = Vec3(-0.8, 0.3, 0.4);
     CheckModel(m, s, s.label);
   }
+  g_worst.Print("OdoNhcModel");
 }
 
 TEST(FactorsZupt, JacobiansNumericAndCeres) {
+  g_worst = WorstErrors{};
   std::mt19937 rng(test::kSeed + 2);
   for (int k = 0; k < kNumScenarios; ++k) {
     const Scenario s = test::RandomWheelScenario(&rng, k);
@@ -259,9 +284,11 @@ TEST(FactorsZupt, JacobiansNumericAndCeres) {
     m.sigma = 0.02;
     CheckModel(m, s, s.label);
   }
+  g_worst.Print("ZuptModel");
 }
 
 TEST(FactorsZihr, JacobiansNumericAndCeres) {
+  g_worst = WorstErrors{};
   std::mt19937 rng(test::kSeed + 3);
   std::uniform_real_distribution<double> offset(-0.2, 0.2);
   for (int k = 0; k < kNumScenarios; ++k) {
@@ -276,9 +303,11 @@ TEST(FactorsZihr, JacobiansNumericAndCeres) {
     fixed.heading_held = WrapPi(fixed.HeadingOfDirection(s.x, s.inst) + offset(rng));
     CheckModel(fixed, s, s.label + " fixed");
   }
+  g_worst.Print("ZihrModel");
 }
 
 TEST(FactorsGnssPosition, JacobiansNumericAndCeres) {
+  g_worst = WorstErrors{};
   std::mt19937 rng(test::kSeed + 4);
   for (int k = 0; k < kNumScenarios; ++k) {
     const Scenario s = test::RandomWheelScenario(&rng, k);
@@ -293,6 +322,7 @@ TEST(FactorsGnssPosition, JacobiansNumericAndCeres) {
     vehicle.lever_arm = Vec3(-0.4, -0.7, -1.1);
     CheckModel(vehicle, s, s.label + " vehicle");
   }
+  g_worst.Print("GnssPositionModel");
 }
 
 TEST(FactorsZihr, ResidualIsWrapped) {
