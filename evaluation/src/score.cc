@@ -160,6 +160,16 @@ std::string ToJson(const Scores& s, const std::string& label) {
   o << ", \"drift_rates_pct\": [";
   for (std::size_t k = 0; k < s.drift.rates.size(); ++k)
     o << (k ? ", " : "") << Number(s.drift.rates[k] * kPercent);
+  o << "], \"kitti_per_length\": [";
+  for (std::size_t k = 0; k < s.kitti.per_length.size(); ++k) {
+    const KittiLengthError& le = s.kitti.per_length[k];
+    const bool valid = le.segments > 0;
+    const std::string t = valid ? Number(le.translation * kPercent) : "null";
+    const std::string r = valid ? Number(le.rotation * kRadToDeg * kPer100m) : "null";
+    o << (k ? ", " : "") << "{\"length_m\": " << Number(le.length)
+      << ", \"segments\": " << le.segments << ", \"translation_pct\": " << t
+      << ", \"rotation_deg_per_100m\": " << r << "}";
+  }
   o << "]}";
   return o.str();
 }

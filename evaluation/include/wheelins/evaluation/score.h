@@ -43,7 +43,9 @@ Scores Score(const Association& association, const ScoreOptions& options);
 // estimate in the header line.
 std::string FormatTable(const Scores& scores, const std::string& label);
 // One JSON object with the figures in the paper's units, keys with unit
-// suffixes (drift_mean_pct, heading_rms_deg, ...); invalid figures are null.
+// suffixes (drift_mean_pct, heading_rms_deg, ...), the K drift rates
+// (drift_rates_pct) and the KITTI figures per length (kitti_per_length);
+// invalid figures are null.
 std::string ToJson(const Scores& scores, const std::string& label);
 // CSV: a header line and one row per call with the same keys as ToJson
 // (invalid figures empty), for batch tables.
