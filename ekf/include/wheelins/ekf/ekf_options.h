@@ -1,0 +1,64 @@
+// Options of the Wheel-INS EKF, read from the `ekf:` section of a native
+// configuration (docs/config.md, "EKF"); an original Wheel-INS config has
+// no such section and gets the defaults below. Units in the file are the
+// ones people write (deg/s, deg/h, mGal, ppm), converted here with the
+// constants of wheelins/core/conventions.h.
+#pragma once
+
+#include <string>
+
+#include "wheelins/core/config.h"
+#include "wheelins/ekf/error_state_ekf.h"
+#include "wheelins/ekf/initialization.h"
+#include "wheelins/ekf/stationary_detector.h"
+
+namespace wheelins {
+namespace ekf {
+
+struct EkfOptions {
+  Mode mode = Mode::kWheelImu;  // "wheel_imu" | "odo_ins"
+  int state_dim = factors::kFull;  // 21, 15 or 9 (paper Section IV-B)
+
+  // Chi-square innovation gate: reject an update whose NIS exceeds the
+  // `gate_probability` quantile of chi2(m). gating false: accept all.
+  bool gating = true;
+  double gate_probability = 0.9999;
+
+  // Initial gyro bias from the mean rate of the static period (paper
+  // Section IV-A). false: start from zero (the paper's "no initbg", Fig. 6).
+  bool init_gyro_bias = true;
+  // A constant added to every raw gyro sample [rad/s] (the gyro-bias
+  // experiment of paper Fig. 6: 10x / 50x the Earth rate). Default 0.
+  Vec3 raw_gyro_offset = Vec3::Zero();
+
+  // Initial std of the IMU-error states; negative = the Gauss-Markov std of
+  // imu_noise (gb_std, ab_std, gs_std, as_std). When the gyro bias comes
+  // from the static period its initial std is
+  // max(arw / sqrt(static_duration), static_gyro_bias_std_floor).
+  double init_gyro_bias_std = -1.0;   // [rad/s]
+  double init_accel_bias_std = -1.0;  // [m/s^2]
+  double init_gyro_scale_std = -1.0;  // [-]
+  double init_accel_scale_std = -1.0; // [-]
+
+  // Stationary detector and the updates it triggers (at the update interval
+  // of the wheel-speed updates, instead of them).
+  StationaryOptions stationary;
+  bool zupt = true;
+  double zupt_std = 0.01;             // [m/s] per axis
+  bool zihr = true;
+  double zihr_std = 0.1 * kDegToRad;  // [rad/s] heading rate
+
+  // Output every `output_interval` seconds (0: every IMU sample).
+  double output_interval = 0.0;
+
+  double GateThreshold(int dof) const;  // <= 0 when gating is off
+};
+
+// Reads the `ekf` section (`section` may be an absent Child: defaults).
+// Unknown keys are reported by the root's CheckNoUnknownKeys().
+EkfOptions ReadEkfOptions(const ConfigReader& section);
+
+std::string ModeName(Mode mode);
+
+}  // namespace ekf
+}  // namespace wheelins

@@ -1,0 +1,148 @@
+// The Wheel-INS error-state EKF core: nominal-state propagation, covariance
+// propagation with the paper's F and G (Appendix), measurement update with
+// chi-square gating (Joseph form), closed-loop feedback.
+//
+// Frames, signs, units: wheelins/core/conventions.h. Error state, layout and
+// perturbation: wheelins/factors/error_state.h, i.e.
+//   dx = [dr^n, dv^n, phi, d_bg, d_ba, d_sg, d_sa] (indices kPos ... kSa),
+//   x_true = x_hat (+) dx  (p += dr, v += dv, C_n_b = Exp(phi) C_n_b_hat,
+//                           b += d_b, s += d_s),
+// dx is the CORRECTION of the estimate. The paper writes dr, dv as
+// "estimate minus truth"; in the correction convention its F becomes
+// F_corr = S F_paper S with S = diag(-I, -I, I, I, I, I, I), which only flips
+// the signs of the blocks that couple {dr, dv} with the other states:
+//
+//   d(dr)/dt  = dv
+//   d(dv)/dt  = -(f^n x) phi - C_n_b d_ba - C_n_b diag(f^b) d_sa  - C_n_b w_a
+//   d(phi)/dt =             - C_n_b d_bg - C_n_b diag(w^b) d_sg  - C_n_b w_g
+//   d(d_x)/dt = -d_x / T + w_x   (x = bg, ba, sg, sa: first-order
+//                                 Gauss-Markov, paper eq. 8)
+// with f^b, w^b the error-corrected sample (ImuErrors::Correct) and f^n =
+// C_n_b f^b. C_n_b is the mid-interval attitude (C_n_b(k-1) + C_n_b(k)) / 2
+// rather than the original program's C_n_b(k-1): at wheel rates the IMU
+// turns 0.08-0.2 rad per sample and the start-of-interval attitude makes an
+// O(omega dt) error in every block of Phi (the mean is second-order
+// accurate; its departure from orthonormality is O((omega dt)^2)). Earth rotation and the
+// transport rate are left out of F as in the paper (eq. 7) even when the
+// mechanization includes Earth rotation (a 7e-5 rad/s coupling).
+// The bias and scale columns carry the exact factors 1 / (1 + s_hat) of the
+// error correction (true = (measured - b) / (1 + s)), which the paper drops;
+// they are the same linearisation the measurement models get by autodiff.
+//
+// Discretisation over one IMU interval dt (stated as the issue asks):
+//   Phi = I + F dt for the navigation rows (first order), except the
+//         Gauss-Markov diagonal blocks, which use the exact exp(-dt/T);
+//   Q_d = G q G^T dt (first order, rectangular rule), i.e.
+//         Q_vv = vrw^2 dt I, Q_phiphi = arw^2 dt I (C q C^T = q for the
+//         isotropic densities of ImuNoise), and for each Gauss-Markov
+//         process the exact discrete driving variance
+//         sigma^2 (1 - exp(-2 dt / T)) (= 2 sigma^2 dt / T to first order,
+//         paper eq. 8), which keeps the steady-state variance at sigma^2.
+// P <- Phi P Phi^T + Q_d is evaluated block-wise using the sparsity of F
+// (row operations P <- Phi P, then column operations P <- P Phi^T; no dense
+// 21x21x21 product), about 2.5k multiply-adds per sample.
+//
+// The IMU-error estimates are held constant between updates (as the
+// original program and KF-GINS do); their error decays as Gauss-Markov.
+//
+// Update, for a model residual r = h(x_hat) - z with H = dr/d dx and noise
+// covariance R (m x m, m <= kMaxMeasurementDim):
+//   S = H P H^T + R,  NIS = r^T S^-1 r,  gate: reject if NIS > threshold
+//   K = P H^T S^-1,   dx = -K r,
+//   P <- (I - K H) P (I - K H)^T + K R K^T   (Joseph form), then
+//   P <- (P + P^T) / 2, and x <- x (+) dx (factors::ApplyCorrection).
+// States outside the layout (15: no scale factors; 9: no IMU errors) are
+// kept at zero variance and zero driving noise, which is algebraically the
+// same as leaving them out: their rows of P, K and dx stay exactly zero.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "wheelins/core/config.h"
+#include "wheelins/core/mechanization.h"
+#include "wheelins/core/types.h"
+#include "wheelins/factors/error_state.h"
+
+namespace wheelins {
+namespace ekf {
+
+constexpr int kStateMax = factors::kFull;
+constexpr int kMaxMeasurementDim = 6;
+using StateVector = Eigen::Matrix<double, kStateMax, 1>;
+using Covariance = Eigen::Matrix<double, kStateMax, kStateMax>;
+// m x 21 with m <= kMaxMeasurementDim, no heap allocation.
+using MeasJacobian =
+    Eigen::Matrix<double, Eigen::Dynamic, kStateMax, Eigen::RowMajor, kMaxMeasurementDim, kStateMax>;
+using MeasVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxMeasurementDim, 1>;
+using MeasCovariance =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxMeasurementDim, kMaxMeasurementDim>;
+
+// Initial standard deviations of the error state (SI).
+struct InitialStd {
+  Vec3 position = Vec3::Constant(0.1);                // [m]
+  Vec3 velocity = Vec3::Constant(0.1);                // [m/s]
+  Vec3 attitude = Vec3::Constant(1.0 * kDegToRad);    // phi, n axes [rad]
+  Vec3 gyro_bias = Vec3::Zero();                      // [rad/s]
+  Vec3 accel_bias = Vec3::Zero();                     // [m/s^2]
+  Vec3 gyro_scale = Vec3::Zero();                     // [-]
+  Vec3 accel_scale = Vec3::Zero();                    // [-]
+};
+
+struct UpdateResult {
+  bool accepted = false;
+  double nis = 0.0;        // normalised innovation squared r^T S^-1 r
+  double threshold = 0.0;  // gate used (<= 0: no gate)
+};
+
+class ErrorStateEkf {
+ public:
+  ErrorStateEkf(const MechanizationOptions& mechanization, const ImuNoise& noise,
+                const factors::ErrorStateLayout& layout);
+
+  // Sets the nominal state, the IMU-error estimates and P0 = diag(std^2)
+  // (the entries of states outside the layout are set to zero).
+  void Initialize(const NavState& nav, const ImuErrors& errors, const InitialStd& std);
+  // Same with a full covariance (entries outside the layout are zeroed).
+  void Initialize(const NavState& nav, const ImuErrors& errors, const Covariance& P0);
+
+  // One IMU interval (t_nav, raw.t]: corrects `raw` with the current IMU
+  // errors, advances the nominal state with Mechanization and propagates P.
+  // after_gap: forget the coning memory first (a gap in the data).
+  void Predict(const ImuSample& raw, bool after_gap = false);
+
+  // Measurement update (see the header comment). H has layout().dim or
+  // kStateMax columns (extra columns are ignored). gate <= 0: no gating.
+  UpdateResult Update(const MeasVector& r, const MeasJacobian& H, const MeasCovariance& R,
+                      double gate);
+
+  const NavState& nav() const { return nav_; }
+  const ImuErrors& errors() const { return errors_; }
+  const Covariance& P() const { return P_; }
+  // The last error-corrected IMU sample (what the mechanization used).
+  const ImuSample& corrected() const { return corrected_; }
+  const factors::ErrorStateLayout& layout() const { return layout_; }
+  const Mechanization& mechanization() const { return mech_; }
+  // Number of updates after which P had a non-positive diagonal entry of a
+  // carried state (repaired by symmetrisation and a floor); 0 in a healthy run.
+  std::int64_t covariance_repairs() const { return covariance_repairs_; }
+
+  // Replaces the nominal state (e.g. for tests); P is kept.
+  void SetNav(const NavState& nav) { nav_ = nav; }
+
+ private:
+  void PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, const Vec3& w_b, double dt);
+  void ZeroOutsideLayout();
+
+  Mechanization mech_;
+  ImuNoise noise_;
+  factors::ErrorStateLayout layout_;
+  NavState nav_;
+  ImuErrors errors_;
+  Covariance P_ = Covariance::Zero();
+  ImuSample corrected_;
+  std::int64_t covariance_repairs_ = 0;
+};
+
+}  // namespace ekf
+}  // namespace wheelins

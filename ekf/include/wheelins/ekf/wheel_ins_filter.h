@@ -1,0 +1,136 @@
+// The Wheel-INS EKF as a whole: initialisation, IMU propagation, wheel-speed
+// (or odometer) + NHC updates at a fixed interval, ZUPT/ZIHR when stationary,
+// gaps, innovation gating, and the per-epoch outputs. docs/ekf.md gives the
+// full description.
+//
+// Frames, signs, units: wheelins/core/conventions.h. Error state and
+// perturbation: wheelins/factors/error_state.h. Every H comes from the
+// measurement-model layer (factors::Linearize of the model), none is
+// hand-coded here:
+//   Wheel-IMU mode: factors::WheelNhcModel with the raw gyro averaged over
+//     RunConfig::speed_window seconds (WindowAverage);
+//   ODO/INS mode: the odometer speed (linearly interpolated at the update
+//     time) with the body IMU's NHC model;
+//   stationary: ZUPT (zero IMU velocity) and ZIHR (zero heading rate).
+// An update is due every RunConfig::update_interval seconds of data time
+// (UpdateScheduler); the first sample after a gap (an interval longer than
+// ImuSource::max_gap) is a prediction only: the coning memory, the speed
+// window and the stationary window are cleared and no update is made in it;
+// a warning is logged.
+//
+// Sequence per IMU sample k (raw, after_gap):
+//   raw' = raw + raw_gyro_offset
+//   ekf.Predict(raw', after_gap)
+//   windows += raw'
+//   if update due and not after_gap:
+//       stationary ? ZUPT (+ ZIHR) : wheel-speed/NHC (or odometer/NHC)
+//   output epoch (every output_interval seconds)
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "wheelins/core/config.h"
+#include "wheelins/factors/zihr.h"
+#include "wheelins/ekf/ekf_options.h"
+#include "wheelins/ekf/error_state_ekf.h"
+#include "wheelins/ekf/initialization.h"
+#include "wheelins/ekf/stationary_detector.h"
+#include "wheelins/ekf/window_average.h"
+
+namespace wheelins {
+namespace ekf {
+
+// Counters of one kind of update.
+struct UpdateCounts {
+  std::int64_t attempted = 0;  // due and linearised
+  std::int64_t accepted = 0;
+  std::int64_t rejected = 0;   // by the chi-square gate (or S not PD)
+  std::int64_t degenerate = 0; // the model reported a degenerate geometry
+  double nis_sum = 0.0;        // over the accepted ones
+};
+
+struct FilterStats {
+  std::int64_t imu_samples = 0;     // samples processed (after initialisation)
+  std::int64_t gaps = 0;
+  double gap_time = 0.0;            // [s] summed over the gaps
+  double first_time = 0.0;
+  double last_time = 0.0;
+  UpdateCounts wheel;               // wheel speed (or odometer) + NHC
+  UpdateCounts zupt;
+  UpdateCounts zihr;
+  std::int64_t stationary_epochs = 0;  // update epochs found stationary
+  double distance = 0.0;            // travelled by the wheel centre / odometer point [m]
+  AlignmentResult alignment;
+};
+
+// The vehicle-side point of the estimate (the wheel centre for a Wheel-IMU,
+// the odometer point for a body IMU) and the vehicle attitude C_n_v.
+TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& errors,
+                             const ImuSample& corrected, const RunConfig& config, Mode mode);
+
+class WheelInsFilter {
+ public:
+  // Epoch callback: the filter after the epoch's prediction and update.
+  using EpochCallback = std::function<void(const WheelInsFilter&)>;
+
+  WheelInsFilter(const RunConfig& config, const EkfOptions& options);
+  ~WheelInsFilter();
+
+  // The odometer record (ODO/INS mode). Throws InputError when it is empty.
+  void SetOdometer(const OdoSeries& odo);
+  void SetEpochCallback(EpochCallback cb) { callback_ = std::move(cb); }
+
+  // Feeds one raw IMU sample (in time order). The first samples are
+  // buffered until the static period is covered (or, with a configured
+  // attitude and no static period, the first sample initialises at once).
+  void AddImu(const ImuSample& raw, bool after_gap = false);
+  // Ends the run. Throws InputError if the data ended before the filter
+  // could be initialised.
+  void Finish();
+
+  bool initialized() const { return initialized_; }
+  const ErrorStateEkf& ekf() const { return *ekf_; }
+  const FilterStats& stats() const { return stats_; }
+  const RunConfig& config() const { return config_; }
+  const EkfOptions& options() const { return options_; }
+  TrajectoryPoint Vehicle() const;
+  Vec3 VehiclePosition() const;  // p_n + C_n_b l^b
+
+ private:
+  void Initialize();
+  void Step(const ImuSample& raw, bool after_gap);
+  void WheelUpdate(double t);
+  void OdometerUpdate(double t);
+  void StationaryUpdate();
+  bool OdometerSpeed(double t, double* speed) const;
+  double CurrentSpeed(double t) const;
+  template <class Model>
+  bool ApplyModel(const Model& model, UpdateCounts* counts);
+  void Emit();
+  factors::ZihrModel ZihrFor() const;
+
+  RunConfig config_;
+  EkfOptions options_;
+  factors::ErrorStateLayout layout_;
+  std::unique_ptr<ErrorStateEkf> ekf_;
+  WindowAverage speed_window_;
+  StationaryDetector detector_;
+  UpdateScheduler scheduler_;
+  OdoSeries odo_;
+  mutable std::size_t odo_cursor_ = 0;
+  ImuSeries init_buffer_;
+  std::vector<bool> init_buffer_gaps_;
+  bool initialized_ = false;
+  double gate_[kMaxMeasurementDim + 1] = {};  // chi-square gate by dof
+  bool stationary_ = false;    // the last update epoch was stationary
+  double heading_held_ = 0.0;  // ZIHR heading held since the stop began
+  double next_output_ = 0.0;
+  Vec3 last_vehicle_p_ = Vec3::Zero();
+  EpochCallback callback_;
+  FilterStats stats_;
+};
+
+}  // namespace ekf
+}  // namespace wheelins

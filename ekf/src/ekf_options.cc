@@ -1,0 +1,77 @@
+// The `ekf:` configuration section; keys, units and defaults in
+// docs/config.md ("EKF") and ekf_options.h.
+#include "wheelins/ekf/ekf_options.h"
+
+#include "wheelins/ekf/chi_square.h"
+
+namespace wheelins {
+namespace ekf {
+namespace {
+constexpr double kMaxWindow = 1e4;        // [s]
+constexpr double kMaxRateDegPerSec = 1e3; // [deg/s]
+constexpr double kMaxAccel = 1e3;         // [m/s^2]
+constexpr double kMaxSpeed = 1e3;         // [m/s]
+constexpr double kMaxOffsetDegPerHour = 1e7;
+constexpr double kMaxStdConfig = 1e9;     // std in config units
+constexpr double kMinGateProbability = 0.5;
+constexpr double kMaxGateProbability = 1.0 - 1e-12;
+}  // namespace
+
+double EkfOptions::GateThreshold(int dof) const {
+  if (!gating) return 0.0;
+  return ChiSquareQuantile(dof, gate_probability);
+}
+
+std::string ModeName(Mode mode) { return mode == Mode::kWheelImu ? "wheel_imu" : "odo_ins"; }
+
+EkfOptions ReadEkfOptions(const ConfigReader& s) {
+  EkfOptions o;
+  o.mode = s.Choice("mode", "wheel_imu", {"wheel_imu", "odo_ins"}) == "wheel_imu" ? Mode::kWheelImu
+                                                                                 : Mode::kOdoIns;
+  o.state_dim = s.Integer("state_dim", factors::kFull, factors::kDimNav, factors::kFull);
+  if (!factors::ErrorStateLayout::IsValidDim(o.state_dim)) {
+    throw s.Error("state_dim", "must be 21, 15 or 9, got " + std::to_string(o.state_dim));
+  }
+  o.gating = s.Bool("gating", o.gating);
+  o.gate_probability =
+      s.Number("gate_probability", o.gate_probability, kMinGateProbability, kMaxGateProbability);
+  o.init_gyro_bias = s.Bool("init_gyro_bias", o.init_gyro_bias);
+  o.raw_gyro_offset = s.Vector3("raw_gyro_offset", Vec3::Zero(), -kMaxOffsetDegPerHour,
+                                kMaxOffsetDegPerHour) *
+                      kDegPerHourToRadPerSec;
+
+  const ConfigReader init = s.Child("initial_std");
+  if (init.Has("gyro_bias")) {
+    o.init_gyro_bias_std = init.Number("gyro_bias", 0.0, kMaxStdConfig) * kDegPerHourToRadPerSec;
+  }
+  if (init.Has("accel_bias")) {
+    o.init_accel_bias_std = init.Number("accel_bias", 0.0, kMaxStdConfig) * kMilliGalToMPerSec2;
+  }
+  if (init.Has("gyro_scale")) {
+    o.init_gyro_scale_std = init.Number("gyro_scale", 0.0, kMaxStdConfig) * kPpm;
+  }
+  if (init.Has("accel_scale")) {
+    o.init_accel_scale_std = init.Number("accel_scale", 0.0, kMaxStdConfig) * kPpm;
+  }
+
+  const ConfigReader st = s.Child("stationary");
+  o.stationary.enabled = st.Bool("enabled", o.stationary.enabled);
+  o.stationary.window = st.Number("window", o.stationary.window, 0.0, kMaxWindow);
+  o.stationary.gyro_rms_max =
+      st.Number("gyro_rms_max", o.stationary.gyro_rms_max * kRadToDeg, 0.0, kMaxRateDegPerSec) *
+      kDegToRad;
+  o.stationary.accel_std_max =
+      st.Number("accel_std_max", o.stationary.accel_std_max, 0.0, kMaxAccel);
+  o.stationary.speed_max = st.Number("speed_max", o.stationary.speed_max, 0.0, kMaxSpeed);
+  o.zupt = st.Bool("zupt", o.zupt);
+  o.zupt_std = st.Number("zupt_std", o.zupt_std, 1e-6, kMaxSpeed);
+  o.zihr = st.Bool("zihr", o.zihr);
+  o.zihr_std =
+      st.Number("zihr_std", o.zihr_std * kRadToDeg, 1e-9, kMaxRateDegPerSec) * kDegToRad;
+
+  o.output_interval = s.Number("output_interval", o.output_interval, 0.0, kMaxWindow);
+  return o;
+}
+
+}  // namespace ekf
+}  // namespace wheelins

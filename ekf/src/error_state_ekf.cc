@@ -1,0 +1,209 @@
+// The EKF core; the equations and the discretisation are in error_state_ekf.h.
+#include "wheelins/ekf/error_state_ekf.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <cmath>
+
+namespace wheelins {
+namespace ekf {
+
+using factors::kAtt;
+using factors::kBa;
+using factors::kBg;
+using factors::kPos;
+using factors::kSa;
+using factors::kSg;
+using factors::kVel;
+
+namespace {
+constexpr int kBlock = 3;
+// Floor for a variance that rounding drove to <= 0 after an update.
+constexpr double kVarianceFloor = 1e-30;
+}  // namespace
+
+ErrorStateEkf::ErrorStateEkf(const MechanizationOptions& mechanization, const ImuNoise& noise,
+                             const factors::ErrorStateLayout& layout)
+    : mech_(mechanization), noise_(noise), layout_(layout) {}
+
+void ErrorStateEkf::Initialize(const NavState& nav, const ImuErrors& errors,
+                               const InitialStd& std) {
+  Covariance P0 = Covariance::Zero();
+  auto set = [&P0](int index, const Vec3& sigma) {
+    P0.block<kBlock, kBlock>(index, index) = sigma.cwiseAbs2().asDiagonal();
+  };
+  set(kPos, std.position);
+  set(kVel, std.velocity);
+  set(kAtt, std.attitude);
+  set(kBg, std.gyro_bias);
+  set(kBa, std.accel_bias);
+  set(kSg, std.gyro_scale);
+  set(kSa, std.accel_scale);
+  Initialize(nav, errors, P0);
+}
+
+void ErrorStateEkf::Initialize(const NavState& nav, const ImuErrors& errors,
+                               const Covariance& P0) {
+  nav_ = nav;
+  errors_ = errors;
+  P_ = 0.5 * (P0 + P0.transpose());
+  ZeroOutsideLayout();
+  mech_.Reset();
+  corrected_ = ImuSample();
+  corrected_.t = nav.t;
+}
+
+void ErrorStateEkf::ZeroOutsideLayout() {
+  const int n = layout_.dim;
+  if (n >= kStateMax) return;
+  P_.bottomRows(kStateMax - n).setZero();
+  P_.rightCols(kStateMax - n).setZero();
+}
+
+void ErrorStateEkf::Predict(const ImuSample& raw, bool after_gap) {
+  if (after_gap) mech_.Reset();
+  const double dt = raw.t - nav_.t;
+  corrected_ = errors_.Correct(raw);
+  const Mat3 C_n_b_prev = nav_.C_n_b();  // start of the interval
+  mech_.Propagate(corrected_, &nav_);
+  if (!(dt > 0.0)) return;
+  // Mid-interval attitude (header): a wheel turns 0.08-0.2 rad per sample.
+  const Mat3 C_n_b_mid = 0.5 * (C_n_b_prev + nav_.C_n_b());
+  PropagateCovariance(C_n_b_mid, corrected_.accel, corrected_.gyro, dt);
+}
+
+void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, const Vec3& w_b,
+                                        double dt) {
+  // Non-zero blocks of F (correction convention, header comment):
+  //   F(pos,vel) = I
+  //   F(vel,att) = -(f^n x)      F(vel,ba) = -C Da   F(vel,sa) = -C diag(f^b) Da
+  //   F(att,bg)  = -C Dg         F(att,sg) = -C diag(w^b) Dg
+  //   (Dg = diag(1 / (1 + s_g_hat)), Da = diag(1 / (1 + s_a_hat)))
+  //   F(x,x)     = -I / T        for x in bg, ba, sg, sa.
+  const bool bias = layout_.has_bias;
+  const bool scale = layout_.has_scale;
+  // The 1 / (1 + s_hat) factors: d(corrected)/d(b) = -1/(1+s), d/d(s) =
+  // -corrected/(1+s) (ImuErrors::Correct), dropped by the paper (s ~ 1e-3).
+  const Vec3 inv_sg = (Vec3::Ones() + errors_.sg).cwiseInverse();
+  const Vec3 inv_sa = (Vec3::Ones() + errors_.sa).cwiseInverse();
+  const Mat3 F_va = -Skew<double>(C_n_b * f_b);
+  const Mat3 F_vba = -C_n_b * inv_sa.asDiagonal();
+  const Mat3 F_vsa = -C_n_b * f_b.cwiseProduct(inv_sa).asDiagonal();
+  const Mat3 F_abg = -C_n_b * inv_sg.asDiagonal();
+  const Mat3 F_asg = -C_n_b * w_b.cwiseProduct(inv_sg).asDiagonal();
+  const double T = noise_.corr_time;
+  const double gm_decay = std::exp(-dt / T);  // exact Phi of each GM block
+  const int n = layout_.dim;
+
+  // Row operations: P <- Phi P. Each new row block uses only old rows below
+  // it, so the order pos, vel, att, then the GM rows is safe in place.
+  auto rows = [this, n](int index) { return P_.block(index, 0, kBlock, n); };
+  rows(kPos) += dt * rows(kVel);
+  {
+    Eigen::Matrix<double, kBlock, Eigen::Dynamic, 0, kBlock, kStateMax> d = F_va * rows(kAtt);
+    if (bias) d.noalias() += F_vba * rows(kBa);
+    if (scale) d.noalias() += F_vsa * rows(kSa);
+    rows(kVel) += dt * d;
+  }
+  if (bias) {
+    Eigen::Matrix<double, kBlock, Eigen::Dynamic, 0, kBlock, kStateMax> d = F_abg * rows(kBg);
+    if (scale) d.noalias() += F_asg * rows(kSg);
+    rows(kAtt) += dt * d;
+  }
+  if (bias) {
+    rows(kBg) *= gm_decay;
+    rows(kBa) *= gm_decay;
+  }
+  if (scale) {
+    rows(kSg) *= gm_decay;
+    rows(kSa) *= gm_decay;
+  }
+
+  // Column operations: P <- P Phi^T (the transposed blocks).
+  auto cols = [this, n](int index) { return P_.block(0, index, n, kBlock); };
+  cols(kPos) += dt * cols(kVel);
+  {
+    Eigen::Matrix<double, Eigen::Dynamic, kBlock, 0, kStateMax, kBlock> d =
+        cols(kAtt) * F_va.transpose();
+    if (bias) d.noalias() += cols(kBa) * F_vba.transpose();
+    if (scale) d.noalias() += cols(kSa) * F_vsa.transpose();
+    cols(kVel) += dt * d;
+  }
+  if (bias) {
+    Eigen::Matrix<double, Eigen::Dynamic, kBlock, 0, kStateMax, kBlock> d =
+        cols(kBg) * F_abg.transpose();
+    if (scale) d.noalias() += cols(kSg) * F_asg.transpose();
+    cols(kAtt) += dt * d;
+  }
+  if (bias) {
+    cols(kBg) *= gm_decay;
+    cols(kBa) *= gm_decay;
+  }
+  if (scale) {
+    cols(kSg) *= gm_decay;
+    cols(kSa) *= gm_decay;
+  }
+
+  // Q_d = G q G^T dt (diagonal blocks only, see the header).
+  const double q_vel = noise_.vrw * noise_.vrw * dt;
+  const double q_att = noise_.arw * noise_.arw * dt;
+  const double gm_factor = 1.0 - std::exp(-2.0 * dt / T);
+  for (int i = 0; i < kBlock; ++i) {
+    P_(kVel + i, kVel + i) += q_vel;
+    P_(kAtt + i, kAtt + i) += q_att;
+    if (bias) {
+      P_(kBg + i, kBg + i) += noise_.gb_std * noise_.gb_std * gm_factor;
+      P_(kBa + i, kBa + i) += noise_.ab_std * noise_.ab_std * gm_factor;
+    }
+    if (scale) {
+      P_(kSg + i, kSg + i) += noise_.gs_std * noise_.gs_std * gm_factor;
+      P_(kSa + i, kSa + i) += noise_.as_std * noise_.as_std * gm_factor;
+    }
+  }
+}
+
+UpdateResult ErrorStateEkf::Update(const MeasVector& r, const MeasJacobian& H_in,
+                                   const MeasCovariance& R, double gate) {
+  UpdateResult result;
+  result.threshold = gate;
+  const int m = static_cast<int>(r.size());
+  const int n = layout_.dim;
+  MeasJacobian H = MeasJacobian::Zero(m, kStateMax);
+  H.leftCols(n) = H_in.leftCols(n);
+
+  const Eigen::Matrix<double, kStateMax, Eigen::Dynamic, 0, kStateMax, kMaxMeasurementDim> PHt =
+      P_ * H.transpose();
+  MeasCovariance S = H * PHt + R;
+  S = 0.5 * (S + S.transpose()).eval();
+  const Eigen::LLT<MeasCovariance> llt(S);
+  if (llt.info() != Eigen::Success) return result;  // not positive definite: reject
+  result.nis = r.dot(llt.solve(r));
+  if (gate > 0.0 && !(result.nis <= gate)) return result;
+
+  // K = P H^T S^-1 (S symmetric: K^T = S^-1 H P).
+  const Eigen::Matrix<double, kStateMax, Eigen::Dynamic, 0, kStateMax, kMaxMeasurementDim> K =
+      llt.solve(PHt.transpose()).transpose();
+  const StateVector dx = -K * r;
+  Covariance IKH = Covariance::Identity();
+  IKH.noalias() -= K * H;
+  Covariance P_new = IKH * P_ * IKH.transpose();
+  P_new.noalias() += K * R * K.transpose();
+  P_ = 0.5 * (P_new + P_new.transpose());
+  ZeroOutsideLayout();
+  bool repaired = false;
+  for (int i = 0; i < n; ++i) {
+    if (!(P_(i, i) > 0.0)) {
+      P_(i, i) = kVarianceFloor;
+      repaired = true;
+    }
+  }
+  if (repaired) ++covariance_repairs_;
+
+  const Eigen::VectorXd dx_layout = dx.head(n);
+  factors::ApplyCorrection(dx_layout, layout_, &nav_, &errors_);
+  result.accepted = true;
+  return result;
+}
+
+}  // namespace ekf
+}  // namespace wheelins

@@ -1,0 +1,124 @@
+// Initial alignment; the equations are in initialization.h.
+#include "wheelins/ekf/initialization.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "wheelins/core/error.h"
+
+namespace wheelins {
+namespace ekf {
+namespace {
+// An axis within ~0.06 deg of the vertical has no usable heading.
+constexpr double kMinHorizontalNorm = 1e-3;
+}  // namespace
+
+Vec3 TiltFromSpecificForce(const Vec3& f_b) {
+  const double pitch = std::atan2(f_b.x(), std::hypot(f_b.y(), f_b.z()));
+  const double roll = std::atan2(-f_b.y(), -f_b.z());
+  return Vec3(roll, pitch, 0.0);
+}
+
+double YawForVehicleHeading(double roll, double pitch, double psi_v, const Vec3& axis_b,
+                            double axis_heading_offset) {
+  const Vec3 a = Ry(pitch) * Rx(roll) * axis_b;
+  if (std::hypot(a.x(), a.y()) < kMinHorizontalNorm) {
+    throw std::domain_error("the heading axis is vertical");
+  }
+  return WrapPi(psi_v + axis_heading_offset - std::atan2(a.y(), a.x()));
+}
+
+double VehicleHeadingOf(const Mat3& C_n_b, const Vec3& axis_b, double axis_heading_offset) {
+  const Vec3 a = C_n_b * axis_b;
+  return WrapPi(std::atan2(a.y(), a.x()) - axis_heading_offset);
+}
+
+void HeadingAxis(const RunConfig& config, Mode mode, Vec3* axis_b, double* offset) {
+  if (mode == Mode::kWheelImu) {
+    // The axle; its heading is the vehicle heading + AxleYaw (model_util.h).
+    *axis_b = config.installation.axle_b();
+    *offset = AxleYaw(config.installation.axle);
+  } else {
+    *axis_b = config.body.C_v_b.transpose() * Vec3::UnitX();
+    *offset = 0.0;
+  }
+}
+
+AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSeries& samples) {
+  AlignmentResult out;
+  const InitialConditions& init = config.initial;
+  const std::string& file = config.config_path;
+  if (samples.empty()) throw InputError(config.imu.path, "", "no IMU samples to initialise from");
+  const double t0 = samples.front().t;
+  out.nav.t = t0;
+  out.nav.p_n = init.position_n;
+  out.nav.v_n = Vec3::Zero();
+
+  if (init.static_duration > 0.0) {
+    double span = 0.0;
+    Vec3 sum_f = Vec3::Zero();
+    Vec3 sum_w = Vec3::Zero();
+    for (const ImuSample& s : samples) {
+      if (s.t > t0 + init.static_duration) break;
+      if (!(s.dt > 0.0)) continue;
+      sum_f += s.accel * s.dt;
+      sum_w += s.gyro * s.dt;
+      span += s.dt;
+      ++out.static_samples;
+    }
+    if (!(span > 0.0)) {
+      throw InputError(file, "key initial.static_duration",
+                       "the static period holds no IMU interval (data start " +
+                           std::to_string(t0) + " s)");
+    }
+    out.mean_accel = sum_f / span;
+    out.mean_gyro = sum_w / span;
+    out.from_static = true;
+  }
+
+  Vec3 rpy;
+  if (init.attitude_rpy) {
+    rpy = *init.attitude_rpy;
+    out.attitude_from_config = true;
+  } else {
+    if (!out.from_static) {
+      throw InputError(file, "key initial.static_duration",
+                       "no initial attitude: configure initial.attitude (roll, pitch, yaw) or a "
+                       "static period initial.static_duration > 0 at the start of the data");
+    }
+    if (!(out.mean_accel.norm() > 0.5 * config.mechanization.gravity)) {
+      throw InputError(file, "key initial.static_duration",
+                       "mean specific force over the static period is " +
+                           std::to_string(out.mean_accel.norm()) +
+                           " m/s^2, not gravity: the data does not start at rest");
+    }
+    rpy = TiltFromSpecificForce(out.mean_accel);
+    if (init.vehicle_heading) {
+      Vec3 axis;
+      double offset = 0.0;
+      HeadingAxis(config, mode, &axis, &offset);
+      try {
+        rpy.z() = YawForVehicleHeading(rpy.x(), rpy.y(), *init.vehicle_heading, axis, offset);
+      } catch (const std::domain_error&) {
+        throw InputError(file, "key initial.vehicle_heading",
+                         "the vehicle axis used for the heading is vertical at the start; "
+                         "configure initial.attitude instead");
+      }
+    } else if (config.original_layout) {
+      rpy.z() = 0.0;  // the original program's initial Euler angles are 0
+    } else {
+      throw InputError(file, "key initial.vehicle_heading",
+                       "no initial heading: configure initial.vehicle_heading or "
+                       "initial.attitude");
+    }
+  }
+  out.nav.q_n_b = QuatFromEuler(rpy);
+  if (out.from_static) {
+    const Vec3 w_ie_b = out.nav.C_n_b().transpose() * config.mechanization.omega_ie_n();
+    out.errors.bg = out.mean_gyro - w_ie_b;
+  }
+  return out;
+}
+
+}  // namespace ekf
+}  // namespace wheelins

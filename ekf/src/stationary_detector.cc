@@ -1,0 +1,72 @@
+// Stationary detector; see stationary_detector.h.
+#include "wheelins/ekf/stationary_detector.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace wheelins {
+namespace ekf {
+namespace {
+constexpr int kResumEvery = 4096;
+}  // namespace
+
+void StationaryDetector::Add(const ImuSample& raw) {
+  if (!options_.enabled || !(raw.dt > 0.0)) return;
+  const double dt = raw.dt;
+  items_.push_back(raw);
+  span_ += dt;
+  sum_w2_ += raw.gyro.squaredNorm() * dt;
+  sum_f_ += raw.accel * dt;
+  sum_f2_ += raw.accel.cwiseAbs2() * dt;
+  last_dt_ = dt;
+  while (!items_.empty() && span_ - items_.front().dt >= options_.window - 0.5 * dt) {
+    const ImuSample& s = items_.front();
+    span_ -= s.dt;
+    sum_w2_ -= s.gyro.squaredNorm() * s.dt;
+    sum_f_ -= s.accel * s.dt;
+    sum_f2_ -= s.accel.cwiseAbs2() * s.dt;
+    items_.pop_front();
+  }
+  if (++adds_since_resum_ >= kResumEvery) {
+    adds_since_resum_ = 0;
+    span_ = 0.0;
+    sum_w2_ = 0.0;
+    sum_f_.setZero();
+    sum_f2_.setZero();
+    for (const ImuSample& s : items_) {
+      span_ += s.dt;
+      sum_w2_ += s.gyro.squaredNorm() * s.dt;
+      sum_f_ += s.accel * s.dt;
+      sum_f2_ += s.accel.cwiseAbs2() * s.dt;
+    }
+  }
+}
+
+void StationaryDetector::Clear() {
+  items_.clear();
+  span_ = 0.0;
+  sum_w2_ = 0.0;
+  sum_f_.setZero();
+  sum_f2_.setZero();
+}
+
+double StationaryDetector::GyroRms() const {
+  return span_ > 0.0 ? std::sqrt(std::max(0.0, sum_w2_ / span_)) : 0.0;
+}
+
+double StationaryDetector::AccelStdMax() const {
+  if (!(span_ > 0.0)) return 0.0;
+  const Vec3 mean = sum_f_ / span_;
+  const Vec3 var = (sum_f2_ / span_ - mean.cwiseAbs2()).cwiseMax(0.0);
+  return std::sqrt(var.maxCoeff());
+}
+
+bool StationaryDetector::Stationary(double speed) const {
+  if (!options_.enabled || items_.empty()) return false;
+  if (span_ < options_.window - 0.5 * last_dt_) return false;
+  return GyroRms() < options_.gyro_rms_max && AccelStdMax() < options_.accel_std_max &&
+         std::abs(speed) < options_.speed_max;
+}
+
+}  // namespace ekf
+}  // namespace wheelins

@@ -1,0 +1,321 @@
+// The Wheel-INS EKF driver; the sequence is in wheel_ins_filter.h.
+#include "wheelins/ekf/wheel_ins_filter.h"
+
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "wheelins/core/error.h"
+#include "wheelins/factors/error_state.h"
+#include "wheelins/factors/model_util.h"
+#include "wheelins/factors/odo_nhc.h"
+#include "wheelins/factors/wheel_nhc.h"
+#include "wheelins/factors/zihr.h"
+#include "wheelins/factors/zupt.h"
+
+namespace wheelins {
+namespace ekf {
+namespace {
+
+// The original Wheel-INS layout has no static-period key: roll and pitch
+// (and the gyro bias) come from the first second of data.
+constexpr double kOriginalAlignmentDuration = 1.0;  // [s]
+// Floor of the initial gyro-bias std after a static alignment.
+constexpr double kStaticGyroBiasStdFloor = 1.0 * kDegPerHourToRadPerSec;
+// Output epochs are due at multiples of output_interval on the data clock.
+constexpr double kOutputTimeTolerance = 1e-9;  // [s]
+
+Vec3 Or(double configured, double fallback) {
+  return Vec3::Constant(configured >= 0.0 ? configured : fallback);
+}
+
+}  // namespace
+
+TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& /*errors*/,
+                             const ImuSample& corrected, const RunConfig& config, Mode mode) {
+  TrajectoryPoint p;
+  p.t = nav.t;
+  const Mat3 C_n_b = nav.C_n_b();
+  const Vec3 omega_nb_b = corrected.gyro - C_n_b.transpose() * config.mechanization.omega_ie_n();
+  const Vec3& l_b = mode == Mode::kWheelImu ? config.installation.lever_arm_b
+                                            : config.body.lever_arm_b;
+  p.p_n = nav.p_n + C_n_b * l_b;
+  p.v_n = nav.v_n + C_n_b * omega_nb_b.cross(l_b);
+  Mat3 C_n_v = Mat3::Identity();
+  if (mode == Mode::kWheelImu) {
+    if (!factors::LevelVehicleFromAxle<double>(C_n_b, config.installation.C_w_b(),
+                                               config.installation.axle, &C_n_v)) {
+      C_n_v = Mat3::Identity();  // vertical axle: no heading (never while rolling)
+    }
+  } else {
+    C_n_v = C_n_b * config.body.C_v_b.transpose();
+  }
+  p.q_n_x = Quat(C_n_v).normalized();
+  return p;
+}
+
+WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& options)
+    : config_(config),
+      options_(options),
+      layout_(factors::ErrorStateLayout::FromDim(options.state_dim)),
+      speed_window_(config.speed_window),
+      detector_(options.stationary),
+      scheduler_(config.update_interval) {
+  if (config_.original_layout && !config_.initial.attitude_rpy &&
+      config_.initial.static_duration <= 0.0) {
+    config_.initial.static_duration = kOriginalAlignmentDuration;
+  }
+  ekf_ = std::make_unique<ErrorStateEkf>(config_.mechanization, config_.imu_noise, layout_);
+  for (int m = 1; m <= kMaxMeasurementDim; ++m) gate_[m] = options_.GateThreshold(m);
+}
+
+WheelInsFilter::~WheelInsFilter() = default;
+
+void WheelInsFilter::SetOdometer(const OdoSeries& odo) {
+  if (odo.empty()) {
+    throw InputError(config_.odometer_path, "", "the odometer record is empty (ODO/INS mode)");
+  }
+  odo_ = odo;
+  odo_cursor_ = 0;
+}
+
+void WheelInsFilter::AddImu(const ImuSample& raw_in, bool after_gap) {
+  ImuSample raw = raw_in;
+  raw.gyro += options_.raw_gyro_offset;
+  if (initialized_) {
+    Step(raw, after_gap);
+    return;
+  }
+  init_buffer_.push_back(raw);
+  init_buffer_gaps_.push_back(after_gap);
+  const double t0 = init_buffer_.front().t;
+  const double need = config_.initial.static_duration;
+  if (raw.t >= t0 + need) Initialize();
+}
+
+void WheelInsFilter::Finish() {
+  if (!initialized_) {
+    if (init_buffer_.empty()) {
+      throw InputError(config_.imu.path, "", "no IMU samples");
+    }
+    throw InputError(config_.config_path, "key initial.static_duration",
+                     "the data (" + std::to_string(init_buffer_.back().t - init_buffer_.front().t) +
+                         " s) ends before the static period of " +
+                         std::to_string(config_.initial.static_duration) + " s is covered");
+  }
+  LOG(INFO) << "EKF: " << stats_.imu_samples << " samples, wheel/odometer updates "
+            << stats_.wheel.accepted << " accepted / " << stats_.wheel.rejected
+            << " rejected by the chi-square gate, ZUPT " << stats_.zupt.accepted << " / "
+            << stats_.zupt.rejected << ", ZIHR " << stats_.zihr.accepted << " / "
+            << stats_.zihr.rejected << ", gaps " << stats_.gaps;
+}
+
+void WheelInsFilter::Initialize() {
+  Mode mode = options_.mode;
+  stats_.alignment = InitialAlignment(config_, mode, init_buffer_);
+  ImuErrors errors = stats_.alignment.errors;
+  if (!options_.init_gyro_bias) errors.bg.setZero();
+  const ImuNoise& n = config_.imu_noise;
+  InitialStd sd;
+  sd.position = config_.initial.position_std;
+  sd.velocity = config_.initial.velocity_std;
+  // attitude_std is given as roll, pitch, yaw; phi is resolved in n: the
+  // yaw std goes to the vertical axis, roll/pitch to the horizontal ones
+  // (the larger of the two on both, as the heading of the IMU is unknown).
+  const double tilt_std = std::max(config_.initial.attitude_std.x(), config_.initial.attitude_std.y());
+  sd.attitude = Vec3(tilt_std, tilt_std, config_.initial.attitude_std.z());
+  sd.gyro_bias = Or(options_.init_gyro_bias_std, n.gb_std);
+  if (stats_.alignment.from_static && options_.init_gyro_bias &&
+      options_.init_gyro_bias_std < 0.0) {
+    const double static_std =
+        n.arw / std::sqrt(std::max(config_.initial.static_duration, 1e-3));
+    sd.gyro_bias = Vec3::Constant(std::max(static_std, kStaticGyroBiasStdFloor));
+  }
+  sd.accel_bias = Or(options_.init_accel_bias_std, n.ab_std);
+  sd.gyro_scale = Or(options_.init_gyro_scale_std, n.gs_std);
+  sd.accel_scale = Or(options_.init_accel_scale_std, n.as_std);
+  ekf_->Initialize(stats_.alignment.nav, errors, sd);
+  initialized_ = true;
+  stats_.first_time = stats_.alignment.nav.t;
+  stats_.last_time = stats_.first_time;
+  scheduler_.Start(stats_.first_time);
+  next_output_ = stats_.first_time;
+  last_vehicle_p_ = VehiclePosition();
+  LOG(INFO) << "EKF initialised at t = " << stats_.first_time << " s ("
+            << (stats_.alignment.attitude_from_config ? "configured attitude" : "static alignment")
+            << ", rpy [deg] " << (EulerFromQuat(stats_.alignment.nav.q_n_b) * kRadToDeg).transpose()
+            << ", gyro bias [deg/h] " << (errors.bg / kDegPerHourToRadPerSec).transpose() << ")";
+  Emit();  // the initial epoch
+  // Replay the buffered samples after the first (its interval lies before t0).
+  ImuSeries buffer;
+  buffer.swap(init_buffer_);
+  std::vector<bool> gaps;
+  gaps.swap(init_buffer_gaps_);
+  for (std::size_t i = 1; i < buffer.size(); ++i) Step(buffer[i], gaps[i]);
+}
+
+Vec3 WheelInsFilter::VehiclePosition() const {
+  const Vec3& l_b = options_.mode == Mode::kWheelImu ? config_.installation.lever_arm_b
+                                                     : config_.body.lever_arm_b;
+  return ekf_->nav().p_n + ekf_->nav().C_n_b() * l_b;
+}
+
+TrajectoryPoint WheelInsFilter::Vehicle() const {
+  return VehiclePoint(ekf_->nav(), ekf_->errors(), ekf_->corrected(), config_, options_.mode);
+}
+
+bool WheelInsFilter::OdometerSpeed(double t, double* speed) const {
+  if (odo_.empty() || t < odo_.front().t || t > odo_.back().t) return false;
+  while (odo_cursor_ + 1 < odo_.size() && odo_[odo_cursor_ + 1].t < t) ++odo_cursor_;
+  while (odo_cursor_ > 0 && odo_[odo_cursor_].t > t) --odo_cursor_;
+  const OdoSample& a = odo_[odo_cursor_];
+  if (odo_cursor_ + 1 >= odo_.size()) {
+    *speed = a.speed;
+    return true;
+  }
+  const OdoSample& b = odo_[odo_cursor_ + 1];
+  const double w = (t - a.t) / (b.t - a.t);
+  *speed = a.speed + w * (b.speed - a.speed);
+  return true;
+}
+
+double WheelInsFilter::CurrentSpeed(double t) const {
+  if (options_.mode == Mode::kOdoIns) {
+    double s = 0.0;
+    return OdometerSpeed(t, &s) ? s : 0.0;
+  }
+  const ImuSample avg = [&] {
+    ImuSample s;
+    s.gyro = speed_window_.Mean();
+    return ekf_->errors().Correct(s);
+  }();
+  return config_.installation.WheelSpeed(avg.gyro);
+}
+
+void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
+  ekf_->Predict(raw, after_gap);
+  ++stats_.imu_samples;
+  stats_.last_time = raw.t;
+  if (after_gap) {
+    ++stats_.gaps;
+    stats_.gap_time += raw.dt;
+    LOG(WARNING) << "IMU gap of " << raw.dt << " s before t = " << raw.t
+                 << " s: prediction only across it, windows cleared";
+    speed_window_.Clear();
+    detector_.Clear();
+    stationary_ = false;
+    scheduler_.Mark(raw.t);
+  } else {
+    speed_window_.Add(raw.t, raw.dt, raw.gyro);
+    detector_.Add(raw);
+    if (scheduler_.Due(raw.t)) {
+      const double speed = CurrentSpeed(raw.t);
+      const bool stationary = (options_.zupt || options_.zihr) && detector_.Stationary(speed);
+      if (stationary) {
+        ++stats_.stationary_epochs;
+        StationaryUpdate();
+        scheduler_.Mark(raw.t);
+      } else {
+        stationary_ = false;
+        if (options_.mode == Mode::kOdoIns) {
+          OdometerUpdate(raw.t);
+          scheduler_.Mark(raw.t);
+        } else if (speed_window_.Full()) {
+          WheelUpdate(raw.t);
+          scheduler_.Mark(raw.t);
+        }
+      }
+    }
+  }
+  const Vec3 p = VehiclePosition();
+  stats_.distance += (p - last_vehicle_p_).norm();
+  last_vehicle_p_ = p;
+  if (options_.output_interval <= 0.0) {
+    Emit();
+  } else if (raw.t >= next_output_ - kOutputTimeTolerance) {
+    Emit();
+    while (next_output_ <= raw.t + kOutputTimeTolerance) next_output_ += options_.output_interval;
+  }
+}
+
+template <class Model>
+bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts) {
+  constexpr int kM = Model::kResidualDim;
+  factors::ResidualVector<Model> r;
+  factors::StateJacobian<Model> H;
+  if (!factors::Linearize(model, ekf_->nav(), ekf_->errors(), config_.installation, layout_, &r,
+                          &H)) {
+    ++counts->degenerate;
+    return false;
+  }
+  ++counts->attempted;
+  const Eigen::Matrix<double, kM, kM> L = model.SqrtInformation();
+  const Eigen::Matrix<double, kM, kM> R = (L.transpose() * L).inverse();
+  MeasJacobian Hm = MeasJacobian::Zero(kM, kStateMax);
+  Hm.leftCols(layout_.dim) = H;
+  const UpdateResult res = ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), gate_[kM]);
+  if (res.accepted) {
+    ++counts->accepted;
+    counts->nis_sum += res.nis;
+  } else {
+    ++counts->rejected;
+  }
+  return res.accepted;
+}
+
+void WheelInsFilter::WheelUpdate(double /*t*/) {
+  factors::WheelNhcModel m;
+  m.gyro_raw_b = speed_window_.Mean();
+  m.omega_ie_n = config_.mechanization.omega_ie_n();
+  m.sigma_speed = config_.wheel_speed_std.x();
+  m.sigma_lateral = config_.wheel_speed_std.y();
+  m.sigma_vertical = config_.wheel_speed_std.z();
+  ApplyModel(m, &stats_.wheel);
+}
+
+void WheelInsFilter::OdometerUpdate(double t) {
+  factors::OdoNhcModel m;
+  if (!OdometerSpeed(t, &m.speed)) return;  // outside the odometer record
+  m.gyro_raw_b = speed_window_.Mean();
+  m.omega_ie_n = config_.mechanization.omega_ie_n();
+  m.body = config_.body;
+  m.sigma_speed = config_.wheel_speed_std.x();
+  m.sigma_lateral = config_.wheel_speed_std.y();
+  m.sigma_vertical = config_.wheel_speed_std.z();
+  ApplyModel(m, &stats_.wheel);
+}
+
+factors::ZihrModel WheelInsFilter::ZihrFor() const {
+  factors::ZihrModel m;
+  if (options_.mode == Mode::kWheelImu) {
+    m.direction = factors::ZihrModel::Direction::kAxle;
+  } else {
+    m.direction = factors::ZihrModel::Direction::kFixed;
+    m.direction_b = config_.body.C_v_b.transpose() * Vec3::UnitX();
+  }
+  m.sigma = options_.zihr_std;
+  return m;
+}
+
+void WheelInsFilter::StationaryUpdate() {
+  if (options_.zupt) {
+    factors::ZuptModel m;
+    m.sigma = options_.zupt_std;
+    ApplyModel(m, &stats_.zupt);
+  }
+  if (options_.zihr) {
+    factors::ZihrModel m = ZihrFor();
+    if (!stationary_) heading_held_ = m.HeadingOfDirection(ekf_->nav(), config_.installation);
+    m.heading_held = heading_held_;
+    ApplyModel(m, &stats_.zihr);
+  }
+  stationary_ = true;
+}
+
+void WheelInsFilter::Emit() {
+  if (callback_) callback_(*this);
+}
+
+}  // namespace ekf
+}  // namespace wheelins

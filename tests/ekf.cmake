@@ -1,0 +1,2 @@
+# Area "ekf": the Wheel-INS error-state EKF (ekf/).
+wheelins_test(test_ekf_core SOURCES test_ekf_core.cc DEPS ekf)
