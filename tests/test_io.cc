@@ -146,6 +146,24 @@ TEST(ImuBinary, ReadsTheCommittedFixture) {
   EXPECT_TRUE(d.gaps.empty());
 }
 
+// The original Wheel-INS config fixture drives ReadImu end to end.
+TEST(ImuBinary, ReadThroughTheOriginalConfig) {
+  const RunConfig cfg = LoadRunConfig(kDataDir + "/wheelins_original_robot.yaml");
+  const ImuData d = ReadImu(cfg.imu);
+  ASSERT_EQ(d.samples.size(), static_cast<std::size_t>(kSmallRecords));
+  EXPECT_DOUBLE_EQ(d.samples.back().t, SmallRecord(kSmallRecords - 1).t);
+}
+
+TEST(ImuText, ManyGapsAreAllReported) {
+  TempDir dir;
+  ImuSeries s = RampSeries(100, 0.0, 0.005);
+  for (std::size_t i = 0; i < s.size(); ++i) s[i].t += 0.5 * (i / 4);  // a gap every 4 samples
+  const std::string path = dir.Write("gaps.txt", ImuText(s));
+  const ImuData d = ReadImu(TextSource(path));
+  EXPECT_EQ(d.gaps.size(), 24u);
+  for (const ImuGap& g : d.gaps) EXPECT_EQ(g.index % 4, 0u);
+}
+
 TEST(ImuBinary, RoundTripIsExact) {
   TempDir dir;
   const ImuSeries s = RampSeries(1000, 353650.005, 0.005);

@@ -13,6 +13,9 @@ namespace wheelins {
 
 namespace {
 
+// Gaps logged one by one; beyond, one summary line.
+constexpr std::size_t kMaxGapWarnings = 10;
+
 std::string Num(double v) {
   std::ostringstream os;
   os.precision(17);
@@ -115,11 +118,17 @@ ImuData ValidateImu(const std::string& file, ImuSeries samples, const ImuCheckOp
       gap.t_begin = samples[i - 1].t;
       gap.t_end = samples[i].t;
       data.gaps.push_back(gap);
+      if (data.gaps.size() > kMaxGapWarnings) continue;  // summarised below
       LOG(WARNING) << file << ": " << where(i) << ": gap of " << gap.length() << " s from t = "
                    << Num(gap.t_begin) << " s to t = " << Num(gap.t_end)
                    << " s (longer than max_gap " << options.max_gap
                    << " s): prediction only across it";
     }
+  }
+  if (data.gaps.size() > kMaxGapWarnings) {
+    LOG(WARNING) << file << ": " << data.gaps.size() << " gaps longer than max_gap "
+                 << options.max_gap << " s in total (the first " << kMaxGapWarnings
+                 << " were listed)";
   }
   data.samples = std::move(samples);
   return data;
