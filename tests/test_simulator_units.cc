@@ -359,3 +359,45 @@ TEST(Kml, BadFilesAreInputErrors) {
 
 }  // namespace
 }  // namespace wheelins::simulator
+
+namespace wheelins::simulator {
+namespace {
+
+TEST(ProceduralRoutes, CircleKeepsItsCentreAndFigureEightItsLobes) {
+  SimulationConfig c = LoadSimulationConfig(WriteTemp("circle.yaml", kMinimal));
+  const double radius = c.route.radius;
+  const VehicleMotion m = BuildMotion(c);
+  const double loop_start = c.route.lead_in + c.route.transition;
+  // On the loop the curvature is 1/R and the centre P + R n (n the right
+  // normal [-sin psi, cos psi] in north-east) stays put.
+  Eigen::Vector2d centre0 = Eigen::Vector2d::Zero();
+  for (double s = loop_start + 0.1; s < m.speed().distance(); s += 1.3) {
+    const Jet psi = m.route().Heading(s);
+    EXPECT_NEAR(psi.d1, 1.0 / radius, 1e-12);
+    const Eigen::Vector2d centre =
+        m.route().Position(s).head<2>() + radius * Eigen::Vector2d(-std::sin(psi.f), std::cos(psi.f));
+    if (centre0.isZero()) centre0 = centre;
+    EXPECT_LT((centre - centre0).norm(), 1e-9) << s;
+  }
+}
+
+TEST(SpeedProfile, InsertedStopsStandStill) {
+  OdoSeries rec;
+  for (int i = 0; i < 40; ++i) rec.push_back({100.0 + 0.5 * i, 1.0 + 0.1 * std::sin(0.3 * i)});
+  const double t0 = 50.0, static_start = 5.0;
+  const SpeedProfile p = SpeedProfileFromRecord(rec, 0.01, static_start, 2.0, t0, {{6.0, 4.0}}, 0.5);
+  // Static at the start.
+  for (double t = t0; t < t0 + static_start - 0.5; t += 0.1) EXPECT_EQ(p.Evaluate(t).v, 0.0);
+  // The record until the stop, then a stop of 4 s after a braking ramp.
+  EXPECT_NEAR(p.Evaluate(t0 + static_start + 2.0).v, rec[4].speed, 1e-12);
+  int zero = 0;
+  for (double t = t0 + static_start + 6.0; t < t0 + static_start + 16.0; t += 0.01) {
+    zero += p.Evaluate(t).v == 0.0;
+    EXPECT_GE(p.Evaluate(t).v, 0.0);
+  }
+  EXPECT_NEAR(zero * 0.01, 4.0, 0.02);
+  EXPECT_NEAR(p.Evaluate(p.t_end()).v, 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace wheelins::simulator

@@ -1,7 +1,7 @@
 # car-track3: the Wheel-INS paper's Track III (SUV, campus loop driven about
 # twice, ~12.2 km, 2605 s), replayed from the real reference route and
 # odometer speeds of ../shared/data/wheelins-tracks/car, with road slopes
-# (hills up to 10 deg) and a little roughness added. Keys: docs/datasets.md.
+# (hills up to 9.5 deg; with the roughness |pitch| <= 10 deg). Keys: docs/datasets.md.
 name: car-track3
 seed: 20203
 imu_rate: 200
@@ -18,9 +18,9 @@ route:
   heading_sigma: 1.0     # m
   hills: [  800, 300,   6,      # start [m], length [m], peak pitch [deg]
            2500, 400,  -8,
-           4300, 250,  10,
+           4300, 250, 9.5,
            6400, 500,   4,
-           8600, 300, -10,
+           8600, 300, -9.5,
           10800, 350,   7 ]
   roughness:
     pitch: 0.15          # deg per term

@@ -26,6 +26,9 @@ speed:
   stop_threshold: 0.01   # m/s
   static_start: 20       # s, static before the first record
   static_end: 5          # s
+  stops: [200, 10,       # inserted static periods: time after the first record [s], duration [s]
+          520, 15]
+  max_accel: 0.5         # m/s^2, braking into / out of the inserted stops
 vehicle:
   wheel_side: left
   slip_gain: 0.01        # slip = k a / g

@@ -62,7 +62,8 @@ SpeedProfile SpeedProfileFromPhases(const std::vector<SpeedPhase>& phases, doubl
 }
 
 SpeedProfile SpeedProfileFromRecord(const OdoSeries& record, double stop_threshold,
-                                    double static_start, double static_end, double t0) {
+                                    double static_start, double static_end, double t0,
+                                    const std::vector<InsertedStop>& stops, double max_accel) {
   if (record.size() < 3) throw std::invalid_argument("speed record: fewer than 3 rows");
   std::vector<double> t, v;
   const double shift = t0 + static_start - record.front().t;
@@ -76,9 +77,35 @@ SpeedProfile SpeedProfileFromRecord(const OdoSeries& record, double stop_thresho
       v.push_back(0.0);
     }
   }
-  for (const OdoSample& r : record) {
-    t.push_back(r.t + shift);
-    v.push_back(speed_of(r.speed));
+  // Record index of each inserted stop (nearest record to its time).
+  std::vector<std::size_t> stop_at(stops.size());
+  for (std::size_t j = 0; j < stops.size(); ++j) {
+    std::size_t best = 0;
+    for (std::size_t i = 0; i < record.size(); ++i) {
+      if (std::abs(record[i].t - record.front().t - stops[j].time) <
+          std::abs(record[best].t - record.front().t - stops[j].time)) {
+        best = i;
+      }
+    }
+    stop_at[j] = best;
+  }
+  double delay = 0.0;
+  for (std::size_t i = 0; i < record.size(); ++i) {
+    const double vi = speed_of(record[i].speed);
+    t.push_back(record[i].t + shift + delay);
+    v.push_back(vi);
+    for (std::size_t j = 0; j < stops.size(); ++j) {
+      if (stop_at[j] != i || !(stops[j].duration > 0.0) || i + 1 == record.size()) continue;
+      const double ramp = std::max(kSmoothstepPeakRatio * vi / max_accel, 0.5 * interval);
+      const double here = t.back();
+      t.push_back(here + ramp);
+      v.push_back(0.0);
+      t.push_back(here + ramp + stops[j].duration);
+      v.push_back(0.0);
+      t.push_back(here + 2.0 * ramp + stops[j].duration);
+      v.push_back(vi);
+      delay += 2.0 * ramp + stops[j].duration;
+    }
   }
   if (static_end > 0.0) {
     const double last = t.back();

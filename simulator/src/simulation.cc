@@ -106,7 +106,7 @@ VehicleMotion BuildMotion(const SimulationConfig& c) {
   if (ss.type == SpeedType::kRecord) {
     const OdoSeries record = ReadOdometer(ss.record_path, OdoFileFormat::kBinary);
     speed = SpeedProfileFromRecord(record, ss.stop_threshold, ss.static_start, ss.static_end,
-                                   c.start_time);
+                                   c.start_time, ss.stops, ss.max_accel);
   } else {
     std::vector<SpeedPhase> phases = ss.phases;
     if (ss.static_start > 0.0) phases.insert(phases.begin(), {0.0, ss.static_start});

@@ -27,6 +27,7 @@ constexpr int kMaxSubsteps = 64;
 constexpr int kSegmentStride = 3;           // length, curvature_begin, curvature_end
 constexpr int kBumpStride = 3;              // start, length, peak angle
 constexpr int kPhaseStride = 2;             // speed, duration
+constexpr int kStopStride = 2;              // time, duration
 constexpr double kMinOdoRate = 1.0, kMaxOdoRate = 1000.0;
 
 std::vector<double> Strided(const ConfigReader& r, const std::string& key, int stride,
@@ -154,6 +155,15 @@ SimulationConfig LoadSimulationConfig(const std::string& path) {
   if (ss.type == SpeedType::kRecord) {
     ss.record_path = speed.Path("record");
     ss.stop_threshold = speed.Number("stop_threshold", ss.stop_threshold, 0.0, 1.0);
+    const std::vector<double> st =
+        Strided(speed, "stops", kStopStride, "time after the first record [s], duration [s]");
+    for (std::size_t i = 0; i < st.size(); i += kStopStride) {
+      if (st[i] < 0.0 || !(st[i + 1] > 0.0) || st[i + 1] > kMaxDuration) {
+        throw speed.Error("stops", "stop " + std::to_string(i / kStopStride) +
+                                       ": time >= 0 s, duration > 0 s");
+      }
+      ss.stops.push_back({st[i], st[i + 1]});
+    }
   } else {
     const std::vector<double> ph = Strided(speed, "phases", kPhaseStride, "speed [m/s], duration [s]");
     for (std::size_t i = 0; i < ph.size(); i += kPhaseStride) {

@@ -66,9 +66,18 @@ SpeedProfile SpeedProfileFromPhases(const std::vector<SpeedPhase>& phases, doubl
 // cubic (Pchip) through the records. Time is shifted so that the first
 // record is at t0 + static_start; the vehicle stands still for static_start
 // before it (joined within one record interval) and for static_end after the
-// last record.
+// last record. `stops` inserts static periods along the route: at the record
+// nearest to record time t (seconds after the first record) the vehicle
+// brakes to 0 in 1.5 v / max_accel, stands for the duration, and accelerates
+// back to the recorded speed as quickly; later records are delayed.
+struct InsertedStop {
+  double time = 0.0;      // [s] after the first record
+  double duration = 0.0;  // [s]
+};
 SpeedProfile SpeedProfileFromRecord(const OdoSeries& record, double stop_threshold,
-                                    double static_start, double static_end, double t0);
+                                    double static_start, double static_end, double t0,
+                                    const std::vector<InsertedStop>& stops = {},
+                                    double max_accel = 0.5);
 
 // The motion of the vehicle frame v at one time.
 struct VehicleState {

@@ -53,6 +53,7 @@ struct SpeedSpec {
   double max_accel = 0.5;       // [m/s^2]
   double static_start = 0.0;    // [s]
   double static_end = 0.0;      // [s]
+  std::vector<InsertedStop> stops;  // kRecord: static periods along the route
   double duration = -1.0;       // [s] of the whole run; < 0: the profile's
 };
 
