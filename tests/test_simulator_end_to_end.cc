@@ -105,6 +105,26 @@ TEST_F(RobotRouteExact, BodyImuMechanizationReproducesTruth) {
   EXPECT_LT(r.max_3d, kMaxDriftFraction * d.distance);
 }
 
+// The wheel centre's velocity in v is [v, 0, 0] exactly when the NHC
+// offsets are off, and breaks the NHC a little (cm/s) when they are on.
+double MaxNhcVelocity(const TruthSeries& truth) {
+  double m = 0.0;
+  for (const TruthRecord& r : truth) {
+    const Vec3 v_v = EulerToMatrix<double>(r.rpy_vehicle).transpose() * r.v_wheel_n;
+    m = std::max(m, v_v.tail<2>().cwiseAbs().maxCoeff());
+  }
+  return m;
+}
+
+TEST_F(RobotRouteExact, NonHolonomicConstraintHoldsWithoutOffsets) {
+  EXPECT_LT(MaxNhcVelocity(dataset_->wheel.truth), 1e-9);
+  SimulationConfig c = LoadSimulationConfig(kSmoke);  // nhc offsets of a few mm
+  const double with_offsets = MaxNhcVelocity(Simulate(c).wheel.truth);
+  std::printf("smoke: max lateral/vertical wheel-centre velocity %.4f m/s\n", with_offsets);
+  EXPECT_GT(with_offsets, 1e-3);
+  EXPECT_LT(with_offsets, 0.05);
+}
+
 TEST_F(RobotRouteExact, RouteFollowsTheKmlPolyline) {
   // Every KML point (scaled as the route is) lies close to the simulated path.
   const auto ne = LonLatToNorthEast(ReadKmlLineString(config_->route.kml_path));
@@ -177,6 +197,23 @@ TEST(WheelSpeed, FromTheGyroEqualsTheTrueSpeed) {
                 cs.side == WheelSide::kLeft ? "left" : "right",
                 cs.axle == AxleDirection::kLeft ? "left" : "right", max_rel, moving);
   }
+}
+
+TEST(WheelSpeed, SlipMakesTheWheelSpinFasterWhenAccelerating) {
+  SimulationConfig c = SmokeExact();
+  c.slip_gain = 0.05;
+  c.body_enabled = false;
+  const Dataset d = Simulate(c);
+  double max_rel = 0.0;
+  for (std::size_t k = 1; k < d.wheel.samples.size(); ++k) {
+    const double ds = d.wheel.truth[k].distance - d.wheel.truth[k - 1].distance;
+    if (ds / d.wheel.samples[k].dt < 0.3) continue;
+    max_rel = std::max(max_rel, std::abs(c.wheel.WheelSpeed(d.wheel.samples[k].gyro) *
+                                         d.wheel.samples[k].dt / ds - 1.0));
+  }
+  // slip = k a / g with |a| <= max_accel (plus the hill's pitch rate about the axle).
+  EXPECT_GT(max_rel, 0.5 * c.slip_gain * c.speed.max_accel / c.gravity);
+  EXPECT_LT(max_rel, 0.05);
 }
 
 // Overlapping Allan variance of a rate series at cluster size m.
