@@ -4,7 +4,7 @@
 // dataset_writer.h; the definition keys: docs/datasets.md.
 //
 //   wheelins_simulate --config data/robot-track1/simulation.yaml
-////                     --output data/generated/robot-track1
+//                     --output data/generated/robot-track1
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
