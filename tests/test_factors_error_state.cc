@@ -2,6 +2,8 @@
 // (wheelins/factors/error_state.h).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "wheelins/factors/error_state.h"
 
 namespace wheelins {
@@ -77,6 +79,34 @@ TEST(FactorsErrorState, AutodiffJacobianMatchesClosedForm) {
     EXPECT_LT((H.block<3, 3>(0, kPos).norm()), 1e-15);
     if (layout.has_bias) {
       EXPECT_LT(((H.block<3, 3>(0, kBg) - Mat3::Identity()).norm()), 1e-15);
+    }
+  }
+}
+
+TEST(FactorsErrorState, SeededStateEqualsPerturbStateOfJets) {
+  // Linearize seeds the Jets directly; it must equal x_hat (+) dx at dx = 0.
+  using J = ceres::Jet<double, kFull>;
+  const NavState x_hat = TestState();
+  ImuErrors e_hat;
+  e_hat.bg = Vec3(1e-3, 2e-3, -3e-3);
+  e_hat.sg = Vec3(1e-3, -2e-3, 4e-3);
+  for (const ErrorStateLayout layout :
+       {ErrorStateLayout::Full(), ErrorStateLayout::NoScale(), ErrorStateLayout::NavOnly()}) {
+    J dx[kFull];
+    for (int i = 0; i < kFull; ++i) dx[i] = J(0.0, i);
+    const ModelState<J> a = PerturbState<J>(x_hat, e_hat, dx, layout);
+    const ModelState<J> b = SeededState<J>(x_hat, e_hat, layout);
+    const auto same = [](const J& u, const J& w) {
+      return std::abs(u.a - w.a) < 1e-15 && (u.v - w.v).norm() < 1e-15;
+    };
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(same(a.p_n(i), b.p_n(i)));
+      EXPECT_TRUE(same(a.v_n(i), b.v_n(i)));
+      EXPECT_TRUE(same(a.bg(i), b.bg(i)));
+      EXPECT_TRUE(same(a.ba(i), b.ba(i)));
+      EXPECT_TRUE(same(a.sg(i), b.sg(i)));
+      EXPECT_TRUE(same(a.sa(i), b.sa(i)));
+      for (int j = 0; j < 3; ++j) EXPECT_TRUE(same(a.C_n_b(i, j), b.C_n_b(i, j)));
     }
   }
 }

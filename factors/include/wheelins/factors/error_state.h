@@ -150,6 +150,41 @@ inline void ApplyCorrection(const Eigen::VectorXd& dx, const ErrorStateLayout& l
   }
 }
 
+// x_hat (+) dx at dx = 0 as Jets seeded with the derivative lanes
+// [lane0, lane0 + kFull) of dx: the same first-order values and derivatives
+// as PerturbState<Jet> (d C_n_b / d phi_k = [e_k x] C_n_b_hat, since
+// Exp(phi) = I + [phi x] + O(phi^2)), without the Jet arithmetic of
+// ExpSO3 and of the products. States outside the layout get no lanes.
+template <typename J>
+ModelState<J> SeededState(const NavState& x_hat, const ImuErrors& e_hat,
+                          const ErrorStateLayout& layout, int lane0 = 0) {
+  ModelState<J> m;
+  const auto seed = [lane0](const Vec3& value, int index, bool active) {
+    Vec3T<J> out;
+    for (int i = 0; i < 3; ++i) {
+      out(i) = active ? J(value(i), lane0 + index + i) : J(value(i));
+    }
+    return out;
+  };
+  m.p_n = seed(x_hat.p_n, kPos, true);
+  m.v_n = seed(x_hat.v_n, kVel, true);
+  m.bg = seed(e_hat.bg, kBg, layout.has_bias);
+  m.ba = seed(e_hat.ba, kBa, layout.has_bias);
+  m.sg = seed(e_hat.sg, kSg, layout.has_scale);
+  m.sa = seed(e_hat.sa, kSa, layout.has_scale);
+  const Mat3 C = x_hat.C_n_b();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m.C_n_b(i, j) = J(C(i, j));
+  }
+  for (int k = 0; k < 3; ++k) {
+    const Mat3 dC = Skew<double>(Vec3::Unit(k)) * C;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) m.C_n_b(i, j).v(lane0 + kAtt + k) = dC(i, j);
+    }
+  }
+  return m;
+}
+
 template <class Model>
 using ResidualVector = Eigen::Matrix<double, Model::kResidualDim, 1>;
 template <class Model>
@@ -168,7 +203,9 @@ bool EvaluateResidual(const Model& model, const NavState& x_hat, const ImuErrors
 
 // Residual and H = d r / d dx (Model::kResidualDim x layout.dim) at dx = 0,
 // and, if H_inst is given, d r / d dq (Model::kResidualDim x kInstDim).
-// One forward-mode pass with ceres::Jet (21 or 27 derivative lanes).
+// One forward-mode pass with ceres::Jet (21 or 27 derivative lanes), the
+// state seeded by SeededState (equal to PerturbState<Jet> to first order;
+// test_factors_error_state checks it).
 // Returns false (outputs untouched) when the model reports a degenerate
 // geometry (e.g. a vertical axle).
 template <class Model>
@@ -179,9 +216,7 @@ bool Linearize(const Model& model, const NavState& x_hat, const ImuErrors& e_hat
   constexpr int kR = Model::kResidualDim;
   if (H_inst == nullptr) {
     using J = ceres::Jet<double, kFull>;
-    J dx[kFull];
-    for (int i = 0; i < kFull; ++i) dx[i] = J(0.0, i);
-    const ModelState<J> x = PerturbState<J>(x_hat, e_hat, dx, layout);
+    const ModelState<J> x = SeededState<J>(x_hat, e_hat, layout);
     const ModelInstallation<J> q = ModelInstallation<J>::FromInstallation(inst);
     J r[kR];
     if (!model(x, q, r)) return false;
@@ -193,11 +228,9 @@ bool Linearize(const Model& model, const NavState& x_hat, const ImuErrors& e_hat
     return true;
   }
   using J = ceres::Jet<double, kFull + kInstDim>;
-  J dx[kFull];
   J dq[kInstDim];
-  for (int i = 0; i < kFull; ++i) dx[i] = J(0.0, i);
   for (int i = 0; i < kInstDim; ++i) dq[i] = J(0.0, kFull + i);
-  const ModelState<J> x = PerturbState<J>(x_hat, e_hat, dx, layout);
+  const ModelState<J> x = SeededState<J>(x_hat, e_hat, layout);
   const ModelInstallation<J> q = PerturbInstallation<J>(inst, dq);
   J r[kR];
   if (!model(x, q, r)) return false;

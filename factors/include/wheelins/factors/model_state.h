@@ -72,9 +72,25 @@ struct ModelInstallation {
     m.nominal = w;
     return m;
   }
-  // C_w_b = Rz(d_psi) Ry(d_theta) C_w0_b (conventions.h).
+  // C_w_b = Rz(d_psi) Ry(d_theta) C_w0_b (conventions.h), with Rz Ry in
+  // closed form and the constant C_w0_b kept in double (cheaper under Jets).
   Mat3T<T> C_w_b() const {
-    return Rz(mount_heading) * Ry(mount_pitch) * nominal.C_w0_b.template cast<T>();
+    using std::cos;
+    using std::sin;
+    const T cp = cos(mount_heading), sp = sin(mount_heading);
+    const T ct = cos(mount_pitch), st = sin(mount_pitch);
+    Mat3T<T> RzRy;
+    RzRy << cp * ct, -sp, cp * st,
+            sp * ct, cp, sp * st,
+            -st, T(0), ct;
+    Mat3T<T> out;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        out(i, j) = RzRy(i, 0) * nominal.C_w0_b(0, j) + RzRy(i, 1) * nominal.C_w0_b(1, j) +
+                    RzRy(i, 2) * nominal.C_w0_b(2, j);
+      }
+    }
+    return out;
   }
   T wheel_radius() const { return radius_scale * T(nominal.wheel_radius); }
 };

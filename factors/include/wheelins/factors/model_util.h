@@ -58,7 +58,7 @@ template <typename T>
 bool LevelVehicleFromAxle(const Mat3T<T>& C_n_b, const Mat3T<T>& C_w_b, AxleDirection axle,
                           Mat3T<T>* C_n_v) {
   using std::atan2;
-  const Vec3T<T> a_n = C_n_b * C_w_b.transpose() * Vec3T<T>::UnitX();
+  const Vec3T<T> a_n = C_n_b * Vec3T<T>(C_w_b.row(0).transpose());  // C_b_w e_x = row 0 of C_w_b
   const double horizontal2 =
       ScalarPart(a_n.x()) * ScalarPart(a_n.x()) + ScalarPart(a_n.y()) * ScalarPart(a_n.y());
   if (horizontal2 < kMinAxleHorizontalNorm * kMinAxleHorizontalNorm) return false;

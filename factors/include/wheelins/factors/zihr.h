@@ -38,7 +38,7 @@ struct ZihrModel {
 
   template <typename T>
   Vec3T<T> DirectionInBody(const ModelInstallation<T>& inst) const {
-    if (direction == Direction::kAxle) return inst.C_w_b().transpose() * Vec3T<T>::UnitX();
+    if (direction == Direction::kAxle) return inst.C_w_b().row(0).transpose();  // C_b_w e_x
     return direction_b.cast<T>();
   }
 
