@@ -1,2 +1,3 @@
 # Area "ekf": the Wheel-INS error-state EKF (ekf/).
 wheelins_test(test_ekf_core SOURCES test_ekf_core.cc DEPS ekf)
+wheelins_test(test_ekf_smoke SOURCES test_ekf_smoke.cc DEPS ekf wheelins_testsupport)

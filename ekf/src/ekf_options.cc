@@ -69,6 +69,7 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
   o.zihr_std =
       st.Number("zihr_std", o.zihr_std * kRadToDeg, 1e-9, kMaxRateDegPerSec) * kDegToRad;
 
+  o.speed_lag_compensation = s.Bool("speed_lag_compensation", o.speed_lag_compensation);
   o.output_interval = s.Number("output_interval", o.output_interval, 0.0, kMaxWindow);
   return o;
 }

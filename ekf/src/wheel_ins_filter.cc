@@ -60,6 +60,7 @@ WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& option
       options_(options),
       layout_(factors::ErrorStateLayout::FromDim(options.state_dim)),
       speed_window_(config.speed_window),
+      velocity_window_(config.speed_window),
       detector_(options.stationary),
       scheduler_(config.update_interval) {
   if (config_.original_layout && !config_.initial.attitude_rpy &&
@@ -194,6 +195,7 @@ double WheelInsFilter::CurrentSpeed(double t) const {
 }
 
 void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
+  const Vec3 v_prev = ekf_->nav().v_n;
   ekf_->Predict(raw, after_gap);
   ++stats_.imu_samples;
   stats_.last_time = raw.t;
@@ -203,11 +205,14 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
     LOG(WARNING) << "IMU gap of " << raw.dt << " s before t = " << raw.t
                  << " s: prediction only across it, windows cleared";
     speed_window_.Clear();
+    velocity_window_.Clear();
     detector_.Clear();
     stationary_ = false;
     scheduler_.Mark(raw.t);
   } else {
     speed_window_.Add(raw.t, raw.dt, raw.gyro);
+    // Mean predicted IMU velocity over the sample's interval (trapezoid).
+    velocity_window_.Add(raw.t, raw.dt, 0.5 * (v_prev + ekf_->nav().v_n));
     detector_.Add(raw);
     if (scheduler_.Due(raw.t)) {
       const double speed = CurrentSpeed(raw.t);
@@ -240,7 +245,8 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
 }
 
 template <class Model>
-bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts) {
+bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts,
+                                const Vec3* residual_shift) {
   constexpr int kM = Model::kResidualDim;
   factors::ResidualVector<Model> r;
   factors::StateJacobian<Model> H;
@@ -248,6 +254,9 @@ bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts) {
                           &H)) {
     ++counts->degenerate;
     return false;
+  }
+  if (residual_shift != nullptr) {
+    for (int i = 0; i < kM && i < 3; ++i) r(i) -= (*residual_shift)(i);
   }
   ++counts->attempted;
   const Eigen::Matrix<double, kM, kM> L = model.SqrtInformation();
@@ -271,7 +280,28 @@ void WheelInsFilter::WheelUpdate(double /*t*/) {
   m.sigma_speed = config_.wheel_speed_std.x();
   m.sigma_lateral = config_.wheel_speed_std.y();
   m.sigma_vertical = config_.wheel_speed_std.z();
-  ApplyModel(m, &stats_.wheel);
+  if (!options_.speed_lag_compensation || !velocity_window_.Full()) {
+    ApplyModel(m, &stats_.wheel);
+    return;
+  }
+  // The measured speed is the mean over the window, i.e. the speed of about
+  // window/2 ago; compare it with the mean predicted forward velocity over
+  // the same window: r'_speed = r_speed - e_x^T C_v_n (v^n(t) -
+  // mean_window(v^n)) (docs/ekf.md).
+  Mat3 C_n_v;
+  if (!factors::LevelVehicleFromAxle<double>(ekf_->nav().C_n_b(), config_.installation.C_w_b(),
+                                             config_.installation.axle, &C_n_v)) {
+    ++stats_.wheel.degenerate;
+    return;
+  }
+  // Speed row only: the NHC rows hold at every instant (the mean velocity
+  // over the window has a lateral part in a turn that the constraint must
+  // not see).
+  const Vec3 shift(
+      (C_n_v.transpose() * (ekf_->nav().v_n - velocity_window_.Mean()))(
+          factors::WheelNhcModel::kRowSpeed),
+      0.0, 0.0);
+  ApplyModel(m, &stats_.wheel, &shift);
 }
 
 void WheelInsFilter::OdometerUpdate(double t) {

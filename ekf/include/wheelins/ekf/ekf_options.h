@@ -48,6 +48,11 @@ struct EkfOptions {
   bool zihr = true;
   double zihr_std = 0.1 * kDegToRad;  // [rad/s] heading rate
 
+  // Compare the window-averaged wheel speed with the window-averaged
+  // predicted velocity (wheel_ins_filter.h); false = the original program's
+  // comparison with the velocity at the update time.
+  bool speed_lag_compensation = true;
+
   // Output every `output_interval` seconds (0: every IMU sample).
   double output_interval = 0.0;
 

@@ -13,7 +13,14 @@
 //     time) with the body IMU's NHC model;
 //   stationary: ZUPT (zero IMU velocity) and ZIHR (zero heading rate).
 // An update is due every RunConfig::update_interval seconds of data time
-// (UpdateScheduler); the first sample after a gap (an interval longer than
+// (UpdateScheduler). Speed-window lag (EkfOptions::speed_lag_compensation):
+// the averaged gyro gives the mean speed over the window, about the speed of
+// window/2 earlier (0.05 s for the original's 0.1 s: 0.2 m of along-track
+// error after a 4.5 m/s acceleration); the residual is compared with the
+// mean of the predicted forward velocity over the same window instead,
+//   r'_speed = r_speed - e_x^T C_v_n (v^n(t) - mean_window(v^n)),
+// with C_v_n the models' level vehicle frame and H unchanged; the NHC rows
+// hold at every instant and are not shifted. The first sample after a gap (an interval longer than
 // ImuSource::max_gap) is a prediction only: the coning memory, the speed
 // window and the stationary window are cleared and no update is made in it;
 // a warning is logged.
@@ -107,7 +114,7 @@ class WheelInsFilter {
   bool OdometerSpeed(double t, double* speed) const;
   double CurrentSpeed(double t) const;
   template <class Model>
-  bool ApplyModel(const Model& model, UpdateCounts* counts);
+  bool ApplyModel(const Model& model, UpdateCounts* counts, const Vec3* residual_shift = nullptr);
   void Emit();
   factors::ZihrModel ZihrFor() const;
 
@@ -115,7 +122,8 @@ class WheelInsFilter {
   EkfOptions options_;
   factors::ErrorStateLayout layout_;
   std::unique_ptr<ErrorStateEkf> ekf_;
-  WindowAverage speed_window_;
+  WindowAverage speed_window_;     // raw gyro over the speed window
+  WindowAverage velocity_window_;  // predicted IMU velocity over the same window
   StationaryDetector detector_;
   UpdateScheduler scheduler_;
   OdoSeries odo_;
