@@ -5,5 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 scripts/build.sh
-BUILD_DIR=${WHEELINS_BUILD_DIR:-build/release}
+BUILD_DIR=${BUILD_DIR:-build/release}
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"${WHEELINS_JOBS:-$(nproc)}" --timeout 600
