@@ -22,12 +22,19 @@ double EkfOptions::GateThreshold(int dof) const {
   return ChiSquareQuantile(dof, gate_probability);
 }
 
+Mode ResolveMode(const EkfOptions& options, const RunConfig& config) {
+  if (!options.mode_auto) return options.mode;
+  const bool has_wheel = config.installation.wheel_radius > 0.0;
+  return (!config.odometer_path.empty() && !has_wheel) ? Mode::kOdoIns : Mode::kWheelImu;
+}
+
 std::string ModeName(Mode mode) { return mode == Mode::kWheelImu ? "wheel_imu" : "odo_ins"; }
 
 EkfOptions ReadEkfOptions(const ConfigReader& s) {
   EkfOptions o;
-  o.mode = s.Choice("mode", "wheel_imu", {"wheel_imu", "odo_ins"}) == "wheel_imu" ? Mode::kWheelImu
-                                                                                 : Mode::kOdoIns;
+  const std::string mode = s.Choice("mode", "auto", {"auto", "wheel_imu", "odo_ins"});
+  o.mode_auto = mode == "auto";
+  o.mode = mode == "odo_ins" ? Mode::kOdoIns : Mode::kWheelImu;
   o.state_dim = s.Integer("state_dim", factors::kFull, factors::kDimNav, factors::kFull);
   if (!factors::ErrorStateLayout::IsValidDim(o.state_dim)) {
     throw s.Error("state_dim", "must be 21, 15 or 9, got " + std::to_string(o.state_dim));
@@ -35,6 +42,8 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
   o.gating = s.Bool("gating", o.gating);
   o.gate_probability =
       s.Number("gate_probability", o.gate_probability, kMinGateProbability, kMaxGateProbability);
+  o.max_consecutive_rejections =
+      s.Integer("max_consecutive_rejections", o.max_consecutive_rejections, 0, 1000000);
   o.init_gyro_bias = s.Bool("init_gyro_bias", o.init_gyro_bias);
   o.raw_gyro_offset = s.Vector3("raw_gyro_offset", Vec3::Zero(), -kMaxOffsetDegPerHour,
                                 kMaxOffsetDegPerHour) *
@@ -61,7 +70,7 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
       st.Number("gyro_rms_max", o.stationary.gyro_rms_max * kRadToDeg, 0.0, kMaxRateDegPerSec) *
       kDegToRad;
   o.stationary.accel_std_max =
-      st.Number("accel_std_max", o.stationary.accel_std_max, 0.0, kMaxAccel);
+      st.Number("accel_std_max", o.stationary.accel_std_max, -1.0, kMaxAccel);
   o.stationary.speed_max = st.Number("speed_max", o.stationary.speed_max, 0.0, kMaxSpeed);
   o.zupt = st.Bool("zupt", o.zupt);
   o.zupt_std = st.Number("zupt_std", o.zupt_std, 1e-6, kMaxSpeed);

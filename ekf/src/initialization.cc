@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <glog/logging.h>
+
 #include "wheelins/core/error.h"
 
 namespace wheelins {
@@ -44,7 +46,8 @@ void HeadingAxis(const RunConfig& config, Mode mode, Vec3* axis_b, double* offse
   }
 }
 
-AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSeries& samples) {
+AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSeries& samples,
+                                 const StationaryOptions& detector_options) {
   AlignmentResult out;
   const InitialConditions& init = config.initial;
   const std::string& file = config.config_path;
@@ -55,11 +58,29 @@ AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSe
   out.nav.v_n = Vec3::Zero();
 
   if (init.static_duration > 0.0) {
+    // End of the static period: the configured one, or earlier where the
+    // detector first sees motion (the start of that window).
+    double t_end = t0 + init.static_duration;
+    if (detector_options.enabled) {
+      StationaryDetector detector(detector_options);
+      for (const ImuSample& s : samples) {
+        if (s.t > t_end) break;
+        detector.Add(s);
+        const double speed =
+            mode == Mode::kWheelImu ? config.installation.WheelSpeed(s.gyro) : 0.0;
+        if (s.t - t0 >= detector_options.window && !detector.Stationary(speed)) {
+          t_end = std::max(t0, s.t - detector_options.window);
+          LOG(WARNING) << "static period cut to " << t_end - t0 << " s (configured "
+                       << init.static_duration << " s): motion detected at t = " << s.t << " s";
+          break;
+        }
+      }
+    }
     double span = 0.0;
     Vec3 sum_f = Vec3::Zero();
     Vec3 sum_w = Vec3::Zero();
     for (const ImuSample& s : samples) {
-      if (s.t > t0 + init.static_duration) break;
+      if (s.t > t_end) break;
       if (!(s.dt > 0.0)) continue;
       sum_f += s.accel * s.dt;
       sum_w += s.gyro * s.dt;
@@ -71,6 +92,7 @@ AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSe
                        "the static period holds no IMU interval (data start " +
                            std::to_string(t0) + " s)");
     }
+    out.static_used = span;
     out.mean_accel = sum_f / span;
     out.mean_gyro = sum_w / span;
     out.from_static = true;

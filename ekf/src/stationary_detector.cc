@@ -64,7 +64,11 @@ double StationaryDetector::AccelStdMax() const {
 bool StationaryDetector::Stationary(double speed) const {
   if (!options_.enabled || items_.empty()) return false;
   if (span_ < options_.window - 0.5 * last_dt_) return false;
-  return GyroRms() < options_.gyro_rms_max && AccelStdMax() < options_.accel_std_max &&
+  double accel_max = options_.accel_std_max;
+  if (accel_max <= 0.0) {
+    accel_max = kAutoAccelSigmas * options_.vrw / std::sqrt(last_dt_) + kAutoAccelFloor;
+  }
+  return GyroRms() < options_.gyro_rms_max && AccelStdMax() < accel_max &&
          std::abs(speed) < options_.speed_max;
 }
 

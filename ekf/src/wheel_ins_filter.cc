@@ -61,7 +61,11 @@ WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& option
       layout_(factors::ErrorStateLayout::FromDim(options.state_dim)),
       speed_window_(config.speed_window),
       velocity_window_(config.speed_window),
-      detector_(options.stationary),
+      detector_([&] {
+        StationaryOptions s = options.stationary;
+        s.vrw = config.imu_noise.vrw;
+        return s;
+      }()),
       scheduler_(config.update_interval) {
   if (config_.original_layout && !config_.initial.attitude_rpy &&
       config_.initial.static_duration <= 0.0) {
@@ -114,7 +118,9 @@ void WheelInsFilter::Finish() {
 
 void WheelInsFilter::Initialize() {
   Mode mode = options_.mode;
-  stats_.alignment = InitialAlignment(config_, mode, init_buffer_);
+  StationaryOptions check = options_.stationary;
+  check.vrw = config_.imu_noise.vrw;
+  stats_.alignment = InitialAlignment(config_, mode, init_buffer_, check);
   ImuErrors errors = stats_.alignment.errors;
   if (!options_.init_gyro_bias) errors.bg.setZero();
   const ImuNoise& n = config_.imu_noise;
@@ -130,7 +136,7 @@ void WheelInsFilter::Initialize() {
   if (stats_.alignment.from_static && options_.init_gyro_bias &&
       options_.init_gyro_bias_std < 0.0) {
     const double static_std =
-        n.arw / std::sqrt(std::max(config_.initial.static_duration, 1e-3));
+        n.arw / std::sqrt(std::max(stats_.alignment.static_used, 1e-3));
     sd.gyro_bias = Vec3::Constant(std::max(static_std, kStaticGyroBiasStdFloor));
   }
   sd.accel_bias = Or(options_.init_accel_bias_std, n.ab_std);
@@ -263,12 +269,25 @@ bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts,
   const Eigen::Matrix<double, kM, kM> R = (L.transpose() * L).inverse();
   MeasJacobian Hm = MeasJacobian::Zero(kM, kStateMax);
   Hm.leftCols(layout_.dim) = H;
-  const UpdateResult res = ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), gate_[kM]);
+  // After max_consecutive_rejections rejections in a row the gate is
+  // skipped once (logged): a filter that has drifted away must not lock
+  // itself out of every measurement.
+  const bool force = options_.max_consecutive_rejections > 0 &&
+                     counts->consecutive_rejections >= options_.max_consecutive_rejections;
+  if (force) {
+    LOG(WARNING) << "t = " << ekf_->nav().t << " s: " << counts->consecutive_rejections
+                 << " consecutive updates rejected; accepting this one without the gate";
+    ++counts->forced;
+  }
+  const UpdateResult res =
+      ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), force ? 0.0 : gate_[kM]);
   if (res.accepted) {
     ++counts->accepted;
     counts->nis_sum += res.nis;
+    counts->consecutive_rejections = 0;
   } else {
     ++counts->rejected;
+    ++counts->consecutive_rejections;
   }
   return res.accepted;
 }

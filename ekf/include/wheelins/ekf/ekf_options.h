@@ -16,13 +16,19 @@ namespace wheelins {
 namespace ekf {
 
 struct EkfOptions {
-  Mode mode = Mode::kWheelImu;  // "wheel_imu" | "odo_ins"
+  // "auto" | "wheel_imu" | "odo_ins". auto: ODO/INS when the config has an
+  // odometer and no wheel installation (a body-IMU config), else Wheel-IMU.
+  Mode mode = Mode::kWheelImu;
+  bool mode_auto = true;
   int state_dim = factors::kFull;  // 21, 15 or 9 (paper Section IV-B)
 
   // Chi-square innovation gate: reject an update whose NIS exceeds the
   // `gate_probability` quantile of chi2(m). gating false: accept all.
   bool gating = true;
   double gate_probability = 0.9999;
+  // After this many rejections in a row of one kind of update, the next is
+  // accepted without the gate (0: never).
+  int max_consecutive_rejections = 10;
 
   // Initial gyro bias from the mean rate of the static period (paper
   // Section IV-A). false: start from zero (the paper's "no initbg", Fig. 6).
@@ -64,6 +70,9 @@ struct EkfOptions {
 EkfOptions ReadEkfOptions(const ConfigReader& section);
 
 std::string ModeName(Mode mode);
+
+// The mode of a run: options.mode, or for "auto" the rule above.
+Mode ResolveMode(const EkfOptions& options, const RunConfig& config);
 
 }  // namespace ekf
 }  // namespace wheelins

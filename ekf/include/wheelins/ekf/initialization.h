@@ -25,6 +25,12 @@
 // The original Wheel-INS layout gives neither an attitude nor a heading:
 // the original starts with Euler angles 0, so the IMU yaw is 0 there
 // (trajectory in the original's frame) and roll/pitch come from the data.
+// The static period is checked with the stationary detector
+// (stationary_detector.h; the wheel speed from the uncorrected gyro in
+// Wheel-IMU mode): if motion is detected before its configured end, the
+// period is cut at the start of the first non-stationary window (logged as a
+// warning), so that a configured period that overlaps the start of motion
+// does not corrupt the gyro bias and the tilt.
 // When no attitude can be found (no configured attitude and no static
 // period, or no heading) InitialAlignment throws InputError naming the key.
 #pragma once
@@ -33,6 +39,7 @@
 
 #include "wheelins/core/config.h"
 #include "wheelins/core/types.h"
+#include "wheelins/ekf/stationary_detector.h"
 
 namespace wheelins {
 namespace ekf {
@@ -45,6 +52,7 @@ struct AlignmentResult {
   bool from_static = false;
   bool attitude_from_config = false;
   std::size_t static_samples = 0;
+  double static_used = 0.0;  // [s] length of the static period actually used
   Vec3 mean_accel = Vec3::Zero();
   Vec3 mean_gyro = Vec3::Zero();
 };
@@ -68,7 +76,9 @@ void HeadingAxis(const RunConfig& config, Mode mode, Vec3* axis_b, double* offse
 
 // Aligns from `samples` (the data from the start; only the static period is
 // read). Throws InputError (config file, key) when impossible.
-AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSeries& samples);
+// `detector` options check the static period (enabled = false: no check).
+AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSeries& samples,
+                                 const StationaryOptions& detector = {});
 
 }  // namespace ekf
 }  // namespace wheelins

@@ -23,9 +23,17 @@ struct StationaryOptions {
   bool enabled = true;
   double window = 0.5;          // [s]
   double gyro_rms_max = 0.01;   // [rad/s]
-  double accel_std_max = 0.05;  // [m/s^2]
+  // [m/s^2]; <= 0: automatic, kAutoAccelSigmas times the accelerometer's
+  // per-sample white noise vrw / sqrt(dt) plus kAutoAccelFloor (a MEMS VRW
+  // of 3 m/s/sqrt(h) at 200 Hz is 0.7 m/s^2 per sample; a rolling
+  // Wheel-IMU sees gravity turn, a std of several m/s^2).
+  double accel_std_max = 0.0;
+  double vrw = 0.0;  // [m/s/sqrt(s)], for the automatic threshold
   double speed_max = 0.02;      // [m/s]
 };
+
+constexpr double kAutoAccelSigmas = 3.0;
+constexpr double kAutoAccelFloor = 0.05;  // [m/s^2]
 
 class StationaryDetector {
  public:

@@ -56,6 +56,8 @@ struct UpdateCounts {
   std::int64_t rejected = 0;   // by the chi-square gate (or S not PD)
   std::int64_t degenerate = 0; // the model reported a degenerate geometry
   double nis_sum = 0.0;        // over the accepted ones
+  std::int64_t forced = 0;     // accepted without the gate after a rejection streak
+  int consecutive_rejections = 0;
 };
 
 struct FilterStats {

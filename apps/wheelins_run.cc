@@ -1,0 +1,145 @@
+// wheelins_run: runs an estimator over a configured dataset and writes its
+// outputs (docs/ekf.md "Running", docs/config.md).
+//
+//   wheelins_run --config FILE --estimator ekf --output DIR
+//
+// The config may be the native layout (docs/config.md, with an optional
+// `ekf:` section) or an original Wheel-INS YAML as it is (then DIR/traj.txt
+// has the original program's columns and frame: origin at the start,
+// initial attitude from the data). Outputs (ekf/outputs.h): traj.txt,
+// traj_tum.txt, vehicle.txt, vehicle_tum.txt, imuerror.txt, std.txt, and a
+// summary printed and written to summary.txt (plus scores.json when the
+// config names a truth file: the paper's drift rate and heading errors of
+// the vehicle trajectory, evaluation/score.h).
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "wheelins/core/config.h"
+#include "wheelins/core/error.h"
+#include "wheelins/core/io.h"
+#include "wheelins/ekf/ekf_options.h"
+#include "wheelins/ekf/outputs.h"
+#include "wheelins/ekf/wheel_ins_filter.h"
+#include "wheelins/evaluation/score.h"
+
+DEFINE_string(config, "", "run configuration (native or original Wheel-INS YAML)");
+DEFINE_string(estimator, "ekf", "estimator: ekf");
+DEFINE_string(output, "", "output folder (default: the config's output folder)");
+
+namespace {
+
+using namespace wheelins;
+
+std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::Mode mode,
+                    const ekf::FilterStats& st, double seconds, std::size_t epochs) {
+  std::ostringstream os;
+  const auto line = [&os](const char* key, const std::string& value) {
+    os << "  " << key << ": " << value << "\n";
+  };
+  os << "wheelins_run summary\n";
+  line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
+  line("estimator", "ekf, mode " + ekf::ModeName(mode) + ", " + std::to_string(options.state_dim) +
+                        " states");
+  line("imu samples", std::to_string(st.imu_samples));
+  line("time span [s]", std::to_string(st.first_time) + " .. " + std::to_string(st.last_time));
+  line("distance (estimate) [m]", std::to_string(st.distance));
+  line("initialisation", st.alignment.attitude_from_config ? "configured attitude"
+                                                           : "static alignment");
+  const auto counts = [](const ekf::UpdateCounts& c) {
+    std::ostringstream s;
+    s << c.accepted << " accepted (" << c.forced << " forced after a rejection streak), "
+      << c.rejected << " rejected by the gate, " << c.degenerate << " degenerate";
+    if (c.accepted > 0) s << ", mean NIS " << c.nis_sum / static_cast<double>(c.accepted);
+    return s.str();
+  };
+  line(mode == ekf::Mode::kWheelImu ? "wheel-speed/NHC updates" : "odometer/NHC updates",
+       counts(st.wheel));
+  line("ZUPT", counts(st.zupt));
+  line("ZIHR", counts(st.zihr));
+  line("gaps", std::to_string(st.gaps) + " (" + std::to_string(st.gap_time) + " s)");
+  line("epochs written", std::to_string(epochs));
+  std::ostringstream rate;
+  rate << seconds << " s (" << static_cast<double>(st.imu_samples) / seconds
+       << " IMU samples/s, I/O included)";
+  line("run time", rate.str());
+  return os.str();
+}
+
+int Run() {
+  if (FLAGS_config.empty()) {
+    std::cerr << "wheelins_run: --config FILE is required\n";
+    return 2;
+  }
+  if (FLAGS_estimator != "ekf") {
+    std::cerr << "wheelins_run: unknown --estimator '" << FLAGS_estimator
+              << "' (available: ekf)\n";
+    return 2;
+  }
+  const auto t_start = std::chrono::steady_clock::now();
+  const ConfigReader root = ConfigReader::Load(FLAGS_config);
+  const RunConfig run = LoadRunConfig(root, {"ekf"});
+  const ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
+  root.CheckNoUnknownKeys();
+  const ekf::Mode mode = ekf::ResolveMode(options, run);
+  ekf::EkfOptions resolved = options;
+  resolved.mode = mode;
+  resolved.mode_auto = false;
+
+  const std::string out_dir = !FLAGS_output.empty() ? FLAGS_output : run.output_dir;
+  if (out_dir.empty()) {
+    throw InputError(run.config_path, "key output.dir", "no output folder: give --output DIR");
+  }
+  const ImuData imu = ReadImu(run.imu);
+  ekf::WheelInsFilter filter(run, resolved);
+  if (mode == ekf::Mode::kOdoIns) {
+    if (run.odometer_path.empty()) {
+      throw InputError(run.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");
+    }
+    filter.SetOdometer(ReadOdometer(run.odometer_path));
+  }
+  ekf::RunOutputs outputs(out_dir);
+  Trajectory vehicle;
+  vehicle.reserve(imu.samples.size());
+  filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
+    outputs.Write(f);
+    vehicle.push_back(f.Vehicle());
+  });
+  for (std::size_t i = 0; i < imu.samples.size(); ++i) filter.AddImu(imu.samples[i], imu.AfterGap(i));
+  filter.Finish();
+  outputs.Close();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  std::string summary = Summary(run, resolved, mode, filter.stats(), seconds, outputs.epochs());
+  if (!run.truth_path.empty()) {
+    const TruthSeries truth = ReadTruth(run.truth_path);
+    const evaluation::Scores scores = evaluation::Score(vehicle, truth, evaluation::ScoreOptions());
+    summary += evaluation::FormatTable(scores, "ekf " + ekf::ModeName(mode));
+    std::ofstream(out_dir + "/scores.json") << evaluation::ToJson(scores, "ekf " + ekf::ModeName(mode))
+                                            << "\n";
+  }
+  std::cout << summary;
+  std::ofstream(out_dir + "/summary.txt") << summary;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage("wheelins_run --config FILE --estimator ekf --output DIR");
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_logtostderr = true;
+  try {
+    return Run();
+  } catch (const wheelins::InputError& e) {
+    std::cerr << "wheelins_run: " << e.what() << "\n";
+    return 1;
+  }
+}
