@@ -1,0 +1,7 @@
+# Google Benchmark programs (speed is benchmarked, never a timed test).
+find_package(benchmark REQUIRED)
+# bench_ekf: EKF throughput in IMU samples per second (docs/ekf.md).
+add_executable(bench_ekf bench_ekf.cc)
+target_link_libraries(bench_ekf PRIVATE ekf wheelins_core benchmark::benchmark glog::glog)
+target_compile_options(bench_ekf PRIVATE ${WHEELINS_WARNINGS})
+target_compile_definitions(bench_ekf PRIVATE WHEELINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
