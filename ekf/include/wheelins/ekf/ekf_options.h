@@ -52,7 +52,7 @@ struct EkfOptions {
   bool zupt = true;
   double zupt_std = 0.01;             // [m/s] per axis
   bool zihr = true;
-  double zihr_std = 0.1 * kDegToRad;  // [rad/s] heading rate
+  double zihr_std = 0.1 * kDegToRad;  // [rad] std of the held heading
 
   // Compare the window-averaged wheel speed with the window-averaged
   // predicted velocity (wheel_ins_filter.h); false = the original program's
