@@ -1,3 +1,4 @@
 # Area "ekf": the Wheel-INS error-state EKF (ekf/).
 wheelins_test(test_ekf_core SOURCES test_ekf_core.cc DEPS ekf)
+wheelins_test(test_ekf_parts SOURCES test_ekf_parts.cc DEPS ekf wheelins_testsupport)
 wheelins_test(test_ekf_smoke SOURCES test_ekf_smoke.cc DEPS ekf wheelins_testsupport)

@@ -162,6 +162,11 @@ void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, cons
   }
 }
 
+void ErrorStateEkf::AddVariance(int index, const Vec3& variance) {
+  if (index + kBlock > layout_.dim) return;
+  for (int i = 0; i < kBlock; ++i) P_(index + i, index + i) += variance(i);
+}
+
 UpdateResult ErrorStateEkf::Update(const MeasVector& r, const MeasJacobian& H_in,
                                    const MeasCovariance& R, double gate) {
   UpdateResult result;

@@ -23,6 +23,9 @@ namespace {
 constexpr double kOriginalAlignmentDuration = 1.0;  // [s]
 // Floor of the initial gyro-bias std after a static alignment.
 constexpr double kStaticGyroBiasStdFloor = 1.0 * kDegPerHourToRadPerSec;
+// Std of the unknown acceleration across a gap: the whole of gravity can
+// point the wrong way for a spinning Wheel-IMU.
+constexpr double kGapAccelStd = kDefaultGravity;  // [m/s^2]
 // Output epochs are due at multiples of output_interval on the data clock.
 constexpr double kOutputTimeTolerance = 1e-9;  // [s]
 
@@ -215,6 +218,17 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
     detector_.Clear();
     stationary_ = false;
     scheduler_.Mark(raw.t);
+    // Across a gap the one sample after it stands for the whole interval:
+    // the specific force of a spinning wheel turns meanwhile, so the
+    // prediction error is not covered by F and Q. Inflate P by an unknown
+    // acceleration of std kGapAccelStd over the gap, and let the first
+    // update after it pass the gate.
+    const double gap = raw.dt;
+    const double sv = kGapAccelStd * gap;
+    const double sp = 0.5 * kGapAccelStd * gap * gap;
+    ekf_->AddVariance(factors::kVel, Vec3::Constant(sv * sv));
+    ekf_->AddVariance(factors::kPos, Vec3::Constant(sp * sp));
+    stats_.wheel.consecutive_rejections = options_.max_consecutive_rejections;
   } else {
     speed_window_.Add(raw.t, raw.dt, raw.gyro);
     // Mean predicted IMU velocity over the sample's interval (trapezoid).

@@ -127,6 +127,9 @@ class ErrorStateEkf {
   // carried state (repaired by symmetrisation and a floor); 0 in a healthy run.
   std::int64_t covariance_repairs() const { return covariance_repairs_; }
 
+  // P(index + i, index + i) += variance(i), i = 0..2 (a block of the layout).
+  void AddVariance(int index, const Vec3& variance);
+
   // Replaces the nominal state (e.g. for tests); P is kept.
   void SetNav(const NavState& nav) { nav_ = nav; }
 

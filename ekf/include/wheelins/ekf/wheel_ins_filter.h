@@ -23,7 +23,9 @@
 // hold at every instant and are not shifted. The first sample after a gap (an interval longer than
 // ImuSource::max_gap) is a prediction only: the coning memory, the speed
 // window and the stationary window are cleared and no update is made in it;
-// a warning is logged.
+// a warning is logged. P_vv and P_pp are inflated by an unknown acceleration
+// of std g over the gap (g gap, g gap^2 / 2) and the first wheel update
+// after it is not gated.
 //
 // Sequence per IMU sample k (raw, after_gap):
 //   raw' = raw + raw_gyro_offset
