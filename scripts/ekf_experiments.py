@@ -128,27 +128,33 @@ def simulate_variant(args, name, replace, tag):
 
 
 def mounting(args, app, sim, lines):
-    lines.append("## Mounting angles (robot-track1, heading -4.5 deg, pitch 2.5 deg)\n")
-    d = os.path.join(ROOT, "data", "generated", "robot-track1")
-    rows = []
-    v = variant(os.path.join(d, "wheel_imu.yaml"), os.path.join(args.out, "mount", "comp.yaml"),
-                {"earth_rotation": "true"})
-    comp = ekf_run(app, v, os.path.join(args.out, "mount", "compensated"))
-    v = variant(os.path.join(d, "wheel_imu.yaml"), os.path.join(args.out, "mount", "noncomp.yaml"),
-                {"earth_rotation": "true", "mount_pitch": 0, "mount_heading": 0})
-    noncomp = ekf_run(app, v, os.path.join(args.out, "mount", "uncompensated"))
-    cfg, data = simulate_variant(args, "robot-track1", {"mount_pitch": 0, "mount_heading": 0}, "robot-nomount")
-    run([sim, "--config", cfg, "--output", data])
-    v = variant(os.path.join(data, "wheel_imu.yaml"), os.path.join(args.out, "mount", "zero.yaml"),
-                {"earth_rotation": "true"})
-    zero = ekf_run(app, v, os.path.join(args.out, "mount", "zero_angles"))
-    lines.append("| case | drift MEAN % | heading RMS deg |")
-    lines.append("|---|---|---|")
-    lines.append("| simulated without mounting angles | %s | %s |" % (fmt(zero["drift_mean_pct"]), fmt(zero["heading_rms_deg"])))
-    lines.append("| mounting angles, compensated from the config | %s | %s |" % (fmt(comp["drift_mean_pct"]), fmt(comp["heading_rms_deg"])))
-    lines.append("| mounting angles, not compensated (config 0) | %s | %s |" % (fmt(noncomp["drift_mean_pct"]), fmt(noncomp["heading_rms_deg"])))
-    ratio = comp["drift_mean_pct"] / zero["drift_mean_pct"]
-    lines.append("\nCost of compensated mounting angles in drift: %+.1f %% (target < 10 %%).\n" % (100 * (ratio - 1)))
+    """Drift with mounting angles (compensated / not) against zero angles, averaged over seeds."""
+    lines.append("## Mounting angles (robot-track1, heading -4.5 deg, pitch 2.5 deg), mean over %d seeds\n" % args.mount_seeds)
+    res = {"zero": [], "comp": [], "noncomp": []}
+    for seed in range(1, args.mount_seeds + 1):
+        for tag, sim_replace in (("zero", {"mount_pitch": 0, "mount_heading": 0}), ("comp", {})):
+            cfg, data = simulate_variant(args, "robot-track1", sim_replace, "robot-%s" % tag)
+            data = os.path.join(args.out, "mount", "%s_seed%d" % (tag, seed))
+            run([sim, "--config", cfg, "--output", data, "--seed", str(seed)])
+            v = variant(os.path.join(data, "wheel_imu.yaml"), os.path.join(data, "run.yaml"),
+                        {"earth_rotation": "true"})
+            res[tag].append(ekf_run(app, v, os.path.join(data, "ekf")))
+            if tag == "comp":
+                v = variant(os.path.join(data, "wheel_imu.yaml"), os.path.join(data, "run_noncomp.yaml"),
+                            {"earth_rotation": "true", "mount_pitch": 0, "mount_heading": 0})
+                res["noncomp"].append(ekf_run(app, v, os.path.join(data, "ekf_noncomp")))
+    lines.append("| case | drift MEAN % (per seed) | mean | heading RMS deg (mean) |")
+    lines.append("|---|---|---|---|")
+    mean = {}
+    for tag, label in (("zero", "simulated without mounting angles"),
+                       ("comp", "mounting angles, compensated from the config"),
+                       ("noncomp", "mounting angles, not compensated (config 0)")):
+        d = [r["drift_mean_pct"] for r in res[tag]]
+        h = [r["heading_rms_deg"] for r in res[tag]]
+        mean[tag] = float(np.mean(d))
+        lines.append("| %s | %s | %.3f | %.3f |" % (label, ", ".join("%.3f" % x for x in d), mean[tag], float(np.mean(h))))
+    lines.append("\nCost of compensated mounting angles in drift (mean over seeds): %+.1f %% (target < 10 %%).\n"
+                 % (100 * (mean["comp"] / mean["zero"] - 1)))
 
 
 def gyrobias(args, app, lines):
@@ -185,8 +191,10 @@ def nees(args, app, sim, lines):
         cfg, data = simulate_variant(args, "smoke", {}, "smoke")
         data = os.path.join(args.out, "mc", "seed%02d" % seed)
         run([sim, "--config", cfg, "--output", data, "--seed", str(seed)])
-        v = variant(os.path.join(data, "wheel_imu.yaml"), os.path.join(data, "run.yaml"),
-                    {"earth_rotation": "true"})
+        replace = {"earth_rotation": "true"}
+        replace.update(args.nees_set)
+        v = variant(os.path.join(data, "wheel_imu.yaml"), os.path.join(data, "run.yaml"), replace,
+                    args.nees_ekf)
         out = os.path.join(data, "ekf")
         ekf_run(app, v, out)
         traj = load(os.path.join(out, "traj.txt"))
@@ -224,7 +232,14 @@ def main():
     p.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
     p.add_argument("--out", default="/tmp/wheelins_ekf_experiments")
     p.add_argument("--only", default="paper,mounting,gyrobias,nees")
+    p.add_argument("--nees_set", action="append", default=[],
+                   help="KEY=VALUE replaced in the NEES runs' configs (e.g. wheel_speed_std=[0.035,0.02,0.1])")
+    p.add_argument("--nees_ekf", action="append", default=[],
+                   help="KEY=VALUE added to the ekf: section of the NEES runs (e.g. stationary={zihr: false})")
+    p.add_argument("--mount_seeds", type=int, default=5, help="seeds averaged in the mounting experiment")
     args = p.parse_args()
+    args.nees_set = dict(kv.split("=", 1) for kv in args.nees_set)
+    args.nees_ekf = dict(kv.split("=", 1) for kv in args.nees_ekf)
     app = os.path.join(args.build, "apps", "wheelins_run")
     sim = os.path.join(args.build, "apps", "wheelins_simulate")
     for exe in (app, sim):
