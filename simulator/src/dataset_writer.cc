@@ -61,6 +61,18 @@ std::string Header(const SimulationConfig& c, const char* what) {
          c.name + "' (seed " + std::to_string(c.seed) + "); see docs/datasets.md\n";
 }
 
+// Length of the static period at the start: until the wheel centre has
+// moved kStaticMotionDistance (the speed profile ramps up before the first
+// odometer record, so the definition's static_start overstates it).
+constexpr double kStaticMotionDistance = 1e-4;  // [m]
+double StaticDuration(const TruthSeries& truth) {
+  for (std::size_t i = 1; i < truth.size(); ++i) {
+    // The motion starts after the last record that has not moved.
+    if (truth[i].distance > kStaticMotionDistance) return truth[i - 1].t - truth.front().t;
+  }
+  return truth.empty() ? 0.0 : truth.back().t - truth.front().t;
+}
+
 std::string NativeCommon(const SimulationConfig& c, const Dataset& d, const SimulatedImu& imu,
                          const ImuErrorSpec& errors, const std::string& imu_file,
                          const std::string& truth_file) {
@@ -80,9 +92,12 @@ std::string NativeCommon(const SimulationConfig& c, const Dataset& d, const Simu
     << "\n  position_std: " << List(kInitPosStd) << "\n  velocity_std: " << List(kInitVelStd)
     << "\n  attitude_std: " << List(kInitAttStdDeg) << "\n  attitude_rpy: "
     << List(t0.rpy_imu * kRadToDeg) << "\n  vehicle_heading: " << Num(t0.rpy_vehicle.z() * kRadToDeg)
-    << "\n  static_duration: " << Num(c.speed.static_start) << "\n";
-  y << "mechanization:\n  gravity: " << Num(c.gravity) << "\n  earth_rotation: false  # sensed in the data: "
-    << (c.earth_rotation ? "yes" : "no") << "\n  latitude: " << Num(c.latitude * kRadToDeg) << "\n";
+    << "\n  static_duration: " << Num(StaticDuration(imu.truth)) << "  # s, until the wheel centre moves\n";
+  // Earth rotation is modelled when the gyros sense it (conventions.h);
+  // set it false to reproduce the original Wheel-INS, which ignores it.
+  y << "mechanization:\n  gravity: " << Num(c.gravity) << "\n  earth_rotation: "
+    << (c.earth_rotation ? "true" : "false") << "  # as sensed in the data\n  latitude: "
+    << Num(c.latitude * kRadToDeg) << "\n";
   y << "updates:\n  wheel_speed_std: " << List(c.wheel_speed_std) << "\n  interval: "
     << Num(c.update_interval) << "\n";
   return y.str();
