@@ -30,6 +30,7 @@ DEFINE_string(lever_arm, "", "override the lever arm 'x,y,z' [m] (IMU centre -> 
 DEFINE_double(max_gap, 0.1, "an IMU interval longer than this is a gap [s]");
 DEFINE_double(heading_distance, 5.0, "initial heading: first metres of the reference track [m]");
 DEFINE_double(max_lag, 30.0, "time alignment search range [s]");
+DEFINE_bool(estimate_mount, true, "wheel IMU: mounting angles from the measured spin axis (false: 0)");
 DEFINE_bool(align_only, false, "only print the import summary (alignment), write nothing");
 
 namespace {
@@ -50,6 +51,7 @@ imp::WidImportOptions OptionsFromFlags() {
   if (FLAGS_axle_axis == "x" || FLAGS_axle_axis == "y" || FLAGS_axle_axis == "z")
     o.axle_axis = FLAGS_axle_axis[0] - 'x';
   else if (FLAGS_axle_axis != "auto") throw std::invalid_argument("--axle_axis: auto, x, y or z");
+  o.estimate_mount = FLAGS_estimate_mount;
   if (FLAGS_axle_direction == "right") o.axle_direction = AxleDirection::kRight;
   else if (FLAGS_axle_direction == "left") o.axle_direction = AxleDirection::kLeft;
   else if (FLAGS_axle_direction != "auto")

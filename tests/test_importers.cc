@@ -14,6 +14,7 @@
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/importers/time_alignment.h"
 #include "wheelins/importers/wheel_geometry.h"
+#include "wheelins/importers/wid_dataset.h"
 #include "wheelins/importers/wid_gnss.h"
 #include "wheelins/importers/xsens_dot.h"
 
@@ -286,6 +287,73 @@ TEST(WheelGeometry, LeverArmFromTheCentripetalAcceleration) {
   // A hub IMU: close to zero.
   const ImuSeries hub = RollingWheel(2, AxleDirection::kRight, 0.29, Vec3::Zero(), &distance);
   EXPECT_LT(EstimateLeverArm(hub, Vec3::UnitZ(), 2.0).lever_arm_b.norm(), 5e-3);
+}
+
+// A wheel IMU whose spin axis is tilted from its nominal z axle by a known
+// mounting (pitch, heading), with a constant gyro bias and a standstill: the
+// estimate recovers the angles, and the installation built from them maps
+// the measured spin axis onto the wheel x axis (conventions.h).
+TEST(WheelGeometry, MountAnglesFromTheSpinAxis) {
+  constexpr double kPitch = -5.1 * kDegToRad, kHeading = 1.3 * kDegToRad;
+  constexpr double kRate = 120.0, kStatic = 5.0, kLength = 40.0, kSpin = 15.0;  // rad/s
+  const Vec3 bias(0.03, -0.02, 0.01);  // rad/s, a DOT-like bias
+  WheelInstallation truth;
+  truth.C_w0_b = AxleAxisRotation(2);
+  truth.mount_pitch = kPitch;
+  truth.mount_heading = kHeading;
+  const Vec3 a_true = truth.axle_b();
+  ImuSeries imu;
+  for (double t = 0.0; t < kLength; t += 1.0 / kRate) {
+    ImuSample s;
+    s.t = t;
+    s.dt = imu.empty() ? 0.0 : 1.0 / kRate;
+    const double spin = t < kStatic ? 0.0 : -kSpin * std::min(1.0, (t - kStatic) / 5.0);
+    s.gyro = spin * a_true + bias;
+    imu.push_back(s);
+  }
+  AxleEstimate axle = DetectAxle(imu);
+  ASSERT_EQ(axle.axis, 2);
+  const MountEstimate m = EstimateMountAngles(imu, axle, kStatic, 2.0);
+  ASSERT_TRUE(m.valid);
+  EXPECT_NEAR(m.mount_pitch, kPitch, 1e-9);
+  EXPECT_NEAR(m.mount_heading, kHeading, 1e-9);
+  EXPECT_NEAR(m.tilt, std::acos(a_true.z()), 1e-9);
+  WheelInstallation est;
+  est.C_w0_b = axle.C_w0_b;
+  est.mount_pitch = m.mount_pitch;
+  est.mount_heading = m.mount_heading;
+  EXPECT_LT((est.C_w_b() * m.spin_axis_b - Vec3::UnitX()).norm(), 1e-9);
+  // Too few spinning samples: not estimated, zero angles.
+  const ImuSeries still(imu.begin(), imu.begin() + static_cast<long>(kStatic * kRate));
+  const MountEstimate none = EstimateMountAngles(still, axle, kStatic, 2.0);
+  EXPECT_FALSE(none.valid);
+  EXPECT_EQ(none.mount_pitch, 0.0);
+  EXPECT_EQ(none.mount_heading, 0.0);
+}
+
+// The standstill statistics written as the EKF's stationary thresholds: a
+// constant gyro (bias) and a square-wave accelerometer (vibration) of known
+// rms and std.
+TEST(WidDataset, StandstillStatisticsOfKnownSignals) {
+  constexpr double kRate = 120.0, kLength = 10.0, kVibration = 0.3;  // m/s^2
+  const Vec3 bias(0.03, -0.04, 0.0);  // rad/s, |bias| = 0.05
+  ImuSeries imu;
+  int k = 0;
+  for (double t = 0.0; t < kLength; t += 1.0 / kRate, ++k) {
+    ImuSample s;
+    s.t = t;
+    s.dt = imu.empty() ? 0.0 : 1.0 / kRate;
+    s.gyro = bias;
+    s.accel = Vec3(0.0, (k % 2 ? 1.0 : -1.0) * kVibration, -kDefaultGravity);
+    imu.push_back(s);
+  }
+  const StandstillStatistics st = MeasureStandstill(imu, 0.0, kLength - 1.0);
+  ASSERT_TRUE(st.valid);
+  EXPECT_NEAR(st.gyro_rms_max, bias.norm(), 1e-12);
+  // A square wave of amplitude A over an even-ish number of samples: std ~ A.
+  EXPECT_NEAR(st.accel_std_max, kVibration, 0.01 * kVibration);
+  // A span shorter than one window gives no statistics.
+  EXPECT_FALSE(MeasureStandstill(imu, 0.0, 0.5 * kStationaryWindow).valid);
 }
 
 }  // namespace

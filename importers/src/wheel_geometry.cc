@@ -224,5 +224,37 @@ BodyMountEstimate EstimateBodyMount(const ImuSeries& imu, double offset, const T
   return e;
 }
 
+MountEstimate EstimateMountAngles(const ImuSeries& imu, const AxleEstimate& axle,
+                                  double static_end, double min_rate) {
+  MountEstimate out;
+  out.spin_axis_b = axle.axle_b;
+  Vec3 bias = Vec3::Zero();
+  int n_static = 0;
+  for (const ImuSample& s : imu) {
+    if (s.t >= static_end) break;
+    bias += s.gyro;
+    ++n_static;
+  }
+  if (n_static > 0) bias /= n_static;
+  Mat3 S = Mat3::Zero();
+  for (const ImuSample& s : imu) {
+    const Vec3 w = s.gyro - bias;
+    if (w.norm() <= min_rate) continue;
+    S += w * w.transpose();
+    ++out.samples;
+  }
+  if (out.samples < kMinMountSamples) return out;
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(S);
+  Vec3 a = eig.eigenvectors().col(2).normalized();  // largest eigenvalue last
+  if (a.dot(axle.axle_b) < 0.0) a = -a;
+  const Vec3 a0 = axle.C_w0_b * a;
+  out.spin_axis_b = a;
+  out.mount_heading = -std::asin(std::clamp(a0.y(), -1.0, 1.0));
+  out.mount_pitch = std::atan2(a0.z(), a0.x());
+  out.tilt = std::acos(std::clamp(a.dot(axle.axle_b), -1.0, 1.0));
+  out.valid = true;
+  return out;
+}
+
 }  // namespace importers
 }  // namespace wheelins

@@ -2,6 +2,7 @@
 #include "wheelins/importers/wid_dataset.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -37,6 +38,35 @@ double NominalRate(const ImuSeries& s) {
 }
 
 }  // namespace
+
+StandstillStatistics MeasureStandstill(const ImuSeries& samples, double t0, double t1,
+                                       double window) {
+  StandstillStatistics out;
+  if (!(window > 0.0) || t1 - t0 < window) return out;
+  const double step = 0.5 * window;
+  std::size_t first = 0;
+  while (first < samples.size() && samples[first].t < t0) ++first;
+  for (double ws = t0; ws + window <= t1; ws += step) {
+    while (first < samples.size() && samples[first].t < ws) ++first;
+    double span = 0.0, sum_w2 = 0.0;
+    Vec3 sum_f = Vec3::Zero(), sum_f2 = Vec3::Zero();
+    for (std::size_t i = first; i < samples.size() && samples[i].t <= ws + window; ++i) {
+      const ImuSample& x = samples[i];
+      if (!(x.dt > 0.0)) continue;
+      span += x.dt;
+      sum_w2 += x.gyro.squaredNorm() * x.dt;
+      sum_f += x.accel * x.dt;
+      sum_f2 += x.accel.cwiseProduct(x.accel) * x.dt;
+    }
+    if (!(span > 0.0)) continue;
+    const Vec3 mean = sum_f / span;
+    const Vec3 var = (sum_f2 / span - mean.cwiseProduct(mean)).cwiseMax(0.0);
+    out.gyro_rms_max = std::max(out.gyro_rms_max, std::sqrt(sum_w2 / span));
+    out.accel_std_max = std::max(out.accel_std_max, std::sqrt(var.maxCoeff()));
+    out.valid = true;
+  }
+  return out;
+}
 
 WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions& o,
                                 const std::string& output_dir) {
@@ -107,7 +137,11 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
       << (estimated ? "centripetal fit |l| = " + std::to_string(imp.lever_arm.lever_arm_b.norm()) +
                           " m (zero below " + std::to_string(kMinWrittenLeverArm) + " m)"
                     : std::string("given on the command line"))
-      << "\n  mount_pitch: 0\n  mount_heading: 0\n";
+      << "\n  mount_pitch: " << imp.mount.mount_pitch * kRadToDeg
+      << "   # [deg] " << (imp.mount.valid ? "from the spin axis (principal axis of the gyro)"
+                                            : "not estimated")
+      << "\n  mount_heading: " << imp.mount.mount_heading * kRadToDeg << "   # [deg] spin axis "
+      << imp.mount.tilt * kRadToDeg << " deg from the nominal axle\n";
   } else {
     const Mat3& C = imp.body_mount.C_v_b;
     c << "body:\n"
@@ -133,6 +167,24 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
   c << "  static_duration: " << static_duration
     << "   # [s] standstill from start_time (reference: motion from " << imp.first_motion_ref
     << " s)\n";
+  const StandstillStatistics still =
+      MeasureStandstill(imp.imu.samples, imp.imu.samples.front().t, imp.static_end_sensor);
+  if (still.valid) {
+    const double gyro_max_deg =
+        std::max(kStationaryThresholdFactor * still.gyro_rms_max * kRadToDeg,
+                 kStationaryGyroFloorDegPerSec);
+    const double accel_max =
+        std::max(kStationaryThresholdFactor * still.accel_std_max, kStationaryAccelFloor);
+    c << "ekf:\n"
+      << "  stationary:   # " << kStationaryThresholdFactor
+      << " x the largest value over the initial standstill (windows of " << kStationaryWindow
+      << " s)\n"
+      << "    window: " << kStationaryWindow << "   # [s]\n"
+      << "    gyro_rms_max: " << gyro_max_deg << "   # [deg/s] raw rms|omega| (bias included) "
+      << still.gyro_rms_max * kRadToDeg << " deg/s at the standstill\n"
+      << "    accel_std_max: " << accel_max << "   # [m/s^2] measured " << still.accel_std_max
+      << " m/s^2 at the standstill\n";
+  }
   c << "mechanization:\n"
     << "  earth_rotation: true\n"
     << "  latitude: " << imp.origin.lat * kRadToDeg << "   # [deg] of the first GNSS epoch\n";

@@ -67,6 +67,9 @@ WidImuImport ImportWidImu(const std::string& trial_dir, const std::string& imu_n
     imp.implied_radius =
         ImpliedRadius(imp.imu.samples, imp.axle.axle_b, L, imp.reference, imp.static_end_sensor);
     imp.lever_arm = EstimateLeverArm(imp.imu.samples, imp.axle.axle_b, o.lever_arm_min_rate);
+    if (o.estimate_mount)
+      imp.mount = EstimateMountAngles(imp.imu.samples, imp.axle, imp.static_end_sensor,
+                                      o.lever_arm_min_rate);
   } else {
     imp.body_mount = EstimateBodyMount(imp.imu.samples, L, imp.reference, imp.static_end_sensor);
   }
@@ -121,6 +124,11 @@ std::string Summary(const WidImuImport& imp) {
     os << "lever arm     " << (l.valid ? "" : "(no fit) ") << "l_b = [" << l.lever_arm_b.transpose()
        << "] m, |l| = " << l.lever_arm_b.norm() << " m from the centripetal acceleration ("
        << l.samples << " samples, rms residual " << l.rms_residual << " m/s^2)\n";
+    const MountEstimate& m = imp.mount;
+    os << "mount angles  " << (m.valid ? "" : "(not estimated) ") << "pitch "
+       << m.mount_pitch * kRadToDeg << " deg, heading " << m.mount_heading * kRadToDeg
+       << " deg: spin axis a_b = [" << m.spin_axis_b.transpose() << "], "
+       << m.tilt * kRadToDeg << " deg from the nominal axle (" << m.samples << " samples)\n";
   } else {
     const BodyMountEstimate& b = imp.body_mount;
     os << "body mount    rpy(C_v_b) = [" << (b.rpy_b_in_v * kRadToDeg).transpose()

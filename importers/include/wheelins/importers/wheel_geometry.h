@@ -41,6 +41,34 @@ AxleEstimate DetectAxle(const ImuSeries& imu);
 Mat3 AxleAxisRotation(int axis);
 
 // ---------------------------------------------------------------------------
+// Mounting angles: the spin axis measured in b
+// ---------------------------------------------------------------------------
+// The nominal axle (a signed IMU axis, AxleEstimate) is only as good as the
+// holder: the true axle a^b is the principal axis of the bias-free gyro,
+// the unit eigenvector of the largest eigenvalue of
+//   S = sum_k (omega_k - b)(omega_k - b)^T   over |omega_k - b| > min_rate,
+// with b the mean rate over the standstill before static_end (sensor clock;
+// zero if there is none), its sign chosen along the nominal axle. With the
+// mounting of conventions.h, C_b^w = Rz(d_psi) Ry(d_theta) C_b^w0, the axle
+// x_w expressed in w0 is (Rz Ry)^T e_x = [cos(d_psi) cos(d_theta),
+// -sin(d_psi), cos(d_psi) sin(d_theta)], so with a0 = C_w0_b a^b:
+//   d_psi = -asin(a0_y),   d_theta = atan2(a0_z, a0_x)
+// and then C_w_b a^b = e_x exactly. A roll about the axle is not observable
+// and not modelled. Zero angles (valid = false) when fewer than
+// kMinMountSamples samples spin fast enough.
+constexpr int kMinMountSamples = 100;
+struct MountEstimate {
+  double mount_pitch = 0.0;    // d_theta [rad]
+  double mount_heading = 0.0;  // d_psi [rad]
+  Vec3 spin_axis_b = Vec3::UnitX();  // a^b (unit)
+  double tilt = 0.0;           // angle between a^b and the nominal axle [rad]
+  int samples = 0;
+  bool valid = false;
+};
+MountEstimate EstimateMountAngles(const ImuSeries& imu, const AxleEstimate& axle,
+                                  double static_end, double min_rate = 5.0);
+
+// ---------------------------------------------------------------------------
 // Standstill at the start
 // ---------------------------------------------------------------------------
 // Time [s, reference clock] of the first reference epoch farther than

@@ -33,6 +33,7 @@ struct WidImportOptions {
   ImuKind kind = ImuKind::kAuto;
   std::optional<AxleDirection> axle_direction;  // override the detected one
   std::optional<int> axle_axis;                 // 0, 1, 2: override the detected axis
+  bool estimate_mount = true;           // mounting angles from the spin axis (else 0)
   double max_gap = 0.1;                 // [s] an interval longer than this is a gap
   double heading_distance = 5.0;        // [m] "first metres" of the track
   double motion_distance = 0.2;         // [m] moved farther = motion has begun
@@ -57,6 +58,7 @@ struct WidImuImport {
   double static_end_sensor = 0.0; // [s] sensor clock: standstill before it
   RadiusEstimate implied_radius;  // wheel IMU only
   LeverArmEstimate lever_arm;     // wheel IMU only
+  MountEstimate mount;            // wheel IMU only: spin axis -> mounting angles
   BodyMountEstimate body_mount;   // body IMU only
   HeadingEstimate heading;
   // Convenience: time_offset for ImuSource (added to sensor times) = -L.
