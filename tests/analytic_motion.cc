@@ -2,6 +2,8 @@
 // analytic_motion.h.
 #include "analytic_motion.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace wheelins {
@@ -153,6 +155,55 @@ PlanarState CirclePath::At(double t) const {
   const double radius_signed = speed_ / psi_rate_;
   s.p_n = p0_n_ + radius_signed * Vec3(std::sin(s.psi) - std::sin(psi0_),
                                        -(std::cos(s.psi) - std::cos(psi0_)), 0.0);
+  return s;
+}
+
+namespace {
+constexpr double kSlalomTableStep = 0.05;  // [s]
+constexpr int kSlalomGaussNodes = 10;
+}  // namespace
+
+SlalomPath::SlalomPath(const Vec3& p0_n, double psi0, double speed, double amp, double freq,
+                       double duration)
+    : p0_n_(p0_n), psi0_(psi0), speed_(speed), amp_(amp), freq_(freq) {
+  const int n = static_cast<int>(std::ceil(std::max(duration, 0.0) / kSlalomTableStep)) + 1;
+  table_.reserve(n + 1);
+  table_.push_back(p0_n_);
+  for (int k = 0; k < n; ++k) {
+    table_.push_back(table_.back() + speed_ * Integral(k * kSlalomTableStep,
+                                                       (k + 1) * kSlalomTableStep));
+  }
+}
+
+Vec3 SlalomPath::Integral(double t0, double t1) const {
+  // 10-node Gauss-Legendre on [-1, 1].
+  static const double kX[kSlalomGaussNodes / 2] = {0.1488743389816312, 0.4333953941292472,
+                                                   0.6794095682990244, 0.8650633666889845,
+                                                   0.9739065285171717};
+  static const double kW[kSlalomGaussNodes / 2] = {0.2955242247147529, 0.2692667193099963,
+                                                   0.2190863625159820, 0.1494513491505806,
+                                                   0.0666713443086881};
+  const double half = 0.5 * (t1 - t0), mid = 0.5 * (t1 + t0);
+  Vec3 sum = Vec3::Zero();
+  for (int i = 0; i < kSlalomGaussNodes / 2; ++i) {
+    for (double sign : {-1.0, 1.0}) {
+      const double psi = psi0_ + amp_ * std::sin(freq_ * (mid + sign * half * kX[i]));
+      sum += kW[i] * Vec3(std::cos(psi), std::sin(psi), 0.0);
+    }
+  }
+  return half * sum;
+}
+
+PlanarState SlalomPath::At(double t) const {
+  PlanarState s;
+  s.distance = speed_ * t;
+  s.speed = speed_;
+  s.psi = psi0_ + amp_ * std::sin(freq_ * t);
+  s.psi_rate = amp_ * freq_ * std::cos(freq_ * t);
+  s.psi_acc = -amp_ * freq_ * freq_ * std::sin(freq_ * t);
+  const int max_knot = static_cast<int>(table_.size()) - 1;
+  const int j = std::clamp(static_cast<int>(std::floor(t / kSlalomTableStep)), 0, max_knot);
+  s.p_n = table_[j] + speed_ * Integral(j * kSlalomTableStep, t);
   return s;
 }
 

@@ -192,6 +192,26 @@ class CirclePath : public PlanarPath {
   double psi0_, speed_, psi_rate_;
 };
 
+// Slalom at constant speed: heading psi(t) = psi0 + amp sin(freq t), so the
+// turn rate psi' = amp freq cos(freq t) changes sign and size (the case the
+// three-sample coning correction is for, mechanization.h). The position
+// p(t) = p0 + speed int_0^t [cos psi, sin psi, 0] dt has no closed form: it
+// is tabulated at construction every kSlalomTableStep up to `duration`
+// (Gauss-Legendre, 10 nodes per step) and completed the same way from the
+// nearest knot (error far below 1e-12 m for freq * kSlalomTableStep << 1).
+class SlalomPath : public PlanarPath {
+ public:
+  SlalomPath(const Vec3& p0_n, double psi0, double speed, double amp, double freq,
+             double duration);
+  PlanarState At(double t) const override;
+
+ private:
+  Vec3 Integral(double t0, double t1) const;  // int [cos psi, sin psi, 0] dt
+  Vec3 p0_n_;
+  double psi0_, speed_, amp_, freq_;
+  std::vector<Vec3> table_;  // p at k * kSlalomTableStep
+};
+
 // Wheel-IMU on a wheel whose centre follows `path` (conventions.h chain):
 //   C_n_b = Rz(psi) C_v_w Rx(alpha) C_w_b,  C_v_w = Rz(AxleYaw(axle)),
 //   alpha = AxleSign(axle) * s / r   (v = AxleSign * r * omega_spin),

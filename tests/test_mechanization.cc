@@ -192,7 +192,10 @@ TEST(MechanizationTerms, ConingCorrectionSeriesAndClosedFormAgree) {
   EXPECT_LT((below - above).norm(), 1e-7 * below.norm());
   for (double theta : {1e-3, 5e-2, 0.2}) {
     const Vec3 cur = theta * axis, prev = cur + Vec3(1e-4, -2e-4, 3e-4);
-    const Vec3 low_order = prev.cross(cur) / 12.0 + cur.cross(cur.cross(prev)) / 24.0;
+    const Vec3 d = cur - prev;
+    const Vec3 d_perp = d - cur * (cur.dot(d) / cur.squaredNorm());
+    const Vec3 low_order = prev.cross(cur) / 12.0 + cur.cross(cur.cross(prev)) / 24.0 -
+                           d_perp.squaredNorm() / 180.0 * cur;
     const Vec3 c = ConingCorrection(prev, cur);
     // The next terms are O(theta^3 |d|) relative to the first.
     EXPECT_LT((c - low_order).norm(), theta * theta * (prev.cross(cur)).norm()) << theta;
@@ -218,6 +221,38 @@ TEST(MechanizationTerms, ConingCorrectionIsExactForASpinningTurningWheel) {
   std::printf("[ measured ] one-sample increment error: classic %.3e rad, mechanization %.3e rad\n",
               err_classic, err_mech);
   EXPECT_LT(err_mech, 0.01 * err_classic);
+}
+
+// ConingCorrection3: its series and closed form meet at |theta| = 1e-2; on
+// a wheel whose turn rate changes (a slalom, at the largest psi''), one
+// increment is much closer to the exact Log(C_n_b(k-1)^T C_n_b(k)) than
+// with the two-sample ConingCorrection.
+TEST(MechanizationTerms, ConingCorrection3SeriesClosedFormAndChangingTurn) {
+  const Vec3 axis = Vec3(0.8, -0.36, 0.48).normalized();
+  constexpr double kThreshold = 1e-2, kEps = 1e-9;
+  const Vec3 t1(0.0, 3e-4, -2e-4), t2(1e-4, -2e-4, 4e-4);
+  const double lo = kThreshold * (1.0 - kEps), hi = kThreshold * (1.0 + kEps);
+  const Vec3 below = ConingCorrection3(lo * axis + t1 + t2, lo * axis + t1, lo * axis);
+  const Vec3 above = ConingCorrection3(hi * axis + t1 + t2, hi * axis + t1, hi * axis);
+  // The series drops O(theta^3) terms of c1, c2: O(theta^2) = 1e-4 relative.
+  EXPECT_LT((below - above).norm(), kThreshold * kThreshold * below.norm());
+
+  WheelInstallation inst;
+  inst.wheel_radius = kWheelRadius;
+  constexpr double kAmp = 0.5, kFreq = 1.0;
+  const WheelImuMotion m(
+      std::make_shared<SlalomPath>(Vec3::Zero(), 0.2, kWheelSpeed, kAmp, kFreq, 5.0), inst, 0.3);
+  const double dt = 1.0 / kRate;
+  const double tk = 0.5 * kPi / kFreq;  // |psi''| largest
+  const Vec3 d2 = AveragedSample(m, tk - 3.0 * dt, tk - 2.0 * dt, {}).gyro * dt;
+  const Vec3 d1 = AveragedSample(m, tk - 2.0 * dt, tk - dt, {}).gyro * dt;
+  const Vec3 d0 = AveragedSample(m, tk - dt, tk, {}).gyro * dt;
+  const Vec3 exact = LogSO3(m.At(tk - dt).C_n_b.transpose() * m.At(tk).C_n_b);
+  const double err2 = (d0 + ConingCorrection(d1, d0) - exact).norm();
+  const double err3 = (d0 + ConingCorrection3(d2, d1, d0) - exact).norm();
+  std::printf("[ measured ] slalom one-sample increment error: two-sample %.3e rad, "
+              "three-sample %.3e rad\n", err2, err3);
+  EXPECT_LT(err3, 0.1 * err2);
 }
 
 // SpinScullingCorrection: zero for a constant rate; for a rate changing
@@ -414,27 +449,36 @@ TEST(Mechanization, VaryingRateConingMotion) {
   EXPECT_LT(r.att_err, 1e-4);
 
   // Attitude alone: no coning term, the textbook two-sample term
-  // dtheta_{k-1} x dtheta_k / 12, and the mechanization's ConingCorrection.
+  // dtheta_{k-1} x dtheta_k / 12, the two-sample ConingCorrection, and the
+  // mechanization's update (ConingCorrection3 once two previous increments
+  // exist, ConingCorrection on the second sample).
   const Mat3 C0 = m.At(0.0).C_n_b;
-  Mat3 C_none = C0, C_classic = C0, C_mech = C0;
+  Mat3 C_none = C0, C_classic = C0, C_two = C0, C_mech = C0;
   for (std::size_t i = 1; i < imu.size(); ++i) {
     const Vec3 dth = imu[i].gyro * imu[i].dt;
     const Vec3 prev = imu[i - 1].gyro * imu[i - 1].dt;
     const bool have_prev = i > 1;
+    const bool have_prev2 = i > 2;
     const Vec3 classic = have_prev ? Vec3(prev.cross(dth) / 12.0) : Vec3::Zero();
-    const Vec3 mech_term = have_prev ? ConingCorrection(prev, dth) : Vec3::Zero();
+    const Vec3 two_term = have_prev ? ConingCorrection(prev, dth) : Vec3::Zero();
+    const Vec3 mech_term =
+        have_prev2 ? ConingCorrection3(imu[i - 2].gyro * imu[i - 2].dt, prev, dth) : two_term;
     C_none = Orthonormalize(C_none * ExpSO3<double>(dth));
     C_classic = Orthonormalize(C_classic * ExpSO3<double>(Vec3(dth + classic)));
+    C_two = Orthonormalize(C_two * ExpSO3<double>(Vec3(dth + two_term)));
     C_mech = Orthonormalize(C_mech * ExpSO3<double>(Vec3(dth + mech_term)));
   }
   const Mat3 C_true = m.At(imu.back().t).C_n_b;
   const double e_none = AttitudeError(C_none, C_true);
   const double e_classic = AttitudeError(C_classic, C_true);
+  const double e_two = AttitudeError(C_two, C_true);
   const double e_mech = AttitudeError(C_mech, C_true);
   std::printf("[ measured ] wobble attitude: none %.3e rad, classic two-sample %.3e rad,"
-              " mechanization %.3e rad\n", e_none, e_classic, e_mech);
+              " ConingCorrection %.3e rad, mechanization (three-sample) %.3e rad\n", e_none,
+              e_classic, e_two, e_mech);
   EXPECT_LT(e_classic, 0.1 * e_none);
-  EXPECT_LT(e_mech, 0.1 * e_classic);
+  EXPECT_LT(e_two, 0.1 * e_classic);
+  EXPECT_LT(e_mech, e_two);
   EXPECT_NEAR(e_mech, r.att_err, 1e-9);  // the same update as Propagate
 }
 
@@ -455,6 +499,57 @@ TEST(Mechanization, RollingWheelOnACircle) {
                                (turn > 0 ? "right turn" : "left turn");
       ExpectAccurate(name, RunMotion(m), 2e-4, 1e-5);
     }
+  }
+}
+
+// A wheel on a slalom (psi = 0.2 + 0.5 sin(t) rad: the turn rate changes
+// sign and size), IMU with the robot's mounting angles (-4.5 deg heading,
+// 2.5 deg pitch) and lever arm, both axle directions. The two-sample
+// correction, exact only for a constant turn rate, left a steady tilt here:
+// a turn-rate change psi'' along the vehicle's forward axis and a
+// psi'^2 theta^3 / 180 term along the axle (mechanization.h), which do not
+// average out when the turns alternate; the robot-track1 route (errors off)
+// kept 0.61 m of horizontal error from them. The bound is on the GROWTH of
+// the horizontal tilt (n-frame x, y of the attitude error) from t = 5 s to
+// the end: the start (no previous increment for the first two samples)
+// leaves a constant offset, mostly in heading. Measured (this test's
+// report): the two-sample correction let the tilt grow by 2.4e-7 rad over
+// the 55 s, the three-sample one by 3e-9 rad.
+TEST(Mechanization, RollingWheelOnASlalom) {
+  constexpr double kAmp = 0.5;                // [rad]
+  constexpr double kFreq = 1.0;               // [rad/s]
+  constexpr double kTiltStart = 5.0;          // [s]
+  constexpr double kTiltGrowthTol = 2e-8;     // [rad]
+  constexpr double kSlalomVelTol = 5e-4;      // [m/s] (vertical: see the circle test)
+  constexpr double kSlalomAttTol = 1e-5;      // [rad] (start-up heading offset)
+  for (AxleDirection axle : {AxleDirection::kRight, AxleDirection::kLeft}) {
+    WheelInstallation inst = Wheel(axle);
+    inst.mount_heading = -4.5 * kDegToRad;
+    inst.mount_pitch = 2.5 * kDegToRad;
+    inst.lever_arm_b = Vec3(-0.015, 0.005, 0.005);
+    const WheelImuMotion m(std::make_shared<SlalomPath>(Vec3::Zero(), 0.2, kWheelSpeed, kAmp,
+                                                        kFreq, kDuration + 1.0),
+                           inst, 0.4);
+    for (double t : {0.3, 17.1, 42.7}) ExpectConsistentKinematics(m, t);
+    const std::string name =
+        std::string("slalom ") + (axle == AxleDirection::kRight ? "right axle" : "left axle");
+    const ImuSeries imu = SynthesizeImu(m, 0.0, kDuration, kRate, {});
+    Mechanization mech;
+    NavState s = TruthState(m, imu.front().t);
+    auto tilt = [&m](const NavState& x) {
+      return Eigen::Vector2d(LogSO3(x.C_n_b() * m.At(x.t).C_n_b.transpose()).head<2>());
+    };
+    Eigen::Vector2d tilt_start = Eigen::Vector2d::Zero();
+    for (const ImuSample& sample : imu) {
+      const bool before_start = s.t < kTiltStart;
+      mech.Propagate(sample, &s);
+      if (before_start && s.t >= kTiltStart) tilt_start = tilt(s);
+    }
+    const double growth = (tilt(s) - tilt_start).norm();
+    std::printf("[ measured ] %s: horizontal tilt growth %.3e rad from %.0f s to %.0f s\n",
+                name.c_str(), growth, kTiltStart, s.t);
+    EXPECT_LT(growth, kTiltGrowthTol) << name;
+    ExpectAccurate(name, RunMotion(m), kSlalomVelTol, kSlalomAttTol);
   }
 }
 
