@@ -167,6 +167,9 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
   c << "  static_duration: " << static_duration
     << "   # [s] standstill from start_time (reference: motion from " << imp.first_motion_ref
     << " s)\n";
+  c << "updates:\n"
+    << "  wheel_speed_std: [" << kDotWheelSpeedStd << ", " << kDotWheelSpeedStd << ", "
+    << kDotWheelSpeedStd << "]   # [m/s] speed, lateral, vertical (DOT on a car wheel)\n";
   const StandstillStatistics still =
       MeasureStandstill(imp.imu.samples, imp.imu.samples.front().t, imp.static_end_sensor);
   if (still.valid) {

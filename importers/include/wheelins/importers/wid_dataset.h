@@ -13,6 +13,7 @@
 //                 initial.vehicle_heading from the reference track;
 //                 initial.static_duration the standstill at the start;
 //                 imu_noise the starting values of kDot* below;
+//                 updates.wheel_speed_std = kDotWheelSpeedStd;
 //                 ekf.stationary thresholds scaled to the recording's own
 //                 standstill (StandstillStatistics below);
 //   import_summary.txt  the printed summary.
@@ -35,6 +36,13 @@ constexpr double kDotGyroBiasStdDegPerHour = 3600.0;
 constexpr double kDotAccelBiasStdMilliGal = 5000.0;
 constexpr double kDotScaleStdPpm = 5000.0;
 constexpr double kDotCorrTimeHours = 1.0;
+// Std of the wheel-speed / NHC (and ODO/NHC) update rows [m/s], written as
+// updates.wheel_speed_std for all three rows. The EKF's default ([0.035,
+// 0.02, 0.02], a small robot's wheel) makes the chi-square gate reject up to
+// a quarter of the updates of a DOT on a car wheel (tyre deformation, road
+// roughness, the steered wheels' turns): the innovations are larger than
+// modelled. docs/wid.md "Results" gives the sweep (0.05 / 0.1 / 0.2 m/s).
+constexpr double kDotWheelSpeedStd = 0.1;
 // In-plane lever arms shorter than this are written as zero (a hub IMU: the
 // fit only measures mounting noise there).
 constexpr double kMinWrittenLeverArm = 0.03;  // [m]
