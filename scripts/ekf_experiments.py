@@ -26,7 +26,9 @@ Experiments:
   nees      20 Monte-Carlo runs of the smoke route (seeds 1..20, same
             motion, new sensor errors and noise): average NEES of position
             (3 dof) and vehicle heading (1 dof) against the 95 % chi-square
-            band, using the diagonal of P written in std.txt.
+            band, using the diagonal of P written in std.txt (the ctest
+            EkfNees.MonteCarloAverageInsideChiSquareBand, tests/test_ekf_nees.cc,
+            does the same in memory with the full position block of P).
 """
 import argparse
 import json
@@ -235,7 +237,7 @@ def main():
     p.add_argument("--nees_set", action="append", default=[],
                    help="KEY=VALUE replaced in the NEES runs' configs (e.g. wheel_speed_std=[0.035,0.02,0.1])")
     p.add_argument("--nees_ekf", action="append", default=[],
-                   help="KEY=VALUE added to the ekf: section of the NEES runs (e.g. stationary={zihr: false})")
+                   help="KEY=VALUE added to the ekf: section of the NEES runs (e.g. stationary={zihr: false}, road_slope_std=0)")
     p.add_argument("--mount_seeds", type=int, default=5, help="seeds averaged in the mounting experiment")
     args = p.parse_args()
     args.nees_set = dict(kv.split("=", 1) for kv in args.nees_set)

@@ -2,3 +2,5 @@
 wheelins_test(test_ekf_core SOURCES test_ekf_core.cc DEPS ekf)
 wheelins_test(test_ekf_parts SOURCES test_ekf_parts.cc DEPS ekf wheelins_testsupport)
 wheelins_test(test_ekf_smoke SOURCES test_ekf_smoke.cc DEPS ekf wheelins_testsupport)
+# Monte-Carlo NEES (20 simulated runs of the smoke route, in memory).
+wheelins_test(test_ekf_nees SOURCES test_ekf_nees.cc DEPS ekf simulator)

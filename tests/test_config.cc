@@ -105,7 +105,7 @@ TEST(ConfigOriginal, ReadsTheOriginalWheelInsConfigAsItIs) {
   EXPECT_DOUBLE_EQ(w.wheel_radius, 0.097);
   EXPECT_TRUE(c.wheel_speed_std.isApprox(Vec3(0.035, 0.02, 0.02)));
   EXPECT_DOUBLE_EQ(c.update_interval, 0.5);
-  EXPECT_FALSE(c.compensate_lever_arm_velocity);
+  EXPECT_FALSE(c.wheel_speed_gyro_compensation);
   // Original layout (axle right, IMU x along it): rolling forward spins the
   // IMU about -x, v = -r * gyro_x (ignoring the small mounting angles).
   WheelInstallation level = w;
@@ -174,7 +174,7 @@ TEST(ConfigNative, ReadsEverySection) {
   EXPECT_TRUE(c.wheel_speed_std.isApprox(Vec3(0.05, 0.03, 0.04)));
   EXPECT_DOUBLE_EQ(c.update_interval, 0.25);
   EXPECT_DOUBLE_EQ(c.speed_window, 0.2);
-  EXPECT_FALSE(c.compensate_lever_arm_velocity);
+  EXPECT_FALSE(c.wheel_speed_gyro_compensation);
 }
 
 TEST(ConfigNative, DefaultsOfOptionalKeys) {

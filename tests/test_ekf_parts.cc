@@ -174,14 +174,16 @@ TEST(EkfOptions, ReadsTheSectionAndNamesBadKeys) {
   const std::string path = WriteFile("wheelins_ekf_options.yaml",
                                      "ekf:\n  state_dim: 15\n  mode: odo_ins\n"
                                      "  raw_gyro_offset: [150, 0, 0]\n"
-                                     "  stationary:\n    zihr_std: 0.5\n");
+                                     "  road_slope_std: 3\n"
+                                     "  stationary:\n    zihr_rate_std: 0.5\n");
   const ConfigReader root = ConfigReader::Load(path);
   const EkfOptions o = ReadEkfOptions(root.Child("ekf"));
   EXPECT_EQ(o.state_dim, 15);
   EXPECT_EQ(o.mode, Mode::kOdoIns);
   EXPECT_FALSE(o.mode_auto);
   EXPECT_NEAR(o.raw_gyro_offset.x(), 150.0 * kDegPerHourToRadPerSec, 1e-15);
-  EXPECT_NEAR(o.zihr_std, 0.5 * kDegToRad, 1e-15);
+  EXPECT_NEAR(o.zihr_rate_std, 0.5 * kDegPerHourToRadPerSec, 1e-18);
+  EXPECT_NEAR(o.road_slope_std, 3.0 * kDegToRad, 1e-15);
   EXPECT_NO_THROW(root.CheckNoUnknownKeys());
 
   const std::string bad = WriteFile("wheelins_ekf_bad.yaml", "ekf:\n  state_dim: 12\n");

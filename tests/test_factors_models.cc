@@ -255,8 +255,57 @@ TEST(FactorsWheelNhc, JacobiansNumericAndCeres) {
     m.sigma_lateral = 0.05;
     m.sigma_vertical = 0.08;
     CheckModel(m, s, s.label);
+    // Speed from the raw gyro (updates.wheel_speed_gyro_compensation false).
+    WheelNhcModel raw = m;
+    raw.gyro_compensation = false;
+    CheckModel(raw, s, s.label + " raw-gyro speed");
   }
   g_worst.Print("WheelNhcModel");
+}
+
+// With the raw-gyro speed the speed row does not depend on the gyro errors;
+// with the corrected one it does (the d(-v)/d(d_bg) term of the header).
+TEST(FactorsWheelNhc, GyroCompensationSwitchesTheSpeedRowBiasColumns) {
+  std::mt19937 rng(test::kSeed + 6);
+  const Scenario s = test::RandomWheelScenario(&rng, 0);
+  WheelNhcModel m;
+  m.gyro_raw_b = s.gyro_raw_b;
+  m.omega_ie_n = s.omega_ie_n;
+  Eigen::Vector3d r;
+  StateJacobian<WheelNhcModel> H_comp, H_raw;
+  ASSERT_TRUE(Linearize(m, s.x, s.e, s.inst, ErrorStateLayout::Full(), &r, &H_comp));
+  m.gyro_compensation = false;
+  ASSERT_TRUE(Linearize(m, s.x, s.e, s.inst, ErrorStateLayout::Full(), &r, &H_raw));
+  const int row = WheelNhcModel::kRowSpeed;
+  // The lever-arm term still carries a (lever-arm-sized) bias column; the
+  // spin term of size r k_r is gone: the difference is that term.
+  const Eigen::RowVector3d bg_comp = H_comp.template block<1, 3>(row, kBg);
+  const Eigen::RowVector3d bg_raw = H_raw.template block<1, 3>(row, kBg);
+  const double spin_term = (bg_comp - bg_raw).norm();
+  const Eigen::RowVector3d spin_row =
+      s.inst.C_w_b().row(0).cwiseQuotient((Vec3::Ones() + s.e.sg).transpose());
+  EXPECT_NEAR(spin_term, s.inst.wheel_radius * spin_row.norm(), 1e-9);
+  EXPECT_LT(bg_raw.norm(), 2.0 * s.inst.lever_arm_b.norm());
+  // NHC rows are the same model in both cases.
+  EXPECT_LT((H_comp.bottomRows(2) - H_raw.bottomRows(2)).norm(), 1e-15);
+}
+
+// Road-slope noise: vertical std grows as V sin(s), speed std as V (1 - cos s).
+TEST(FactorsWheelNhc, RoadSlopeNoise) {
+  WheelNhcModel m;
+  m.sigma_speed = 0.03;
+  m.sigma_lateral = 0.02;
+  m.sigma_vertical = 0.02;
+  EXPECT_TRUE(m.Sigmas().isApprox(Vec3(0.03, 0.02, 0.02)));  // no slope: the configured stds
+  m.road_slope_std = 5.0 * kDegToRad;
+  m.speed_for_noise = -4.0;  // backwards: the magnitude counts
+  const double V = 4.0;
+  const Vec3 sig = m.Sigmas();
+  EXPECT_NEAR(sig.z() * sig.z(), 0.02 * 0.02 + std::pow(V * std::sin(m.road_slope_std), 2), 1e-15);
+  EXPECT_NEAR(sig.x() * sig.x(),
+              0.03 * 0.03 + std::pow(V * (1.0 - std::cos(m.road_slope_std)), 2), 1e-15);
+  EXPECT_DOUBLE_EQ(sig.y(), 0.02);
+  EXPECT_TRUE(m.SqrtInformation().diagonal().isApprox(sig.cwiseInverse()));
 }
 
 TEST(FactorsOdoNhc, JacobiansNumericAndCeres) {
@@ -304,6 +353,48 @@ TEST(FactorsZihr, JacobiansNumericAndCeres) {
     CheckModel(fixed, s, s.label + " fixed");
   }
   g_worst.Print("ZihrModel");
+}
+
+TEST(FactorsZihrRate, JacobiansNumericAndCeres) {
+  g_worst = WorstErrors{};
+  std::mt19937 rng(test::kSeed + 7);
+  for (int k = 0; k < kNumScenarios; ++k) {
+    const Scenario s = test::RandomWheelScenario(&rng, k);
+    ZihrRateModel m;
+    m.gyro_raw_b = s.gyro_raw_b;  // a spinning wheel: non-zero phi column too
+    m.omega_ie_n = s.omega_ie_n;
+    m.window = 0.5;
+    m.arw = 0.24 * kDegPerSqrtHourToRadPerSqrtSec;
+    CheckModel(m, s, s.label);
+  }
+  g_worst.Print("ZihrRateModel");
+}
+
+// At rest the residual is the down component of the gyro error, and its std
+// is the white gyro noise averaged over the window.
+TEST(FactorsZihrRate, ResidualAndNoiseAtRest) {
+  NavState x;
+  x.q_n_b = QuatFromEuler(Vec3(0.3, -0.2, 1.1));
+  ImuErrors e;
+  e.bg = Vec3(1e-4, -2e-4, 3e-4);
+  const Vec3 omega_ie_n(4e-5, 0.0, -3e-5);
+  const Vec3 true_bias(2e-4, 1e-4, -1e-4);
+  ZihrRateModel m;
+  m.omega_ie_n = omega_ie_n;
+  m.gyro_raw_b = x.C_n_b().transpose() * omega_ie_n + true_bias;  // at rest
+  m.window = 0.5;
+  m.arw = 0.24 * kDegPerSqrtHourToRadPerSqrtSec;
+  m.sigma_extra = 1.0 * kDegPerHourToRadPerSec;
+  Eigen::Matrix<double, 1, 1> r;
+  ASSERT_TRUE(EvaluateResidual(m, x, e, WheelInstallation{}, &r));
+  EXPECT_NEAR(r(0), (x.C_n_b() * (true_bias - e.bg))(ZihrRateModel::kDown), 1e-15);
+  e.bg = true_bias;
+  ASSERT_TRUE(EvaluateResidual(m, x, e, WheelInstallation{}, &r));
+  EXPECT_NEAR(r(0), 0.0, 1e-15);
+  const double variance = m.arw * m.arw / m.window + m.sigma_extra * m.sigma_extra;
+  EXPECT_NEAR(m.Sigma() * m.Sigma(), variance, 1e-12 * variance);
+  m.window = 0.0;
+  EXPECT_FALSE(EvaluateResidual(m, x, e, WheelInstallation{}, &r));
 }
 
 TEST(FactorsGnssPosition, JacobiansNumericAndCeres) {

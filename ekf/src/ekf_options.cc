@@ -15,6 +15,7 @@ constexpr double kMaxOffsetDegPerHour = 1e7;
 constexpr double kMaxStdConfig = 1e9;     // std in config units
 constexpr double kMinGateProbability = 0.5;
 constexpr double kMaxGateProbability = 1.0 - 1e-12;
+constexpr double kMaxSlopeDeg = 45.0;      // road slope std [deg]
 }  // namespace
 
 double EkfOptions::GateThreshold(int dof) const {
@@ -75,8 +76,11 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
   o.zupt = st.Bool("zupt", o.zupt);
   o.zupt_std = st.Number("zupt_std", o.zupt_std, 1e-6, kMaxSpeed);
   o.zihr = st.Bool("zihr", o.zihr);
-  o.zihr_std =
-      st.Number("zihr_std", o.zihr_std * kRadToDeg, 1e-9, kMaxRateDegPerSec) * kDegToRad;
+  o.zihr_rate_std = st.Number("zihr_rate_std", o.zihr_rate_std / kDegPerHourToRadPerSec, 0.0,
+                              kMaxOffsetDegPerHour) *
+                    kDegPerHourToRadPerSec;
+  o.road_slope_std =
+      s.Number("road_slope_std", o.road_slope_std * kRadToDeg, 0.0, kMaxSlopeDeg) * kDegToRad;
 
   o.speed_lag_compensation = s.Bool("speed_lag_compensation", o.speed_lag_compensation);
   o.output_interval = s.Number("output_interval", o.output_interval, 0.0, kMaxWindow);

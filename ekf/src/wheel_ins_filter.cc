@@ -64,6 +64,7 @@ WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& option
       layout_(factors::ErrorStateLayout::FromDim(options.state_dim)),
       speed_window_(config.speed_window),
       velocity_window_(config.speed_window),
+      rate_window_(config.update_interval),
       detector_([&] {
         StationaryOptions s = options.stationary;
         s.vrw = config.imu_noise.vrw;
@@ -171,6 +172,15 @@ Vec3 WheelInsFilter::VehiclePosition() const {
   return ekf_->nav().p_n + ekf_->nav().C_n_b() * l_b;
 }
 
+Vec3 WheelInsFilter::VehicleVelocity() const {
+  const Vec3& l_b = options_.mode == Mode::kWheelImu ? config_.installation.lever_arm_b
+                                                     : config_.body.lever_arm_b;
+  const Mat3 C_n_b = ekf_->nav().C_n_b();
+  const Vec3 omega_nb_b =
+      ekf_->corrected().gyro - C_n_b.transpose() * config_.mechanization.omega_ie_n();
+  return ekf_->nav().v_n + C_n_b * omega_nb_b.cross(l_b);
+}
+
 TrajectoryPoint WheelInsFilter::Vehicle() const {
   return VehiclePoint(ekf_->nav(), ekf_->errors(), ekf_->corrected(), config_, options_.mode);
 }
@@ -204,7 +214,7 @@ double WheelInsFilter::CurrentSpeed(double t) const {
 }
 
 void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
-  const Vec3 v_prev = ekf_->nav().v_n;
+  const Vec3 v_prev = VehicleVelocity();
   ekf_->Predict(raw, after_gap);
   ++stats_.imu_samples;
   stats_.last_time = raw.t;
@@ -215,6 +225,7 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
                  << " s: prediction only across it, windows cleared";
     speed_window_.Clear();
     velocity_window_.Clear();
+    rate_window_.Clear();
     detector_.Clear();
     stationary_ = false;
     scheduler_.Mark(raw.t);
@@ -231,8 +242,9 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
     stats_.wheel.consecutive_rejections = options_.max_consecutive_rejections;
   } else {
     speed_window_.Add(raw.t, raw.dt, raw.gyro);
+    rate_window_.Add(raw.t, raw.dt, raw.gyro);
     // Mean predicted IMU velocity over the sample's interval (trapezoid).
-    velocity_window_.Add(raw.t, raw.dt, 0.5 * (v_prev + ekf_->nav().v_n));
+    velocity_window_.Add(raw.t, raw.dt, 0.5 * (v_prev + VehicleVelocity()));
     detector_.Add(raw);
     if (scheduler_.Due(raw.t)) {
       const double speed = CurrentSpeed(raw.t);
@@ -313,14 +325,20 @@ void WheelInsFilter::WheelUpdate(double /*t*/) {
   m.sigma_speed = config_.wheel_speed_std.x();
   m.sigma_lateral = config_.wheel_speed_std.y();
   m.sigma_vertical = config_.wheel_speed_std.z();
+  m.gyro_compensation = config_.wheel_speed_gyro_compensation;
+  m.road_slope_std = options_.road_slope_std;
+  m.speed_for_noise = config_.installation.WheelSpeed(m.gyro_raw_b);
   if (!options_.speed_lag_compensation || !velocity_window_.Full()) {
     ApplyModel(m, &stats_.wheel);
     return;
   }
   // The measured speed is the mean over the window, i.e. the speed of about
-  // window/2 ago; compare it with the mean predicted forward velocity over
-  // the same window: r'_speed = r_speed - e_x^T C_v_n (v^n(t) -
-  // mean_window(v^n)) (docs/ekf.md).
+  // window/2 ago; compare it with the mean predicted forward velocity of the
+  // WHEEL CENTRE over the same window: r'_speed = r_speed - e_x^T C_v_n
+  // (v_wheel^n(t) - mean_window(v_wheel^n)), v_wheel^n = v^n + C_n_b
+  // (omega_nb^b x l^b) (docs/ekf.md). Not the IMU velocity: it carries the
+  // lever-arm velocity |omega| |l| that turns with the wheel (about 2 rad
+  // per 0.1 s window at 20 rad/s), whose window mean is not its value now.
   Mat3 C_n_v;
   if (!factors::LevelVehicleFromAxle<double>(ekf_->nav().C_n_b(), config_.installation.C_w_b(),
                                              config_.installation.axle, &C_n_v)) {
@@ -331,7 +349,7 @@ void WheelInsFilter::WheelUpdate(double /*t*/) {
   // over the window has a lateral part in a turn that the constraint must
   // not see).
   const Vec3 shift(
-      (C_n_v.transpose() * (ekf_->nav().v_n - velocity_window_.Mean()))(
+      (C_n_v.transpose() * (VehicleVelocity() - velocity_window_.Mean()))(
           factors::WheelNhcModel::kRowSpeed),
       0.0, 0.0);
   ApplyModel(m, &stats_.wheel, &shift);
@@ -349,28 +367,21 @@ void WheelInsFilter::OdometerUpdate(double t) {
   ApplyModel(m, &stats_.wheel);
 }
 
-factors::ZihrModel WheelInsFilter::ZihrFor() const {
-  factors::ZihrModel m;
-  if (options_.mode == Mode::kWheelImu) {
-    m.direction = factors::ZihrModel::Direction::kAxle;
-  } else {
-    m.direction = factors::ZihrModel::Direction::kFixed;
-    m.direction_b = config_.body.C_v_b.transpose() * Vec3::UnitX();
-  }
-  m.sigma = options_.zihr_std;
-  return m;
-}
-
 void WheelInsFilter::StationaryUpdate() {
   if (options_.zupt) {
     factors::ZuptModel m;
     m.sigma = options_.zupt_std;
     ApplyModel(m, &stats_.zupt);
   }
-  if (options_.zihr) {
-    factors::ZihrModel m = ZihrFor();
-    if (!stationary_) heading_held_ = m.HeadingOfDirection(ekf_->nav(), config_.installation);
-    m.heading_held = heading_held_;
+  // Zero heading rate over the gyro window since the last update (the
+  // windows of consecutive updates are disjoint: independent noises).
+  if (options_.zihr && rate_window_.Span() > 0.0) {
+    factors::ZihrRateModel m;
+    m.gyro_raw_b = rate_window_.Mean();
+    m.omega_ie_n = config_.mechanization.omega_ie_n();
+    m.window = rate_window_.Span();
+    m.arw = config_.imu_noise.arw;
+    m.sigma_extra = options_.zihr_rate_std;
     ApplyModel(m, &stats_.zihr);
   }
   stationary_ = true;

@@ -534,8 +534,8 @@ void ReadNative(const ConfigReader& root, RunConfig* cfg) {
   cfg->wheel_speed_std = upd.Vector3("wheel_speed_std", cfg->wheel_speed_std, 0.0, kMaxStd);
   cfg->update_interval = upd.Number("interval", cfg->update_interval, 0.0, kMaxInterval);
   cfg->speed_window = upd.Number("speed_window", cfg->speed_window, 0.0, kMaxInterval);
-  cfg->compensate_lever_arm_velocity =
-      upd.Bool("compensate_lever_arm_velocity", cfg->compensate_lever_arm_velocity);
+  cfg->wheel_speed_gyro_compensation =
+      upd.Bool("wheel_speed_gyro_compensation", cfg->wheel_speed_gyro_compensation);
 }
 
 // The original Wheel-INS layout (i2Nav-WHU/Wheel-INS config/*.yaml). All the
@@ -604,7 +604,7 @@ void ReadOriginal(const ConfigReader& root, RunConfig* cfg) {
   cfg->update_interval = root.Number("ODO_dt", 0.0, kMaxInterval);
   w.wheel_radius = root.Number("Wheel_Radius", kMinWheelRadius, kMaxWheelRadius);
   if (!root.Has("ifCompVel")) throw root.Error("ifCompVel", "missing required key");
-  cfg->compensate_lever_arm_velocity = root.Bool("ifCompVel", false);
+  cfg->wheel_speed_gyro_compensation = root.Bool("ifCompVel", false);
 }
 
 }  // namespace

@@ -46,6 +46,6 @@ updates:
   wheel_speed_std: [0.05, 0.03, 0.04]
   interval: 0.25
   speed_window: 0.2
-  compensate_lever_arm_velocity: false
+  wheel_speed_gyro_compensation: false
 ekf:
   anything: 1

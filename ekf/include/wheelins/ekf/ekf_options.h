@@ -51,8 +51,17 @@ struct EkfOptions {
   StationaryOptions stationary;
   bool zupt = true;
   double zupt_std = 0.01;             // [m/s] per axis
+  // ZIHR as a zero heading RATE (factors::ZihrRateModel): the raw gyro
+  // averaged over the update interval, std sqrt(arw^2 / T + zihr_rate_std^2).
   bool zihr = true;
-  double zihr_std = 0.1 * kDegToRad;  // [rad] std of the held heading
+  double zihr_rate_std = 0.0;         // [rad/s] added to the gyro-noise std
+
+  // Wheel-IMU NHC on sloped roads (factors::WheelNhcModel::road_slope_std):
+  // the std of the unseen road pitch; the vertical and speed rows get the
+  // noise V sin(s), V (1 - cos(s)) at the measured speed V. 0: level roads
+  // (the paper's model). Default 3 deg (a 5 % grade, the RMS of ordinary
+  // road grades; docs/models.md).
+  double road_slope_std = 3.0 * kDegToRad;  // [rad]
 
   // Compare the window-averaged wheel speed with the window-averaged
   // predicted velocity (wheel_ins_filter.h); false = the original program's

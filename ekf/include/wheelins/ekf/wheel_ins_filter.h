@@ -11,14 +11,21 @@
 //     RunConfig::speed_window seconds (WindowAverage);
 //   ODO/INS mode: the odometer speed (linearly interpolated at the update
 //     time) with the body IMU's NHC model;
-//   stationary: ZUPT (zero IMU velocity) and ZIHR (zero heading rate).
+//   stationary: ZUPT (zero IMU velocity) and ZIHR (zero heading rate:
+//     factors::ZihrRateModel on the raw gyro averaged over the update
+//     interval, a measurement of the gyro errors; consecutive windows are
+//     disjoint, so repeated updates do not double-count).
+//   The wheel model gets RunConfig::wheel_speed_gyro_compensation and the
+//   road-slope noise (EkfOptions::road_slope_std at the measured speed).
 // An update is due every RunConfig::update_interval seconds of data time
 // (UpdateScheduler). Speed-window lag (EkfOptions::speed_lag_compensation):
 // the averaged gyro gives the mean speed over the window, about the speed of
 // window/2 earlier (0.05 s for the original's 0.1 s: 0.2 m of along-track
 // error after a 4.5 m/s acceleration); the residual is compared with the
-// mean of the predicted forward velocity over the same window instead,
-//   r'_speed = r_speed - e_x^T C_v_n (v^n(t) - mean_window(v^n)),
+// mean of the predicted forward wheel-centre velocity over the same window,
+//   r'_speed = r_speed - e_x^T C_v_n (v_wheel^n(t) - mean_window(v_wheel^n)),
+//   v_wheel^n = v^n + C_n_b (omega_nb^b x l^b)  (not the IMU velocity, whose
+//   lever-arm part turns with the wheel within the window),
 // with C_v_n the models' level vehicle frame and H unchanged; the NHC rows
 // hold at every instant and are not shifted. The first sample after a gap (an interval longer than
 // ImuSource::max_gap) is a prediction only: the coning memory, the speed
@@ -108,6 +115,8 @@ class WheelInsFilter {
   const EkfOptions& options() const { return options_; }
   TrajectoryPoint Vehicle() const;
   Vec3 VehiclePosition() const;  // p_n + C_n_b l^b
+  // v_n + C_n_b (omega_nb^b x l^b), omega_nb^b from the last corrected sample.
+  Vec3 VehicleVelocity() const;
 
  private:
   void Initialize();
@@ -120,14 +129,14 @@ class WheelInsFilter {
   template <class Model>
   bool ApplyModel(const Model& model, UpdateCounts* counts, const Vec3* residual_shift = nullptr);
   void Emit();
-  factors::ZihrModel ZihrFor() const;
 
   RunConfig config_;
   EkfOptions options_;
   factors::ErrorStateLayout layout_;
   std::unique_ptr<ErrorStateEkf> ekf_;
   WindowAverage speed_window_;     // raw gyro over the speed window
-  WindowAverage velocity_window_;  // predicted IMU velocity over the same window
+  WindowAverage velocity_window_;  // predicted wheel-centre velocity over the same window
+  WindowAverage rate_window_;      // raw gyro over the update interval (ZIHR)
   StationaryDetector detector_;
   UpdateScheduler scheduler_;
   OdoSeries odo_;
@@ -137,7 +146,6 @@ class WheelInsFilter {
   bool initialized_ = false;
   double gate_[kMaxMeasurementDim + 1] = {};  // chi-square gate by dof
   bool stationary_ = false;    // the last update epoch was stationary
-  double heading_held_ = 0.0;  // ZIHR heading held since the stop began
   double next_output_ = 0.0;
   Vec3 last_vehicle_p_ = Vec3::Zero();
   EpochCallback callback_;

@@ -17,7 +17,28 @@
 // and the predicted one
 //   h(x) = C_v_n ( v^n + C_n_b (omega_nb^b x l^b) ).
 // Residual r = h(x) - z, rows [speed, lateral, vertical] (kRowSpeed, ...),
-// not whitened; SqrtInformation() = diag(1/sigma).
+// not whitened.
+//
+// Gyro compensation of the speed (gyro_compensation; config key
+// updates.wheel_speed_gyro_compensation, original ifCompVel, "use the gyro
+// bias to compensate the wheel velocity"): true (default) takes the spin
+// from the corrected omega_nb^b above; false from the raw gyro,
+//   v = AxleSign * r * k_r * (C_w_b (omega~^b - C_b_n omega_ie^n))_x,
+// so the speed row has no b_g, s_g columns (the lever-arm term of h(x)
+// always uses the corrected rate).
+//
+// Noise and road slopes. The level vehicle frame cannot see the road pitch
+// theta (a Wheel-IMU's pitch is its roll about the axle): on a slope the
+// true wheel-centre velocity is V [cos theta, 0, -sin theta] in the level
+// frame, so the vertical row carries V sin theta and the speed row
+// -V (1 - cos theta), neither in the model. Treated as noise with a road
+// slope std s (road_slope_std, rad; 0 = level roads) at the measured speed
+// magnitude V (speed_for_noise, set by the user from the wheel speed):
+//   sigma_v'^2 = sigma_vertical^2 + (V sin s)^2,
+//   sigma_s'^2 = sigma_speed^2 + (V (1 - cos s))^2,
+// SqrtInformation() = diag(1 / [sigma_s', sigma_lateral, sigma_v']). The
+// slope is correlated over a hill, not white: this is an honest envelope of
+// its size, not a model of its time structure (docs/models.md).
 //
 // The vehicle frame C_v_n. The paper sets psi_v = psi_b - 90 deg with
 // roll = pitch = 0; that is exact only when the IMU x axis is a right-pointing
@@ -44,6 +65,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "wheelins/factors/cost.h"
 #include "wheelins/factors/model_util.h"
@@ -62,6 +84,9 @@ struct WheelNhcModel {
   double sigma_speed = 0.05;       // [m/s]
   double sigma_lateral = 0.05;     // [m/s]
   double sigma_vertical = 0.05;    // [m/s]
+  bool gyro_compensation = true;   // speed from the corrected (true) or raw (false) gyro
+  double road_slope_std = 0.0;     // s [rad]: unmodelled road pitch (0: level roads)
+  double speed_for_noise = 0.0;    // V [m/s]: |measured speed| the slope noise scales with
 
   template <typename T>
   bool operator()(const ModelState<T>& x, const ModelInstallation<T>& inst, T* residual) const {
@@ -72,16 +97,28 @@ struct WheelNhcModel {
     const Vec3T<T> omega_nb_b = BodyRateWrtNav(omega_ib_b, x.C_n_b, omega_ie_n);
     const Vec3T<T> v_wheel_n = x.v_n + x.C_n_b * omega_nb_b.cross(inst.lever_arm_b);
     const Vec3T<T> v_wheel_v = C_n_v.transpose() * v_wheel_n;
+    const Vec3T<T> omega_spin_b =
+        gyro_compensation ? omega_nb_b
+                          : BodyRateWrtNav(Vec3T<T>(gyro_raw_b.cast<T>()), x.C_n_b, omega_ie_n);
     const T speed =
-        T(AxleSign(inst.nominal.axle)) * inst.wheel_radius() * (C_w_b * omega_nb_b).x();
+        T(AxleSign(inst.nominal.axle)) * inst.wheel_radius() * (C_w_b * omega_spin_b).x();
     residual[kRowSpeed] = v_wheel_v.x() - speed;
     residual[kRowLateral] = v_wheel_v.y();
     residual[kRowVertical] = v_wheel_v.z();
     return true;
   }
 
+  // [sigma_s', sigma_lateral, sigma_v'] of the header [m/s].
+  Vec3 Sigmas() const {
+    const double V = std::abs(speed_for_noise);
+    const double slope_vertical = V * std::sin(road_slope_std);
+    const double slope_speed = V * (1.0 - std::cos(road_slope_std));
+    return Vec3(std::hypot(sigma_speed, slope_speed), sigma_lateral,
+                std::hypot(sigma_vertical, slope_vertical));
+  }
+
   Eigen::Matrix3d SqrtInformation() const {
-    return Vec3(1.0 / sigma_speed, 1.0 / sigma_lateral, 1.0 / sigma_vertical).asDiagonal();
+    return Sigmas().cwiseInverse().asDiagonal();
   }
 
   // Smoother cost over p_n, q_n_b, v_n, bg, sg (cost.h).

@@ -85,7 +85,9 @@ struct RunConfig {
   Vec3 wheel_speed_std = Vec3(0.035, 0.02, 0.02);  // speed, lateral, vertical [m/s]
   double update_interval = 0.5;  // [s] between wheel-speed/NHC updates
   double speed_window = 0.1;     // [s] wheel speed averaged over this window
-  bool compensate_lever_arm_velocity = true;  // original key ifCompVel
+  // The gyro wheel speed uses the bias/scale-corrected gyro (true) or the raw
+  // gyro (false); original key ifCompVel (factors/wheel_nhc.h).
+  bool wheel_speed_gyro_compensation = true;
 };
 
 // Typed, unit-aware access to one YAML mapping, with errors that name the
