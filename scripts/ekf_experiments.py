@@ -22,7 +22,9 @@ Experiments:
             with zero mounting angles, and the angles left uncompensated.
   gyrobias  paper Fig. 6 on robot-track1: initial gyro bias from the static
             period; none ("no initbg"); none + 10x and 50x the Earth rate
-            (15.041 deg/h) added to each raw gyro axis; Wheel-INS vs ODO/INS.
+            (15.041 deg/h) added to each raw gyro axis; Wheel-INS vs ODO/INS;
+            without stationary updates, as the paper's programs
+            (--gyrobias_zihr: with them).
   nees      20 Monte-Carlo runs of the smoke route (seeds 1..20, same
             motion, new sensor errors and noise): average NEES of position
             (3 dof) and vehicle heading (1 dof) against the 95 % chi-square
@@ -160,7 +162,8 @@ def mounting(args, app, sim, lines):
 
 
 def gyrobias(args, app, lines):
-    lines.append("## Gyro-bias experiment (paper Fig. 6, robot-track1)\n")
+    lines.append("## Gyro-bias experiment (paper Fig. 6, robot-track1%s)\n"
+                 % (", ZUPT/ZIHR on" if args.gyrobias_zihr else ", no ZUPT/ZIHR as in the paper"))
     lines.append("| case | Wheel-INS drift MEAN % | Wheel-INS heading RMS deg | ODO/INS drift MEAN % | ODO/INS heading RMS deg |")
     lines.append("|---|---|---|---|---|")
     d = os.path.join(ROOT, "data", "generated", "robot-track1")
@@ -170,6 +173,11 @@ def gyrobias(args, app, lines):
                                   "raw_gyro_offset": "[%g, %g, %g]" % ((10 * EARTH_RATE_DEG_H,) * 3)}),
              ("no initbg + 50e", {"init_gyro_bias": "false",
                                   "raw_gyro_offset": "[%g, %g, %g]" % ((50 * EARTH_RATE_DEG_H,) * 3)})]
+    # As in the paper's programs (and the original Wheel-INS): no stationary
+    # updates. A ZIHR observes the vertical gyro bias in the static start and
+    # stops and would hide the effect (--gyrobias_zihr keeps the defaults).
+    if not args.gyrobias_zihr:
+        cases = [(label, dict(ekf, stationary="{zupt: false, zihr: false}")) for label, ekf in cases]
     for i, (label, ekf) in enumerate(cases):
         res = []
         for cfg in ("wheel_imu.yaml", "body_imu.yaml"):
@@ -238,6 +246,8 @@ def main():
                    help="KEY=VALUE replaced in the NEES runs' configs (e.g. wheel_speed_std=[0.035,0.02,0.1])")
     p.add_argument("--nees_ekf", action="append", default=[],
                    help="KEY=VALUE added to the ekf: section of the NEES runs (e.g. stationary={zihr: false}, road_slope_std=0)")
+    p.add_argument("--gyrobias_zihr", action="store_true",
+                   help="keep the stationary updates (ZUPT/ZIHR) in the gyro-bias experiment")
     p.add_argument("--mount_seeds", type=int, default=5, help="seeds averaged in the mounting experiment")
     args = p.parse_args()
     args.nees_set = dict(kv.split("=", 1) for kv in args.nees_set)
