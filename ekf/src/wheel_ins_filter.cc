@@ -243,7 +243,7 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
   } else {
     speed_window_.Add(raw.t, raw.dt, raw.gyro);
     rate_window_.Add(raw.t, raw.dt, raw.gyro);
-    // Mean predicted IMU velocity over the sample's interval (trapezoid).
+    // Mean predicted wheel-centre velocity over the sample's interval (trapezoid).
     velocity_window_.Add(raw.t, raw.dt, 0.5 * (v_prev + VehicleVelocity()));
     detector_.Add(raw);
     if (scheduler_.Due(raw.t)) {
@@ -373,8 +373,10 @@ void WheelInsFilter::StationaryUpdate() {
     m.sigma = options_.zupt_std;
     ApplyModel(m, &stats_.zupt);
   }
-  // Zero heading rate over the gyro window since the last update (the
-  // windows of consecutive updates are disjoint: independent noises).
+  // Zero heading rate over the gyro window of the last update_interval
+  // seconds (the windows of consecutive updates are disjoint: independent
+  // noises; with the default detector window equal to the interval, the
+  // whole window was found at rest).
   if (options_.zihr && rate_window_.Span() > 0.0) {
     factors::ZihrRateModel m;
     m.gyro_raw_b = rate_window_.Mean();
