@@ -20,8 +20,10 @@ Experiments:
   mounting  robot-track1 with its mounting angles (heading -4.5 deg, pitch
             2.5 deg) compensated from the config, the same route simulated
             with zero mounting angles, and the angles left uncompensated.
-  gyrobias  paper Fig. 6 on robot-track1: initial gyro bias from the static
-            period; none ("no initbg"); none + 10x and 50x the Earth rate
+  gyrobias  paper Fig. 6 on robot-track1 simulated without its inserted
+            stops (Test 1 drove without stopping): initial gyro bias from
+            the static period; none ("no initbg", estimators started at the
+            onset of motion with the reference's attitude); none + 10x and 50x the Earth rate
             (15.041 deg/h) added to each raw gyro axis; Wheel-INS vs ODO/INS;
             without stationary updates, as the paper's programs
             (--gyrobias_zihr: with them).
@@ -114,13 +116,18 @@ def simulate_variant(args, name, replace, tag):
     src = os.path.join(ROOT, "data", name, "simulation.yaml")
     base = os.path.dirname(src)
     out = []
+    open_list = False  # inside a replaced flow list that spans lines
     for line in open(src):
+        if open_list:
+            open_list = "]" not in line.split("#")[0]
+            continue
         m = re.match(r"^(\s*(?:kml|record):\s*)(\S+)(.*)$", line)
         if m and not os.path.isabs(m.group(2)):
             line = m.group(1) + os.path.normpath(os.path.join(base, m.group(2))) + m.group(3) + "\n"
         for key, value in replace.items():
             m = re.match(r"^(\s*%s:\s*)([^#\n]*)(.*)$" % re.escape(key), line)
             if m:
+                open_list = "[" in m.group(2) and "]" not in m.group(2)
                 line = m.group(1) + str(value) + "\n"
         out.append(line)
     cfg = os.path.join(args.out, "sim", tag + ".yaml")
@@ -161,28 +168,49 @@ def mounting(args, app, sim, lines):
                  % (100 * (mean["comp"] / mean["zero"] - 1)))
 
 
-def gyrobias(args, app, lines):
-    lines.append("## Gyro-bias experiment (paper Fig. 6, robot-track1%s)\n"
+def motion_start_state(truth_path):
+    """Time, IMU position and IMU attitude [deg] of the last truth record before
+    the vehicle moves (truth columns: docs/formats.md)."""
+    truth = load(truth_path)
+    moving = np.nonzero(truth[:, 16] > 1e-3)[0]
+    k = max(int(moving[0]) - 1, 0) if len(moving) else 0
+    return truth[k, 0], truth[k, 13:16], truth[k, 10:13]
+
+
+def gyrobias(args, app, sim, lines):
+    """Paper Fig. 6: Test 1, the robot driving without stops; the initial
+    heading and position given by the reference. Case 1 takes the initial gyro
+    bias from the static period at the start; the 'no initbg' cases start the
+    estimators at the onset of motion with the reference's attitude and no
+    bias estimate, then add 10x and 50x the Earth rate to the raw gyros."""
+    lines.append("## Gyro-bias experiment (paper Fig. 6, robot-track1 without inserted stops%s)\n"
                  % (", ZUPT/ZIHR on" if args.gyrobias_zihr else ", no ZUPT/ZIHR as in the paper"))
     lines.append("| case | Wheel-INS drift MEAN % | Wheel-INS heading RMS deg | ODO/INS drift MEAN % | ODO/INS heading RMS deg |")
     lines.append("|---|---|---|---|---|")
-    d = os.path.join(ROOT, "data", "generated", "robot-track1")
-    cases = [("initial gyro bias from the static period", {}),
-             ("no initbg", {"init_gyro_bias": "false"}),
-             ("no initbg + 10e", {"init_gyro_bias": "false",
-                                  "raw_gyro_offset": "[%g, %g, %g]" % ((10 * EARTH_RATE_DEG_H,) * 3)}),
-             ("no initbg + 50e", {"init_gyro_bias": "false",
-                                  "raw_gyro_offset": "[%g, %g, %g]" % ((50 * EARTH_RATE_DEG_H,) * 3)})]
+    cfg_sim, d = simulate_variant(args, "robot-track1", {"stops": "[]"}, "robot-nostops")
+    run([sim, "--config", cfg_sim, "--output", d])
+    no_initbg = {"init_gyro_bias": "false"}
+    cases = [("initial gyro bias from the static period", {}, False),
+             ("no initbg", no_initbg, True),
+             ("no initbg + 10e", dict(no_initbg, raw_gyro_offset="[%g, %g, %g]" % ((10 * EARTH_RATE_DEG_H,) * 3)), True),
+             ("no initbg + 50e", dict(no_initbg, raw_gyro_offset="[%g, %g, %g]" % ((50 * EARTH_RATE_DEG_H,) * 3)), True)]
     # As in the paper's programs (and the original Wheel-INS): no stationary
     # updates. A ZIHR observes the vertical gyro bias in the static start and
     # stops and would hide the effect (--gyrobias_zihr keeps the defaults).
     if not args.gyrobias_zihr:
-        cases = [(label, dict(ekf, stationary="{zupt: false, zihr: false}")) for label, ekf in cases]
-    for i, (label, ekf) in enumerate(cases):
+        cases = [(label, dict(ekf, stationary="{zupt: false, zihr: false}"), at_motion)
+                 for label, ekf, at_motion in cases]
+    for i, (label, ekf, at_motion) in enumerate(cases):
         res = []
-        for cfg in ("wheel_imu.yaml", "body_imu.yaml"):
+        for cfg, truth in (("wheel_imu.yaml", "truth.txt"), ("body_imu.yaml", "body_truth.txt")):
+            replace = {"earth_rotation": "true"}
+            if at_motion:
+                t0, p0, rpy0 = motion_start_state(os.path.join(d, truth))
+                replace.update({"start_time": "%.6f" % t0, "static_duration": "0",
+                                "position": "[%.9f, %.9f, %.9f]" % tuple(p0),
+                                "attitude_rpy": "[%.9f, %.9f, %.9f]" % tuple(rpy0)})
             v = variant(os.path.join(d, cfg), os.path.join(args.out, "gyrobias", "%d_%s" % (i, cfg)),
-                        {"earth_rotation": "true"}, ekf)
+                        replace, ekf)
             res.append(ekf_run(app, v, os.path.join(args.out, "gyrobias", "%d_%s" % (i, cfg[:-5]))))
         lines.append("| %s | %s | %s | %s | %s |" % (label, fmt(res[0]["drift_mean_pct"]), fmt(res[0]["heading_rms_deg"]),
                                                     fmt(res[1]["drift_mean_pct"]), fmt(res[1]["heading_rms_deg"])))
@@ -268,7 +296,7 @@ def main():
     if "mounting" in only:
         mounting(args, app, sim, lines)
     if "gyrobias" in only:
-        gyrobias(args, app, lines)
+        gyrobias(args, app, sim, lines)
     if "nees" in only:
         nees(args, app, sim, lines)
     text = "\n".join(lines) + "\n"
