@@ -221,7 +221,21 @@ def load(path):
     return np.loadtxt(path, comments="#")
 
 
+def nees_ctest(args, lines):
+    """The authoritative NEES figure: the ctest EkfNees (tests/test_ekf_nees.cc:
+    full position covariance, initial errors drawn from P0, band from
+    ekf/chi_square.h)."""
+    exe = os.path.join(args.build, "tests", "test_ekf_nees")
+    out = subprocess.run([exe, "--gtest_filter=EkfNees.MonteCarloAverageInsideChiSquareBand"],
+                         capture_output=True, text=True, check=True).stdout
+    lines.append("## NEES over 20 Monte-Carlo runs (smoke route, ctest EkfNees)\n")
+    lines.extend(l for l in out.splitlines() if l.startswith("NEES"))
+    lines.append("")
+
+
 def nees(args, app, sim, lines):
+    """Older script variant (diagonal of P from std.txt, exact start): kept as
+    --only nees_script for comparison; the ctest is the reference."""
     lines.append("## NEES over %d Monte-Carlo runs (smoke route)\n" % NEES_RUNS)
     pos_sum = None
     head_sum = None
@@ -298,6 +312,8 @@ def main():
     if "gyrobias" in only:
         gyrobias(args, app, sim, lines)
     if "nees" in only:
+        nees_ctest(args, lines)
+    if "nees_script" in only:
         nees(args, app, sim, lines)
     text = "\n".join(lines) + "\n"
     print(text)
