@@ -237,6 +237,23 @@ TEST(WheelInsFilter, GapIsPredictionOnlyAndCounted) {
   EXPECT_LT(std::hypot(e.x(), e.y()), 0.01 * d.truth.back().distance);
 }
 
+TEST(WheelInsFilter, ZeroWhiteNoiseIsAClearError) {
+  const test::SmokeDataset d = test::MakeSmokeDataset();
+  for (const bool gyro : {true, false}) {
+    RunConfig c = SmokeRunConfig(d);
+    c.config_path = "exact.yaml";
+    (gyro ? c.imu_noise.arw : c.imu_noise.vrw) = 0.0;
+    try {
+      WheelInsFilter f(c, EkfOptions());
+      ADD_FAILURE() << "zero white noise was accepted";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("exact.yaml"), std::string::npos) << what;
+      EXPECT_NE(what.find("imu_noise.arw"), std::string::npos) << what;
+    }
+  }
+}
+
 TEST(RunOutputs, WritesTheOriginalColumnsAndReadsBack) {
   const test::SmokeDataset d = test::MakeSmokeDataset();
   const std::string dir = (std::filesystem::temp_directory_path() / "wheelins_ekf_outputs").string();

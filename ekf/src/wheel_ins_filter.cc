@@ -71,6 +71,13 @@ WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& option
         return s;
       }()),
       scheduler_(config.update_interval) {
+  // Zero white noise leaves the covariance without process noise: it
+  // collapses, every later innovation is rejected and the filter diverges.
+  if (!(config_.imu_noise.arw > 0.0) || !(config_.imu_noise.vrw > 0.0)) {
+    throw InputError(config_.config_path, "key imu_noise.arw / imu_noise.vrw",
+                     "the EKF needs non-zero gyro and accelerometer white noise "
+                     "(exact simulated data: give the filter a small tuning value)");
+  }
   if (config_.original_layout && !config_.initial.attitude_rpy &&
       config_.initial.static_duration <= 0.0) {
     config_.initial.static_duration = kOriginalAlignmentDuration;

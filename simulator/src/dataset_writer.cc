@@ -47,6 +47,14 @@ NoiseValues Noise(const ImuErrorSpec& e) {
   n.corr_h = e.gyro.bias_corr_time * kSecondsPerHourInv;
   return n;
 }
+// The noise a run config gives the estimator. Error-free data (sensor class
+// "none", --no_errors) would give zero process noise, with which a filter's
+// covariance collapses and it diverges; such configs get the tactical class's
+// values as the filter's tuning instead (the data stay exact).
+NoiseValues FilterNoise(const ImuErrorSpec& e) {
+  const bool exact = e.gyro.white_noise == 0.0 && e.accel.white_noise == 0.0;
+  return Noise(exact ? ImuErrorSpec::Tactical() : e);
+}
 
 void WriteText(const std::string& path, const std::string& text, WrittenFiles* out) {
   std::ofstream f(path, std::ios::binary);
@@ -77,12 +85,12 @@ std::string NativeCommon(const SimulationConfig& c, const Dataset& d, const Simu
                          const ImuErrorSpec& errors, const std::string& imu_file,
                          const std::string& truth_file) {
   std::ostringstream y;
-  const NoiseValues n = Noise(errors);
+  const NoiseValues n = FilterNoise(errors);
   const TruthRecord& t0 = imu.truth.front();
   y << "imu:\n  path: " << imu_file << "\n  format: wheelins_bin\n  rate: " << Num(c.imu_rate)
     << "\n  start_time: " << Num(d.t_begin) << "\n  end_time: -1\n";
   y << "truth:\n  path: " << truth_file << "\n";
-  y << "imu_noise:  # the sensor class of the simulation (" << (imu.mount.spinning ? c.wheel_sensor : c.body_sensor)
+  y << "imu_noise:  # the filter's noise: the sensor class of the simulation (" << (imu.mount.spinning ? c.wheel_sensor : c.body_sensor)
     << "); bias/scale std = hypot(turn-on, drift)\n"
     << "  arw: " << Num(n.arw) << "        # deg/sqrt(h)\n  vrw: " << Num(n.vrw)
     << "        # m/s/sqrt(h)\n  gb_std: " << Num(n.gb) << "     # deg/h\n  ab_std: " << Num(n.ab)
@@ -167,7 +175,7 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
   const bool original_ok = w.axle == AxleDirection::kRight &&
                            (w.C_w0_b - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-12;
   if (original_ok) {
-    const NoiseValues n = Noise(c.wheel_errors);
+    const NoiseValues n = FilterNoise(c.wheel_errors);
     std::ostringstream y;
     y << Header(c, "Wheel-IMU run config in the original Wheel-INS layout (i2Nav-WHU/Wheel-INS)");
     y << "# run the original program from this folder (paths are relative)\n";
