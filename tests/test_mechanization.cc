@@ -105,7 +105,9 @@ void ExpectConsistentKinematics(const AnalyticMotion& m, double t) {
   EXPECT_LT(((kp.v_n - km.v_n) / (2.0 * kH) - k.a_n).norm(), 1e-5 * (1.0 + k.a_n.norm()));
 }
 
-TEST(AnalyticMotion, DerivativesAreConsistent) {
+// A wheel-like spin with a 1.3 Hz wobble of all three angles (the rate vector
+// turns within each sample) plus a sinusoidal translation.
+WobbleParams WheelLikeWobble() {
   WobbleParams wp;
   wp.roll_rate = kSpinRate;
   wp.roll_amp = 0.2;
@@ -115,7 +117,11 @@ TEST(AnalyticMotion, DerivativesAreConsistent) {
   wp.freq = 2.0 * kPi * 1.3;
   wp.trans_amp = Vec3(0.5, -0.3, 0.1);
   wp.trans_freq = 2.0;
-  const WobbleMotion wobble(wp);
+  return wp;
+}
+
+TEST(AnalyticMotion, DerivativesAreConsistent) {
+  const WobbleMotion wobble(WheelLikeWobble());
 
   WheelInstallation inst = Wheel(AxleDirection::kLeft);
   inst.lever_arm_b = Vec3(0.02, -0.05, 0.04);
@@ -430,16 +436,7 @@ TEST(Mechanization, EarthRotation) {
 // (the rate vector turns within each sample) plus a sinusoidal translation.
 // The coning term reduces the attitude error against the same update without it.
 TEST(Mechanization, VaryingRateConingMotion) {
-  WobbleParams wp;
-  wp.roll_rate = kSpinRate;
-  wp.roll_amp = 0.2;
-  wp.pitch_amp = 0.15;
-  wp.pitch_phase = 0.7;
-  wp.yaw_amp = 0.1;
-  wp.freq = 2.0 * kPi * 1.3;
-  wp.trans_amp = Vec3(0.5, -0.3, 0.1);
-  wp.trans_freq = 2.0;
-  const WobbleMotion m(wp);
+  const WobbleMotion m(WheelLikeWobble());
   const ImuSeries imu = SynthesizeImu(m, 0.0, kDuration, kRate, {});
   Mechanization mech;
   const RunResult r = RunWith(&mech, m, imu);
