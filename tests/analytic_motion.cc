@@ -1,6 +1,7 @@
 // Analytic motions and averaged IMU samples; the equations are in
 // analytic_motion.h.
 #include "analytic_motion.h"
+#include "gauss_legendre.h"
 
 #include <algorithm>
 
@@ -10,13 +11,6 @@ namespace wheelins {
 namespace test {
 namespace {
 
-// 5-point Gauss-Legendre rule on [-1, 1].
-constexpr int kGaussNodes = 5;
-constexpr double kGaussX[kGaussNodes] = {-0.9061798459386640, -0.5384693101056831, 0.0,
-                                         0.5384693101056831, 0.9061798459386640};
-constexpr double kGaussW[kGaussNodes] = {0.2369268850561891, 0.4786286704993665,
-                                         0.5688888888888889, 0.4786286704993665,
-                                         0.2369268850561891};
 // Panels of the composite rule per sample interval.
 constexpr int kGaussPanels = 4;
 

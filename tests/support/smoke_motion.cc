@@ -1,5 +1,6 @@
 // Smoke motion; the equations are in smoke_motion.h.
 #include "smoke_motion.h"
+#include "gauss_legendre.h"
 
 #include <algorithm>
 #include <cmath>
@@ -30,13 +31,6 @@ Step SmoothStep(double tau, double T) {
   return s;
 }
 
-// 5-point Gauss-Legendre rule on [-1, 1].
-constexpr int kGaussNodes = 5;
-constexpr double kGaussX[kGaussNodes] = {-0.9061798459386640, -0.5384693101056831, 0.0,
-                                         0.5384693101056831, 0.9061798459386640};
-constexpr double kGaussW[kGaussNodes] = {0.2369268850561891, 0.4786286704993665,
-                                         0.5688888888888889, 0.4786286704993665,
-                                         0.2369268850561891};
 // Spacing of the stored positions [s].
 constexpr double kKnotStep = 0.05;
 
