@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -414,6 +415,95 @@ TEST(FactorsGnssPosition, JacobiansNumericAndCeres) {
     CheckModel(vehicle, s, s.label + " vehicle");
   }
   g_worst.Print("GnssPositionModel");
+}
+
+TEST(FactorsWheelCentrePosition, JacobiansNumericAndCeres) {
+  g_worst = WorstErrors{};
+  std::mt19937 rng(test::kSeed + 7);
+  for (int k = 0; k < kNumScenarios; ++k) {
+    const Scenario s = test::RandomWheelScenario(&rng, k);
+    WheelCentrePositionModel m;
+    m.p_ref_n = s.x.p_n + s.x.C_n_b() * s.inst.lever_arm_b + Vec3(0.03, -0.02, 0.05);
+    m.v_ref_n = s.v_wheel_n;
+    m.sigma = Vec3(0.02, 0.03, 0.05);
+    CheckModel(m, s, s.label);
+  }
+  g_worst.Print("WheelCentrePositionModel");
+}
+
+TEST(FactorsWheelCentrePosition, TrueWheelCentreHasZeroResidual) {
+  std::mt19937 rng(test::kSeed + 8);
+  for (int k = 0; k < kNumScenarios; ++k) {
+    const Scenario s = test::RandomWheelScenario(&rng, k);
+    WheelCentrePositionModel m;
+    // The wheel centre from the scenario's own kinematics: p_imu = p_wheel - C_n_b l.
+    m.p_ref_n = s.x.p_n + s.x.C_n_b() * s.inst.lever_arm_b;
+    Eigen::Vector3d r;
+    ASSERT_TRUE(EvaluateResidual(m, s.x, s.e, s.inst, &r));
+    EXPECT_LT(r.norm(), 1e-12 * (1.0 + m.p_ref_n.norm())) << s.label;
+  }
+}
+
+// ReferencePositionCost = the whitened model residual + S (zdot t_d + o); its
+// two reference blocks are checked against numeric differentiation, and its
+// other blocks against ModelCostWithInstallation.
+TEST(FactorsReferencePosition, OffsetBlocksNumericAndEqualToModelCost) {
+  std::mt19937 rng(test::kSeed + 9);
+  double worst = 0.0;
+  for (int k = 0; k < kNumScenarios; ++k) {
+    const Scenario s = test::RandomWheelScenario(&rng, k);
+    WheelCentrePositionModel m;
+    m.p_ref_n = s.x.p_n + s.x.C_n_b() * s.inst.lever_arm_b + Vec3(1.5, -2.0, 0.3);
+    m.v_ref_n = s.v_wheel_n;
+    m.sigma = Vec3(0.02, 0.03, 0.05);
+    std::unique_ptr<ceres::CostFunction> ref(ReferencePositionCost::Create(m, s.inst));
+    std::unique_ptr<ceres::CostFunction> plain(
+        ModelCostWithInstallation<WheelCentrePositionModel>::Create(m, s.inst));
+    Vec3 p = s.x.p_n, v = s.x.v_n, bg = s.e.bg, sg = s.e.sg, lever = s.inst.lever_arm_b;
+    Quat q = s.x.q_n_b;
+    double mount[kSizeMount] = {s.inst.mount_pitch, s.inst.mount_heading};
+    double radius_scale = 1.0;
+    Vec3 offset(-1.4, 2.1, -0.25);
+    double time_offset = 0.037;
+    std::vector<const double*> params = {p.data(),     q.coeffs().data(), v.data(), bg.data(),
+                                         sg.data(),    lever.data(),      mount,    &radius_scale,
+                                         offset.data(), &time_offset};
+    Eigen::Vector3d r_ref, r_plain;
+    Eigen::Matrix<double, 3, kSizeOriginOffset, Eigen::RowMajor> J_offset;
+    Eigen::Matrix<double, 3, kSizeTimeOffset> J_time;
+    std::vector<double*> J(params.size(), nullptr);
+    J[kBlockOriginOffset] = J_offset.data();
+    J[kBlockTimeOffset] = J_time.data();
+    ASSERT_TRUE(ref->Evaluate(params.data(), r_ref.data(), J.data()));
+    ASSERT_TRUE(plain->Evaluate(params.data(), r_plain.data(), nullptr));
+    const Eigen::Matrix3d S = m.SqrtInformation();
+    const Eigen::Vector3d expected = r_plain + S * (m.v_ref_n * time_offset + offset);
+    EXPECT_LT((r_ref - expected).norm(), 1e-12 * (1.0 + expected.norm()));
+
+    // Numeric derivative of the two reference blocks (5-point stencil).
+    const double h = test::kNumericStep;
+    const double steps[4] = {2.0 * h, h, -h, -2.0 * h};
+    Eigen::Matrix<double, 3, kSizeOriginOffset + kSizeTimeOffset> J_num, J_ana;
+    J_ana << J_offset, J_time;
+    for (int i = 0; i < kSizeOriginOffset + kSizeTimeOffset; ++i) {
+      Eigen::Vector3d rk[4];
+      for (int j = 0; j < 4; ++j) {
+        Vec3 o = offset;
+        double td = time_offset;
+        if (i < kSizeOriginOffset) o(i) += steps[j]; else td += steps[j];
+        params[kBlockOriginOffset] = o.data();
+        params[kBlockTimeOffset] = &td;
+        ASSERT_TRUE(ref->Evaluate(params.data(), rk[j].data(), nullptr));
+      }
+      params[kBlockOriginOffset] = offset.data();
+      params[kBlockTimeOffset] = &time_offset;
+      J_num.col(i) = (-rk[0] + 8.0 * rk[1] - 8.0 * rk[2] + rk[3]) / (12.0 * h);
+    }
+    worst = std::max(worst, test::ColumnwiseRelativeError(J_ana, J_num));
+    EXPECT_LT(test::ColumnwiseRelativeError(J_ana, J_num), kNumericRelTol) << s.label;
+  }
+  std::printf("[ measured ] ReferencePositionCost: worst column-relative error of the offset "
+              "and time-offset Jacobians vs numeric %.2e\n", worst);
 }
 
 TEST(FactorsZihr, ResidualIsWrapped) {

@@ -5,6 +5,7 @@
 #include "wheelins/factors/cost.h"
 #include "wheelins/factors/error_state.h"
 #include "wheelins/factors/gnss_position.h"
+#include "wheelins/factors/wheel_centre_position.h"
 #include "wheelins/factors/odo_nhc.h"
 #include "wheelins/factors/wheel_nhc.h"
 #include "wheelins/factors/zihr.h"
