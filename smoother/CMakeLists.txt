@@ -1,0 +1,11 @@
+# smoother: IMU preintegration and the Ceres smoother (docs/smoother.md).
+# Conventions: wheelins_core/include/wheelins/core/conventions.h.
+wheelins_library(smoother
+  SOURCES
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/preintegration.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/imu_factor.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/imu_error_factor.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/smoother_options.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_smoother.cc
+  PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::ekf Ceres::ceres Eigen3::Eigen
+  PRIVATE_DEPS glog::glog)
