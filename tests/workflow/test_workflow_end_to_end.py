@@ -1,0 +1,111 @@
+"""The workflow end to end on the smoke dataset (one seed): the Wheel-INS EKF,
+the ODO/INS baseline and a variant that fails (an invalid ekf.state_dim).
+
+Checks: the report is complete (tables, every <img> of index.html a PNG that
+exists); the failing job is reported by name with its log while the others
+finish; the rows agree with the runs' own scores; re-running plans nothing,
+and a changed override redoes only its job."""
+import csv
+import json
+import os
+import re
+import shutil
+import tempfile
+import unittest
+
+from workflow_test_support import job_counts, snakemake
+import manifest
+
+MANIFEST = """
+datasets:
+  smoke: {bundled: smoke, seeds: [7]}
+estimators:
+  ekf:
+    variants:
+      default: {}
+      broken: {ekf: {state_dim: 7}}
+  odo_ins: {run: ekf, input: body, overrides: {ekf: {mode: odo_ins}}}
+metrics: [drift_mean_pct, heading_rms_deg, final_pct, horizontal_rms_m, wall_s, samples_per_s]
+"""
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+BROKEN = "smoke/ekf/broken/seed_7"
+
+
+class EndToEnd(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="wheelins_workflow_")
+        cls.manifest = os.path.join(cls.dir, "m.yaml")
+        with open(cls.manifest, "w") as f:
+            f.write(MANIFEST)
+        cls.out = os.path.join(cls.dir, "out")
+        cls.result = snakemake(cls.dir, cls.manifest, cls.out, "--keep-going")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def rows(self):
+        with open(os.path.join(self.out, "results.csv")) as f:
+            return list(csv.DictReader(f))
+
+    def test_failed_job_is_named_with_its_log_and_the_others_finish(self):
+        self.assertNotEqual(self.result.returncode, 0, "a failed job must fail the workflow")
+        text = self.result.stdout
+        m = re.search(r"FAILED job (\S+): log (\S+)", text)
+        self.assertIsNotNone(m, text[-3000:])
+        self.assertEqual(m.group(1), BROKEN)
+        with open(m.group(2)) as f:
+            log = f.read()
+        self.assertIn("state_dim", log)
+        self.assertIn("1 of 3 jobs failed", text)
+        status = {(r["estimator"], r["variant"]): r["status"] for r in self.rows()}
+        self.assertEqual(status, {("ekf", "default"): "ok", ("ekf", "broken"): "failed",
+                                  ("odo_ins", "default"): "ok"})
+        with open(os.path.join(self.out, "results.md")) as f:
+            md = f.read()
+        self.assertIn(BROKEN, md)
+        self.assertIn(m.group(2), md)
+
+    def test_rows_are_the_runs_scores(self):
+        for r in self.rows():
+            if r["status"] != "ok":
+                continue
+            job = {k: r[k] for k in ("dataset", "estimator", "variant", "seed")}
+            with open(os.path.join(manifest.job_dir(self.out, job), "out", "scores.json")) as f:
+                scores = json.load(f)
+            self.assertAlmostEqual(float(r["final_pct"]), scores["horizontal_final_pct"], places=9)
+            self.assertAlmostEqual(float(r["heading_rms_deg"]), scores["heading_rms_deg"], places=9)
+            self.assertAlmostEqual(float(r["horizontal_rms_m"]), scores["horizontal_rms_m"], places=9)
+            self.assertGreater(float(r["wall_s"]), 0.0)
+            self.assertGreater(float(r["samples_per_s"]), 0.0)
+            self.assertEqual(r["drift_mean_pct"] == "", scores["drift_mean_pct"] is None)
+
+    def test_report_images_exist_and_are_png(self):
+        with open(os.path.join(self.out, "index.html")) as f:
+            page = f.read()
+        images = re.findall(r'<img src="([^"]+)"', page)
+        self.assertGreaterEqual(len(images), 6)
+        for src in images:
+            path = os.path.join(self.out, src)
+            self.assertTrue(os.path.isfile(path), src)
+            with open(path, "rb") as f:
+                self.assertEqual(f.read(8), PNG_MAGIC, src)
+        self.assertIn(BROKEN, page)
+
+    def test_rerun_redoes_only_what_changed(self):
+        r = snakemake(self.dir, self.manifest, self.out, "-n")
+        self.assertEqual(r.returncode, 0, r.stdout[-2000:])
+        self.assertNotIn("run", job_counts(r.stdout), r.stdout[-2000:])
+        changed = MANIFEST.replace("{ekf: {mode: odo_ins}}", "{ekf: {mode: odo_ins, gating: false}}")
+        other = os.path.join(self.dir, "m2.yaml")
+        with open(other, "w") as f:
+            f.write(changed)
+        r = snakemake(self.dir, other, self.out, "-n")
+        self.assertEqual(r.returncode, 0, r.stdout[-2000:])
+        self.assertEqual(job_counts(r.stdout).get("run"), 1, r.stdout[-2000:])
+        self.assertIn("odo_ins", r.stdout.split("rule run:", 1)[1].split("\n\n", 1)[0])
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,233 @@
+"""The comparison manifest (docs/workflow.md): reading, checking, expanding into jobs.
+
+A manifest is a YAML file with the sections
+  output     the output folder (default out/compare; --config out=DIR wins)
+  datasets   name -> {simulate: data/<name>/simulation.yaml, seeds: [..]}
+                  or {bundled: <name>, seeds: [..]} (= data/<name>/simulation.yaml)
+                  or {configs: {wheel: run.yaml, body: run.yaml}, truth: file}
+                     (any native or original-layout config, e.g. an imported WID trial)
+  estimators name -> {run: <wheelins_run --estimator>, input: wheel|body,
+                      overrides: {...}, variants: {name: {...overrides}}}
+  metrics    the columns shown in results.md / index.html and plotted as bars
+  compare    {reference: "ekf/default", metrics: [...], bootstrap: {resamples, seed}}
+
+Each job is one (dataset, estimator, variant, seed). Used by workflow/Snakefile
+and by the tests (tests/workflow/), with no Snakemake import.
+"""
+import argparse
+import copy
+import os
+
+import yaml
+
+# Columns every results.csv has, in this order (tests/workflow/test_results_schema.py).
+RESULT_COLUMNS = [
+    "dataset", "estimator", "variant", "seed", "status",
+    "drift_mean_pct", "drift_std_pct", "heading_rms_deg", "heading_max_deg",
+    "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m",
+    "imu_samples", "wall_s", "samples_per_s", "log",
+]
+METRIC_COLUMNS = ["drift_mean_pct", "drift_std_pct", "heading_rms_deg", "heading_max_deg",
+                  "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m",
+                  "imu_samples", "wall_s", "samples_per_s"]
+DEFAULT_METRICS = ["drift_mean_pct", "drift_std_pct", "heading_rms_deg", "final_pct",
+                   "horizontal_rms_m", "wall_s", "samples_per_s"]
+DEFAULT_COMPARE_METRICS = ["drift_mean_pct", "final_pct", "heading_rms_deg", "horizontal_rms_m"]
+INPUTS = ("wheel", "body")
+# Config file a simulated dataset provides for each input kind (docs/datasets.md).
+SIMULATED_CONFIG = {"wheel": "wheel_imu.yaml", "body": "body_imu.yaml"}
+NO_SEED = "na"  # seed wildcard of a dataset given by its configs
+
+
+class ManifestError(ValueError):
+    """A manifest problem, with the file and the key in the message."""
+
+
+def _err(path, key, what):
+    return ManifestError("%s: key %s: %s" % (path, key, what))
+
+
+def _check_keys(path, key, section, allowed):
+    if not isinstance(section, dict):
+        raise _err(path, key, "expected a mapping, got %r" % (section,))
+    for k in section:
+        if k not in allowed:
+            raise _err(path, "%s.%s" % (key, k) if key else k,
+                       "unknown key (expected one of %s)" % ", ".join(sorted(allowed)))
+
+
+def _name_ok(path, key, name):
+    name = str(name)
+    if not name or "/" in name or name.startswith(".") or any(c.isspace() for c in name):
+        raise _err(path, key, "name %r must be non-empty, without '/' or spaces" % name)
+    return name
+
+
+def load(path, root):
+    """Reads and checks a manifest; relative paths are taken from `root` (the repository)."""
+    if not os.path.isfile(path):
+        raise ManifestError("%s: manifest not found" % path)
+    with open(path) as f:
+        try:
+            m = yaml.safe_load(f) or {}
+        except yaml.YAMLError as e:
+            raise ManifestError("%s: YAML syntax error: %s" % (path, e))
+    return check(m, path, root)
+
+
+def check(m, path, root):
+    _check_keys(path, "", m, {"output", "datasets", "estimators", "metrics", "compare", "plots"})
+    out = {"output": str(m.get("output", "out/compare")), "datasets": {}, "estimators": {}}
+    for name, d in (m.get("datasets") or {}).items():
+        key = "datasets." + _name_ok(path, "datasets", name)
+        _check_keys(path, key, d, {"simulate", "bundled", "seeds", "configs", "truth", "sensor_truth"})
+        kinds = [k for k in ("simulate", "bundled", "configs") if k in d]
+        if len(kinds) != 1:
+            raise _err(path, key, "give exactly one of simulate, bundled, configs")
+        ds = {"name": name}
+        if "configs" in d:
+            _check_keys(path, key + ".configs", d["configs"], set(INPUTS))
+            ds["configs"] = {k: os.path.join(root, v) for k, v in d["configs"].items()}
+            ds["truth"] = os.path.join(root, d["truth"]) if d.get("truth") else ""
+            ds["sensor_truth"] = os.path.join(root, d["sensor_truth"]) if d.get("sensor_truth") else ""
+            if "seeds" in d:
+                raise _err(path, key + ".seeds", "a dataset given by its configs has no seeds")
+            ds["seeds"] = [NO_SEED]
+        else:
+            definition = (d["simulate"] if "simulate" in d
+                          else os.path.join("data", str(d["bundled"]), "simulation.yaml"))
+            ds["simulate"] = os.path.join(root, definition)
+            if not os.path.isfile(ds["simulate"]):
+                raise _err(path, key, "simulation definition %s not found" % ds["simulate"])
+            seeds = d.get("seeds")
+            if seeds is None:
+                with open(ds["simulate"]) as f:
+                    seeds = [(yaml.safe_load(f) or {}).get("seed", 1)]
+            if not isinstance(seeds, list) or not seeds:
+                raise _err(path, key + ".seeds", "expected a non-empty list of integers")
+            for s in seeds:
+                if not isinstance(s, int) or isinstance(s, bool) or s < 0:
+                    raise _err(path, key + ".seeds", "seed %r is not a non-negative integer" % (s,))
+            ds["seeds"] = [str(s) for s in seeds]
+        out["datasets"][name] = ds
+    if not out["datasets"]:
+        raise _err(path, "datasets", "no dataset")
+    for name, e in (m.get("estimators") or {}).items():
+        key = "estimators." + _name_ok(path, "estimators", name)
+        _check_keys(path, key, e, {"run", "input", "overrides", "variants"})
+        est = {"name": name, "run": str(e.get("run", name)), "input": str(e.get("input", "wheel")),
+               "overrides": e.get("overrides") or {}}
+        if est["input"] not in INPUTS:
+            raise _err(path, key + ".input", "expected one of %s, got %r" % (INPUTS, est["input"]))
+        if not isinstance(est["overrides"], dict):
+            raise _err(path, key + ".overrides", "expected a mapping of config keys")
+        variants = e.get("variants") or {"default": {}}
+        if not isinstance(variants, dict):
+            raise _err(path, key + ".variants", "expected a mapping name -> overrides")
+        est["variants"] = {}
+        for vname, vo in variants.items():
+            vkey = key + ".variants." + _name_ok(path, key + ".variants", vname)
+            vo = vo or {}
+            if not isinstance(vo, dict):
+                raise _err(path, vkey, "expected a mapping of config keys")
+            est["variants"][str(vname)] = deep_merge(est["overrides"], vo)
+        out["estimators"][name] = est
+    if not out["estimators"]:
+        raise _err(path, "estimators", "no estimator")
+    out["metrics"] = list(m.get("metrics") or DEFAULT_METRICS)
+    for k in out["metrics"]:
+        if k not in METRIC_COLUMNS:
+            raise _err(path, "metrics", "unknown metric %r (one of %s)" % (k, ", ".join(METRIC_COLUMNS)))
+    c = m.get("compare") or {}
+    _check_keys(path, "compare", c, {"reference", "metrics", "bootstrap"})
+    first = next(iter(out["estimators"].values()))
+    ref = str(c.get("reference", "%s/%s" % (first["name"], next(iter(first["variants"])))))
+    if "/" not in ref:
+        ref_est = out["estimators"].get(ref)
+        ref = "%s/%s" % (ref, next(iter(ref_est["variants"]))) if ref_est else ref
+    r_est, _, r_var = ref.partition("/")
+    if r_est not in out["estimators"] or r_var not in out["estimators"][r_est]["variants"]:
+        raise _err(path, "compare.reference", "%r is not an estimator/variant of the manifest" % ref)
+    b = c.get("bootstrap") or {}
+    _check_keys(path, "compare.bootstrap", b, {"resamples", "seed"})
+    out["compare"] = {"reference": (r_est, r_var),
+                      "metrics": list(c.get("metrics") or DEFAULT_COMPARE_METRICS),
+                      "resamples": int(b.get("resamples", 2000)), "seed": int(b.get("seed", 20240101))}
+    for k in out["compare"]["metrics"]:
+        if k not in METRIC_COLUMNS:
+            raise _err(path, "compare.metrics", "unknown metric %r" % k)
+    p = m.get("plots") or {}
+    _check_keys(path, "plots", p, {"bars", "max_points"})
+    out["plots"] = {"bars": list(p.get("bars") or ["drift_mean_pct", "final_pct", "heading_rms_deg"]),
+                    "max_points": int(p.get("max_points", 3000))}
+    return out
+
+
+def step_args(doc):
+    """Command line of a report step (collect, plots, report_html): --manifest, --root, --out.
+    Returns (args, checked manifest)."""
+    p = argparse.ArgumentParser(description=doc.split("\n")[0])
+    p.add_argument("--manifest", required=True, help="the manifest YAML")
+    p.add_argument("--root", required=True, help="the repository (relative paths of the manifest)")
+    p.add_argument("--out", required=True, help="the output folder")
+    a = p.parse_args()
+    return a, load(a.manifest, a.root)
+
+
+def deep_merge(base, over):
+    """base with `over` merged in (mappings recursively, everything else replaced)."""
+    out = copy.deepcopy(base)
+    for k, v in (over or {}).items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = deep_merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def jobs(m):
+    """Every (dataset, estimator, variant, seed) of the manifest, as dicts, in manifest order.
+
+    A combination whose dataset lacks the estimator's input (e.g. a WID trial
+    without a body config for the ODO/INS baseline) is left out; see skipped()."""
+    out = []
+    for ds in m["datasets"].values():
+        for est in m["estimators"].values():
+            if "configs" in ds and est["input"] not in ds["configs"]:
+                continue
+            for variant in est["variants"]:
+                for seed in ds["seeds"]:
+                    out.append({"dataset": ds["name"], "estimator": est["name"],
+                                "variant": variant, "seed": seed})
+    return out
+
+
+def skipped(m):
+    """(dataset, estimator) pairs left out of jobs() because the input is missing."""
+    return [(ds["name"], est["name"]) for ds in m["datasets"].values()
+            for est in m["estimators"].values()
+            if "configs" in ds and est["input"] not in ds["configs"]]
+
+
+def job_dir(out, job):
+    return os.path.join(out, "runs", job["dataset"], job["estimator"], job["variant"],
+                        "seed_" + job["seed"])
+
+
+def data_dir(out, dataset, seed):
+    return os.path.join(out, "data", dataset, "seed_" + seed)
+
+
+def base_config(m, out, dataset, estimator, seed):
+    """The config a job starts from (before its overrides)."""
+    ds, est = m["datasets"][dataset], m["estimators"][estimator]
+    if "configs" in ds:
+        return ds["configs"][est["input"]]
+    return os.path.join(data_dir(out, dataset, seed), SIMULATED_CONFIG[est["input"]])
+
+
+def sensor_truth(m, out, dataset, seed):
+    ds = m["datasets"][dataset]
+    if "configs" in ds:
+        return ds["sensor_truth"]
+    return os.path.join(data_dir(out, dataset, seed), "sensor_truth.yaml")

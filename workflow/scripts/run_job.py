@@ -1,0 +1,141 @@
+#!/usr/bin/python3
+"""One job of the comparison workflow: derive the config, run wheelins_run,
+score, extract the plotted series, write status.json.
+
+  run_job.py --job smoke/ekf/default/seed_7 --base-config B.yaml --overrides JSON
+             --estimator ekf --input wheel --app build/release/apps/wheelins_run
+             --score-app build/release/apps/wheelins_score --dir JOBDIR
+             [--truth FILE] [--sensor-truth FILE] [--max-points N]
+
+A failing run (non-zero exit, missing outputs, a scoring failure) is not an
+error of this script: status.json then says "failed", names the log and
+quotes its last lines, so the other jobs and the report still finish and the
+workflow's final check lists the failed jobs by name (docs/workflow.md).
+Scores: the run's scores.json when it wrote one (configs with a truth file),
+else wheelins_score on vehicle.txt against --truth.
+"""
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import derive_config  # noqa: E402
+import series  # noqa: E402
+
+SCORE_KEYS = {  # status.json key -> scores.json key (evaluation/score.h ToJson)
+    "drift_mean_pct": "drift_mean_pct", "drift_std_pct": "drift_std_pct",
+    "heading_rms_deg": "heading_rms_deg", "heading_max_deg": "heading_max_deg",
+    "final_pct": "horizontal_final_pct", "horizontal_rms_m": "horizontal_rms_m",
+    "horizontal_max_m": "horizontal_max_m", "distance_m": "distance_m",
+}
+LOG_TAIL_LINES = 15
+
+
+def tail(path, n=LOG_TAIL_LINES):
+    try:
+        with open(path, errors="replace") as f:
+            return "".join(f.readlines()[-n:])
+    except OSError:
+        return ""
+
+
+def imu_samples(summary_path):
+    try:
+        text = open(summary_path).read()
+    except OSError:
+        return None
+    m = re.search(r"imu samples:\s*(\d+)", text)
+    return int(m.group(1)) if m else None
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--job", required=True)
+    p.add_argument("--base-config", required=True)
+    p.add_argument("--overrides", default="{}")
+    p.add_argument("--estimator", required=True, help="wheelins_run --estimator")
+    p.add_argument("--input", default="wheel", choices=["wheel", "body"])
+    p.add_argument("--app", required=True)
+    p.add_argument("--score-app", required=True)
+    p.add_argument("--dir", required=True)
+    p.add_argument("--truth", default="")
+    p.add_argument("--sensor-truth", default="")
+    p.add_argument("--max-points", type=int, default=3000)
+    a = p.parse_args(argv)
+
+    os.makedirs(a.dir, exist_ok=True)
+    out_dir = os.path.join(a.dir, "out")
+    log = os.path.join(a.dir, "run.log")
+    status = {"job": a.job, "status": "ok", "log": os.path.abspath(log), "estimator_run": a.estimator,
+              "returncode": 0, "message": ""}
+    for k in list(SCORE_KEYS) + ["imu_samples", "wall_s", "samples_per_s"]:
+        status[k] = None
+
+    def finish(state, message=""):
+        status["status"], status["message"] = state, message
+        with open(os.path.join(a.dir, "status.json"), "w") as f:
+            json.dump(status, f, indent=1)
+        return 0
+
+    config = os.path.join(a.dir, "config.yaml")
+    try:
+        cfg = derive_config.write(a.base_config, json.loads(a.overrides), config, "job " + a.job)
+    except (OSError, ValueError) as e:
+        open(log, "w").write("deriving the config failed: %s\n" % e)
+        return finish("failed", str(e))
+
+    cmd = [a.app, "--config", config, "--estimator", a.estimator, "--output", out_dir,
+           "--minloglevel=1"]
+    with open(log, "w") as lf:
+        lf.write("$ %s\n" % " ".join(cmd))
+        lf.flush()
+        t0 = time.monotonic()
+        try:
+            rc = subprocess.call(cmd, stdout=lf, stderr=subprocess.STDOUT)
+        except OSError as e:
+            lf.write("cannot start %s: %s\n" % (a.app, e))
+            rc = 127
+        wall = time.monotonic() - t0
+    status["returncode"] = rc
+    status["wall_s"] = wall
+    if rc != 0:
+        return finish("failed", "wheelins_run exited with %d:\n%s" % (rc, tail(log)))
+
+    n = imu_samples(os.path.join(out_dir, "summary.txt"))
+    status["imu_samples"] = n
+    status["samples_per_s"] = n / wall if n and wall > 0 else None
+
+    truth = a.truth or ((cfg.get("truth") or {}).get("path", "") if isinstance(cfg.get("truth"), dict) else "")
+    scores_path = os.path.join(out_dir, "scores.json")
+    vehicle = os.path.join(out_dir, "vehicle.txt")
+    if not os.path.isfile(scores_path) and truth:
+        score_cmd = [a.score_app, "--estimate", vehicle, "--truth", truth, "--estimate_frame", "vehicle",
+                     "--json", scores_path, "--label", a.job, "--minloglevel=1"]
+        with open(log, "a") as lf:
+            lf.write("$ %s\n" % " ".join(score_cmd))
+            lf.flush()
+            src = subprocess.call(score_cmd, stdout=lf, stderr=subprocess.STDOUT)
+        if src != 0:
+            return finish("failed", "wheelins_score exited with %d:\n%s" % (src, tail(log)))
+    scores = {}
+    if os.path.isfile(scores_path):
+        with open(scores_path) as f:
+            scores = json.load(f)
+        for k, sk in SCORE_KEYS.items():
+            status[k] = scores.get(sk)
+    try:
+        series.extract(out_dir, truth, scores, a.sensor_truth, a.input,
+                       os.path.join(a.dir, "series.npz"), a.max_points)
+    except (OSError, ValueError) as e:
+        with open(log, "a") as lf:
+            lf.write("series for the plots: %s\n" % e)
+        return finish("failed", "reading the outputs for the plots failed: %s" % e)
+    return finish("ok")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
