@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake
   libceres-dev libeigen3-dev libgflags-dev libgoogle-glog-dev
   libgtest-dev libgmock-dev libyaml-cpp-dev libbenchmark-dev
-  python3 python3-numpy python3-matplotlib
+  python3 python3-numpy python3-matplotlib python3-yaml snakemake
 )
 
 missing=()

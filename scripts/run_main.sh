@@ -1,27 +1,35 @@
 #!/usr/bin/env bash
-# The main job, one command from a fresh Debian 12 machine: install the
-# dependencies, build, generate the bundled smoke dataset (simulated, with
-# exact truth), run the estimators on it and print their summaries and
-# scores against truth. Outputs go to out/smoke/<estimator>/.
+# The main job, one command from a fresh Debian 12 machine (README "Quick
+# start"): install the dependencies, build the apps, and run the default
+# comparison (config/compare.yaml) with Snakemake: the simulated smoke and
+# robot-track1 datasets (generated on the way, several seeds), the Wheel-INS
+# EKF, the ODO/INS baseline, the sliding-window smoother and the batch
+# smoother; scored against truth. Writes out/compare/ (results.csv/.json/.md,
+# comparison.csv, plots/*.png, index.html; docs/workflow.md) and prints the
+# table. A failed estimator run is listed by name with its log; the others
+# finish and the report is written all the same (exit status 1 then).
 #
-# Estimators compared: the Wheel-INS EKF on the wheel-mounted IMU, and the
-# ODO/INS baseline EKF on a body IMU with an external odometer.
+# Environment: BUILD_DIR (default build/release), WHEELINS_JOBS (cores,
+# default all), WHEELINS_MANIFEST (default config/compare.yaml),
+# WHEELINS_OUT (default out/compare).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
-scripts/build.sh
 BUILD_DIR=${BUILD_DIR:-build/release}
-DATASET=${WHEELINS_DATASET:-smoke}
-BUILD_DIR="$BUILD_DIR" scripts/generate_datasets.sh "$DATASET"
-DATA=data/generated/$DATASET
-OUT=out/$DATASET
-RUN="$BUILD_DIR/apps/wheelins_run"
+JOBS=${WHEELINS_JOBS:-$(nproc)}
+MANIFEST=${WHEELINS_MANIFEST:-config/compare.yaml}
+OUT=${WHEELINS_OUT:-out/compare}
+cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build "$BUILD_DIR" -j"$JOBS" --target wheelins_run wheelins_simulate wheelins_score
 
+start=$(date +%s)
+rc=0
+snakemake -s workflow/Snakefile --cores "$JOBS" --keep-going --quiet rules \
+  --config manifest="$MANIFEST" out="$OUT" build="$BUILD_DIR" || rc=$?
 echo
-echo "=== Wheel-INS EKF (wheel-mounted IMU) on $DATASET ==="
-"$RUN" --config "$DATA/wheel_imu.yaml" --estimator ekf --output "$OUT/wheel_ekf" --minloglevel=1
-echo
-echo "=== ODO/INS EKF (body IMU + odometer) on $DATASET ==="
-"$RUN" --config "$DATA/body_imu.yaml" --estimator ekf --output "$OUT/odo_ins_ekf" --minloglevel=1
-echo
-echo "Outputs (trajectories, IMU errors, std, summaries, scores): $OUT/"
+if [[ -f "$OUT/results.md" ]]; then
+  cat "$OUT/results.md"
+  echo
+fi
+echo "Comparison in $(( $(date +%s) - start )) s: $OUT/index.html (table: $OUT/results.csv)"
+exit $rc

@@ -5,7 +5,7 @@
 wheelins_test(test_progress SOURCES test_progress.cc DEPS wheelins_core)
 
 set(WHEELINS_WORKFLOW_PYTHON /usr/bin/python3)
-foreach(name compare_stats manifest results_schema dry_run end_to_end)
+foreach(name compare_stats manifest results_schema dry_run end_to_end cluster)
   add_test(NAME workflow_${name}
            COMMAND ${WHEELINS_WORKFLOW_PYTHON} -m unittest -v test_workflow_${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/workflow)
@@ -13,3 +13,5 @@ foreach(name compare_stats manifest results_schema dry_run end_to_end)
     ENVIRONMENT "WHEELINS_SOURCE_DIR=${PROJECT_SOURCE_DIR};WHEELINS_BUILD_DIR=${PROJECT_BINARY_DIR}"
     TIMEOUT 300)
 endforeach()
+# The Slurm profile with a stand-in sbatch: Snakemake polls the jobs (~1 min).
+set_tests_properties(workflow_cluster PROPERTIES LABELS long)

@@ -48,8 +48,8 @@ rule report:
         "{PY} {SCRIPTS}/report_html.py " + COMMON
 
 
-# Prints the table; fails, naming every failed job and its log, when any
-# estimator run failed (the report is written all the same).
+# Says where the report is; fails, naming every failed job and its log, when
+# any estimator run failed (the report is written all the same).
 rule check:
     input:
         OUT + "/index.html",
@@ -58,9 +58,10 @@ rule check:
     output:
         OUT + "/check.ok",
     run:
-        print(open(input[1]).read())
-        failed = json.load(open(input[2]))
-        print("report: %s" % os.path.abspath(input[0]))
+        with open(input[2]) as f:
+            failed = json.load(f)
+        print("workflow: %d jobs, table %s, report %s" % (len(JOBS), os.path.abspath(input[1]),
+                                                          os.path.abspath(input[0])))
         if failed:
             for f in failed:
                 print("FAILED job %s: log %s\n%s" % (f["job"], f["log"], f["message"].rstrip()), file=sys.stderr)
