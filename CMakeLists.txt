@@ -14,6 +14,28 @@ option(WHEELINS_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(WHEELINS_BUILD_APPS "Build the command-line programs" ON)
 option(WHEELINS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
+# Sanitizer build (docs/fuzzing.md, scripts/run_sanitized_tests.sh):
+# -DWHEELINS_SANITIZE=address,undefined instruments every target of the
+# project; any report aborts (-fno-sanitize-recover=all).
+set(WHEELINS_SANITIZE "" CACHE STRING "Sanitizers for all targets, e.g. address,undefined (empty: none)")
+# -DWHEELINS_FUZZ=ON (clang only) builds the libFuzzer targets of fuzz/ and
+# their short ctest runs; everything is then instrumented for coverage and
+# built with address,undefined unless WHEELINS_SANITIZE says otherwise.
+option(WHEELINS_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+if(WHEELINS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "WHEELINS_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(NOT WHEELINS_SANITIZE)
+    set(WHEELINS_SANITIZE address,undefined)
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(WHEELINS_SANITIZE)
+  add_compile_options(-fsanitize=${WHEELINS_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${WHEELINS_SANITIZE})
+endif()
+
 # Dependencies: Debian packages only (see README.md), nothing downloaded.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -33,8 +55,13 @@ function(wheelins_library name)
     $<INSTALL_INTERFACE:include>)
   target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   target_compile_options(${name} PRIVATE ${WHEELINS_WARNINGS})
-  install(TARGETS ${name} EXPORT wheelinsTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
-  install(DIRECTORY include/ DESTINATION include)
+  # Every library is installed and exported once, here (the package:
+  # cmake/wheelinsConfig.cmake.in, find_package(wheelins) -> wheelins::<name>).
+  install(TARGETS ${name} EXPORT wheelinsTargets COMPONENT wheelins_dev
+    ARCHIVE DESTINATION lib LIBRARY DESTINATION lib RUNTIME DESTINATION bin)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    install(DIRECTORY include/ DESTINATION include COMPONENT wheelins_dev)
+  endif()
 endfunction()
 
 # Modules, in dependency order. Each is a library target wheelins::<name>.
@@ -50,6 +77,11 @@ foreach(module wheelins_core factors ekf smoother simulator evaluation calibrati
   endif()
 endforeach()
 
+if(WHEELINS_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
+endif()
+
 if(WHEELINS_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -57,4 +89,16 @@ if(WHEELINS_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-install(EXPORT wheelinsTargets NAMESPACE wheelins:: DESTINATION lib/cmake/wheelins)
+# The installable package (component wheelins_dev: libraries, headers and
+# the CMake config; the programs are in the default component).
+include(CMakePackageConfigHelpers)
+set(WHEELINS_CMAKE_DIR lib/cmake/wheelins)
+install(EXPORT wheelinsTargets NAMESPACE wheelins:: DESTINATION ${WHEELINS_CMAKE_DIR}
+  COMPONENT wheelins_dev)
+configure_package_config_file(cmake/wheelinsConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/wheelinsConfig.cmake INSTALL_DESTINATION ${WHEELINS_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/wheelinsConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wheelinsConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/wheelinsConfigVersion.cmake
+  DESTINATION ${WHEELINS_CMAKE_DIR} COMPONENT wheelins_dev)

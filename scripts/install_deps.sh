@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs wheelins' build and script dependencies from Debian packages
 # (Debian 12). Idempotent: does nothing when everything is already there.
+# Usage: scripts/install_deps.sh [extra Debian packages]
 set -euo pipefail
 
 PACKAGES=(
@@ -9,6 +10,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libyaml-cpp-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-yaml snakemake
 )
+# Extra packages for one script (e.g. scripts/run_fuzz_tests.sh: clang).
+PACKAGES+=("$@")
 
 missing=()
 for p in "${PACKAGES[@]}"; do

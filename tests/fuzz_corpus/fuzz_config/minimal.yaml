@@ -1,0 +1,2 @@
+imu:
+  path: imu.bin
