@@ -105,6 +105,17 @@ TEST(Progress, OffWritesNothingAndFinishIsIdempotent) {
   EXPECT_EQ(Lines(lines.str()).size(), 1u);
 }
 
+TEST(Progress, FinishReportsTheLastUpdateBetweenChecks) {
+  FakeClock clock;
+  std::ostringstream os;
+  ProgressReporter p("ekf", 1e6, ProgressReporter::Style::kLines, &os, clock.fn());
+  p.Update(1);     // checks the clock (the first call)
+  p.Update(777);   // below the next check at 0.1 % of the total: not reported
+  clock.now += 2.0;
+  p.Finish();
+  EXPECT_NE(os.str().find("ekf: done, 777 in 2.0 s"), std::string::npos) << os.str();
+}
+
 TEST(Progress, UnknownTotalAndOutOfRangeUpdates) {
   FakeClock clock;
   std::ostringstream os;

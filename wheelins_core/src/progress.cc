@@ -124,6 +124,8 @@ void ProgressReporter::Finish() {
   if (finished_) return;
   finished_ = true;
   if (style_ == Style::kOff) return;
+  done_ = std::max(0.0, latest_);
+  if (total_ > 0.0) done_ = std::min(done_, total_);
   const double elapsed = clock_() - start_;
   if (style_ == Style::kBar) {
     *out_ << '\r' << Line(done_, elapsed) << '\n' << std::flush;

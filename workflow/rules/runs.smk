@@ -18,6 +18,8 @@ def run_params(wildcards):
         "base": mf.base_config(M, OUT, wildcards.dataset, wildcards.estimator, wildcards.seed),
         "overrides": json.dumps(est["variants"][wildcards.variant], sort_keys=True),
         "estimator": est["run"],
+        "scores": est["scores"],
+        "trajectory": est["trajectory"],
         "input": est["input"],
         "truth": M["datasets"][wildcards.dataset].get("truth", ""),
         "sensor_truth": mf.sensor_truth(M, OUT, wildcards.dataset, wildcards.seed),
@@ -39,6 +41,7 @@ rule run:
         "{PY} {SCRIPTS}/run_job.py --job {wildcards.dataset}/{wildcards.estimator}/{wildcards.variant}/seed_{wildcards.seed}"
         " --base-config {params.p[base]:q} --overrides {params.p[overrides]:q}"
         " --estimator {params.p[estimator]:q} --input {params.p[input]} --app {input.app}"
+        " --scores {params.p[scores]:q} --trajectory {params.p[trajectory]:q}"
         " --score-app {input.score_app} --dir $(dirname {output})"
         " --truth={params.p[truth]:q} --sensor-truth={params.p[sensor_truth]:q}"
         " --max-points {params.max_points}"

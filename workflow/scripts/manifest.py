@@ -7,7 +7,8 @@ A manifest is a YAML file with the sections
                   or {configs: {wheel: run.yaml, body: run.yaml}, truth: file}
                      (any native or original-layout config, e.g. an imported WID trial)
   estimators name -> {run: <wheelins_run --estimator>, input: wheel|body,
-                      overrides: {...}, variants: {name: {...overrides}}}
+                      overrides: {...}, variants: {name: {...overrides}},
+                      scores: scores.json, trajectory: vehicle.txt (files of the run's output)}
   metrics    the columns shown in results.md / index.html and plotted as bars
   compare    {reference: "ekf/default", metrics: [...], bootstrap: {resamples, seed}}
 
@@ -114,9 +115,13 @@ def check(m, path, root):
         raise _err(path, "datasets", "no dataset")
     for name, e in (m.get("estimators") or {}).items():
         key = "estimators." + _name_ok(path, "estimators", name)
-        _check_keys(path, key, e, {"run", "input", "overrides", "variants"})
+        _check_keys(path, key, e, {"run", "input", "overrides", "variants", "scores", "trajectory"})
         est = {"name": name, "run": str(e.get("run", name)), "input": str(e.get("input", "wheel")),
-               "overrides": e.get("overrides") or {}}
+               "overrides": e.get("overrides") or {},
+               "scores": str(e.get("scores", "scores.json")),
+               "trajectory": str(e.get("trajectory", "vehicle.txt"))}
+        for k in ("scores", "trajectory"):
+            _name_ok(path, key + "." + k, est[k])
         if est["input"] not in INPUTS:
             raise _err(path, key + ".input", "expected one of %s, got %r" % (INPUTS, est["input"]))
         if not isinstance(est["overrides"], dict):

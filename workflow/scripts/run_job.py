@@ -11,8 +11,9 @@ A failing run (non-zero exit, missing outputs, a scoring failure) is not an
 error of this script: status.json then says "failed", names the log and
 quotes its last lines, so the other jobs and the report still finish and the
 workflow's final check lists the failed jobs by name (docs/workflow.md).
-Scores: the run's scores.json when it wrote one (configs with a truth file),
-else wheelins_score on vehicle.txt against --truth.
+Scores: the run's --scores file (default scores.json) when it wrote one
+(configs with a truth file), else wheelins_score on the --trajectory file
+(default vehicle.txt) against --truth.
 """
 import argparse
 import json
@@ -59,6 +60,8 @@ def main(argv=None):
     p.add_argument("--overrides", default="{}")
     p.add_argument("--estimator", required=True, help="wheelins_run --estimator")
     p.add_argument("--input", default="wheel", choices=["wheel", "body"])
+    p.add_argument("--scores", default="scores.json", help="the run's scores file (in its output folder)")
+    p.add_argument("--trajectory", default="vehicle.txt", help="the run's vehicle trajectory file")
     p.add_argument("--app", required=True)
     p.add_argument("--score-app", required=True)
     p.add_argument("--dir", required=True)
@@ -110,8 +113,8 @@ def main(argv=None):
     status["samples_per_s"] = n / wall if n and wall > 0 else None
 
     truth = a.truth or ((cfg.get("truth") or {}).get("path", "") if isinstance(cfg.get("truth"), dict) else "")
-    scores_path = os.path.join(out_dir, "scores.json")
-    vehicle = os.path.join(out_dir, "vehicle.txt")
+    scores_path = os.path.join(out_dir, a.scores)
+    vehicle = os.path.join(out_dir, a.trajectory)
     if not os.path.isfile(scores_path) and truth:
         score_cmd = [a.score_app, "--estimate", vehicle, "--truth", truth, "--estimate_frame", "vehicle",
                      "--json", scores_path, "--label", a.job, "--minloglevel=1"]
@@ -128,7 +131,7 @@ def main(argv=None):
         for k, sk in SCORE_KEYS.items():
             status[k] = scores.get(sk)
     try:
-        series.extract(out_dir, truth, scores, a.sensor_truth, a.input,
+        series.extract(out_dir, a.trajectory, truth, scores, a.sensor_truth, a.input,
                        os.path.join(a.dir, "series.npz"), a.max_points)
     except (OSError, ValueError) as e:
         with open(log, "a") as lf:

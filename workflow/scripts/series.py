@@ -55,9 +55,10 @@ def sensor_truth_errors(path, input_kind):
     return bias, scale
 
 
-def extract(out_dir, truth_path, scores, sensor_truth, input_kind, npz_path, max_points=3000):
+def extract(out_dir, trajectory, truth_path, scores, sensor_truth, input_kind, npz_path, max_points=3000):
+    """Writes npz_path from the run's folder; `trajectory` is its vehicle file (vehicle.txt layout)."""
     arrays = {}
-    vehicle = _load(os.path.join(out_dir, "vehicle.txt"), 10)
+    vehicle = _load(os.path.join(out_dir, trajectory), 10)
     idx = _pick(vehicle.shape[0], max_points)
     v = vehicle[idx]
     yaw = np.radians(scores.get("align_yaw_deg") or 0.0)

@@ -52,6 +52,7 @@ class ProgressReporter {
 
   // `done` units of `total` are done (clamped to [0, total]).
   void Update(double done) {
+    latest_ = done;
     if (done >= next_check_) Report(done);
   }
   // Ends the report (idempotent; also called by the destructor).
@@ -80,7 +81,8 @@ class ProgressReporter {
   double check_step_ = 0.0;  // work between two checks of the clock
   double last_report_ = 0.0;
   double last_line_fraction_ = 0.0;
-  double done_ = 0.0;
+  double done_ = 0.0;    // at the last report
+  double latest_ = 0.0;  // of the last Update()
   bool drawn_ = false;
   bool finished_ = false;
 };
