@@ -38,6 +38,13 @@ def label(est, var):
     return est if var == "default" else "%s/%s" % (est, var)
 
 
+COLORS = {}  # label -> colour, by the manifest's order (the same in every plot)
+
+
+def color(name):
+    return COLORS.get(name, "gray")
+
+
 def load_series(m, out, dataset, seed, rows):
     """[(label, arrays)] of the ok runs of (dataset, seed), and the labels of the failed ones."""
     ok, failed = [], []
@@ -76,7 +83,7 @@ def plot_trajectory(path, title, series, failed):
     if truth is not None:
         ax.plot(truth[:, 1], truth[:, 0], color="black", lw=2.2, alpha=0.45, label="truth")
     for name, a in series:
-        ax.plot(a["est_ne"][:, 1], a["est_ne"][:, 0], lw=1.0, label=name)
+        ax.plot(a["est_ne"][:, 1], a["est_ne"][:, 0], lw=1.0, label=name, color=color(name))
     ax.set_xlabel("east [m]")
     ax.set_ylabel("north [m]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -95,7 +102,7 @@ def plot_error(path, title, series, failed, xkey, ykey, xlabel, ylabel):
         if ykey not in a:
             continue
         x = a[xkey] - (a[xkey][0] if xkey == "t" else 0.0)
-        ax.plot(x, a[ykey], lw=1.0, label=name)
+        ax.plot(x, a[ykey], lw=1.0, label=name, color=color(name))
         shown += 1
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
@@ -114,19 +121,19 @@ def plot_imu_errors(path, title, series, failed):
     for i, (key, std_key, true_key, what) in enumerate(rows):
         for j in range(3):
             ax = axes[i, j]
-            for k, (name, a) in enumerate(series):
-                color = "C%d" % k
+            for name, a in series:
+                c = color(name)
                 true = a[true_key][j] if true_key in a else np.nan
                 if np.isfinite(true):  # each run's own IMU (wheel or body)
-                    ax.axhline(true, color=color, ls="--", lw=1.0, label="%s truth (turn-on)" % name)
+                    ax.axhline(true, color=c, ls="--", lw=1.0, label="%s truth (turn-on)" % name)
                 if key not in a:
                     continue
                 sd = np.interp(a["ie_t"], a["std_t"], a[std_key][:, j])
                 if not np.any(sd > 0):
                     continue  # not a state of this run (e.g. the 9-state EKF)
                 t = a["ie_t"] - a["ie_t"][0]
-                ax.plot(t, a[key][:, j], color=color, lw=1.0, label=name)
-                ax.fill_between(t, a[key][:, j] - 3 * sd, a[key][:, j] + 3 * sd, color=color, alpha=0.15,
+                ax.plot(t, a[key][:, j], color=c, lw=1.0, label=name)
+                ax.fill_between(t, a[key][:, j] - 3 * sd, a[key][:, j] + 3 * sd, color=c, alpha=0.15,
                                 lw=0)
                 shown += 1
             ax.set_title("%s %s" % (what.split(" [")[0], AXES[j]), fontsize=9)
@@ -174,7 +181,7 @@ def plot_bars(path, m, rows, metrics, title):
                 lo.append(s[0] - s[1])
                 hi.append(s[2] - s[0])
             if xs:
-                ax.bar(xs, ys, width, yerr=[lo, hi], capsize=2, label=label(est, var), color="C%d" % k)
+                ax.bar(xs, ys, width, yerr=[lo, hi], capsize=2, label=label(est, var), color=color(label(est, var)))
                 any_bar = True
         ax.set_xticks(range(len(datasets)))
         ax.set_xticklabels(datasets, fontsize=8)
@@ -191,6 +198,7 @@ def plot_bars(path, m, rows, metrics, title):
 
 def main():
     a, m = manifest.step_args(__doc__)
+    COLORS.update({label(e, v): "C%d" % (i % 10) for i, (e, v) in enumerate(systems(m))})
     with open(os.path.join(a.out, "results.json")) as f:
         rows = json.load(f)
     plots = os.path.join(a.out, "plots")
