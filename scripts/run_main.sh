@@ -24,7 +24,7 @@ cmake --build "$BUILD_DIR" -j"$JOBS" --target wheelins_run wheelins_simulate whe
 
 start=$(date +%s)
 rc=0
-snakemake -s workflow/Snakefile --cores "$JOBS" --keep-going --quiet rules \
+snakemake -s workflow/Snakefile --cores "$JOBS" --keep-going \
   --config manifest="$MANIFEST" out="$OUT" build="$BUILD_DIR" || rc=$?
 echo
 if [[ -f "$OUT/results.md" ]]; then
