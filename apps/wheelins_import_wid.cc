@@ -10,6 +10,8 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include "app_flags.h"
+
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
@@ -71,8 +73,7 @@ Vec3 ParseVec3(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("wheelins_import_wid --trial DIR --imu IMU2 --output DATASET");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  wheelins::apps::ParseAppFlags(&argc, &argv, "wheelins_import_wid --trial DIR --imu IMU2 --output DATASET");
   FLAGS_logtostderr = true;
   google::InitGoogleLogging(argv[0]);
   try {

@@ -14,6 +14,8 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include "app_flags.h"
+
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -119,8 +121,15 @@ int Run() {
   std::string summary = Summary(run, resolved, mode, filter.stats(), seconds, outputs.epochs());
   if (!run.truth_path.empty()) {
     const TruthSeries truth = ReadTruth(run.truth_path);
-    const evaluation::Scores scores = evaluation::Score(vehicle, truth, evaluation::ScoreOptions());
+    // The defaults of wheelins_score too (evaluation::DefaultScoreOptions).
+    const evaluation::ScoreOptions score_options = evaluation::DefaultScoreOptions(run.truth_path);
+    const evaluation::Scores scores = evaluation::Score(vehicle, truth, score_options);
     summary += evaluation::FormatTable(scores, "ekf " + ekf::ModeName(mode));
+    summary += "  (vehicle point of vehicle.txt: " +
+               std::string(mode == ekf::Mode::kWheelImu ? "wheel centre" : "odometer point") +
+               ", compared with the truth's " + ReadTruthDescription(run.truth_path).point +
+               "; the same figures: wheelins_score --estimate " + out_dir +
+               "/vehicle.txt --estimate_frame vehicle --truth " + run.truth_path + ")\n";
     std::ofstream(out_dir + "/scores.json") << evaluation::ToJson(scores, "ekf " + ekf::ModeName(mode))
                                             << "\n";
   }
@@ -132,8 +141,8 @@ int Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("wheelins_run --config FILE --estimator ekf --output DIR");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  wheelins::apps::ParseAppFlags(&argc, &argv,
+                                "wheelins_run --config FILE --estimator ekf --output DIR");
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;
   try {

@@ -13,12 +13,16 @@
 //   --truth_format auto|truth|nav: auto = the project's truth file when its
 //     first line is "# wheelins-truth", else the i2Nav .nav layout.
 //     Both trajectories must be in the same n frame (NED); the default
-//     alignment (start) takes the start position and heading from the
-//     reference, so an n origin elsewhere is no problem.
+//     alignment (--align auto = evaluation::DefaultScoreOptions, the one
+//     wheelins_run uses) is start when the truth has a heading: the start
+//     position and heading from the reference, so an n origin elsewhere is
+//     no problem; without a heading (a truth file with "# heading: none",
+//     e.g. a GNSS antenna track) it is none, and heading is not scored.
 // Which point is compared (see association.h): the estimate's positions
 //   (optionally moved by --lever_arm, in the estimate's frame x:
-//   p + C_n_x l_x) against the truth's wheel centre (--truth_point wheel,
-//   the default) or the truth's IMU position (--truth_point imu). For a
+//   p + C_n_x l_x) against the truth's point p_wheel_n (--truth_point wheel,
+//   the default: the wheel centre, or what the file's "# point:" line names,
+//   e.g. the GNSS antenna) or the truth's IMU position (--truth_point imu). For a
 //   Wheel-IMU trajectory either pass its lever arm (IMU -> wheel centre, as
 //   WheelLA) or compare with the truth's IMU.
 // Vehicle heading of the estimate (--estimate_frame):
@@ -33,6 +37,8 @@
 // the record and the key), 2 on bad flags.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
+
+#include "app_flags.h"
 
 #include <cstdio>
 #include <fstream>
@@ -54,10 +60,13 @@ DEFINE_string(estimate_frame, "imu", "frame the estimate's attitude describes: i
 DEFINE_string(config, "", "run config (native or original Wheel-INS YAML) giving the "
                           "installation for --estimate_frame imu");
 DEFINE_string(axle, "right", "axle direction when no --config: right | left");
-DEFINE_string(truth_point, "wheel", "truth point compared: wheel (centre) | imu");
+DEFINE_string(truth_point, "wheel", "truth point compared: wheel (p_wheel_n: the wheel centre, or "
+                                    "the point the truth file names) | imu");
 DEFINE_string(lever_arm, "", "x,y,z [m] in the estimate's frame added to its positions; "
                              "'config' = the lever arm of --config");
-DEFINE_string(align, "start", "none | start (paper: start position and heading from the "
+DEFINE_string(align, "auto", "auto (start when the truth has a heading, else none; "
+                             "wheelins_run's default too) | none | start (paper: start "
+                             "position and heading from the "
                               "reference) | yaw (fit about the start) | se3 (Umeyama fit)");
 DEFINE_double(increment, 100.0, "drift-rate distance increment l [m]");
 DEFINE_double(kitti_step, 10.0, "KITTI start epochs every this distance [m]");
@@ -142,7 +151,9 @@ int Run() {
     std::cerr << "wheelins_score: --estimate and --truth are required (--help)\n";
     return kExitBadFlags;
   }
-  ScoreOptions options;
+  // The defaults wheelins_run uses too (evaluation/score.h).
+  ScoreOptions options = DefaultScoreOptions(FLAGS_truth);
+  const TruthDescription truth_description = ReadTruthDescription(FLAGS_truth);
   AssociationOptions& assoc = options.association;
   assoc.estimate_name = FLAGS_estimate;
   assoc.truth_name = FLAGS_truth;
@@ -178,7 +189,7 @@ int Run() {
   } else if (!FLAGS_lever_arm.empty()) {
     assoc.lever_arm_x = ParseVector(FLAGS_lever_arm, "--lever_arm");
   }
-  options.alignment = ParseAlignmentMode(FLAGS_align, "--align");
+  if (FLAGS_align != "auto") options.alignment = ParseAlignmentMode(FLAGS_align, "--align");
   options.drift_increment = FLAGS_increment;
   options.kitti.step_distance = FLAGS_kitti_step;
   options.kitti.step_frames = FLAGS_kitti_step_frames;
@@ -190,7 +201,8 @@ int Run() {
 
   std::cout << FormatTable(scores, label);
   std::cout << "  (estimate frame " << FLAGS_estimate_frame << ", compared with the truth's "
-            << (assoc.truth_point == TruthPoint::kImu ? "IMU" : "wheel centre")
+            << (assoc.truth_point == TruthPoint::kImu ? std::string("IMU")
+                                                      : truth_description.point)
             << (assoc.lever_arm_x.isZero() ? "" : ", estimate moved by the lever arm") << ")\n";
 
   if (!FLAGS_json.empty()) {
@@ -215,10 +227,10 @@ int Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage(
+  wheelins::apps::ParseAppFlags(
+      &argc, &argv,
       "wheelins_score --estimate traj.txt --truth truth.txt [flags]: the paper's drift rate, "
       "RMS, heading and KITTI errors of a trajectory against truth");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;
   try {

@@ -8,6 +8,8 @@
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include "app_flags.h"
+
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -22,8 +24,8 @@ DEFINE_bool(no_errors, false, "switch every sensor error off (exact data)");
 DEFINE_double(duration, -1.0, "override the run duration [s] (> 0)");
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("Generates a simulated Wheel-INS dataset with exact truth.");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  wheelins::apps::ParseAppFlags(&argc, &argv,
+                                "Generates a simulated Wheel-INS dataset with exact truth.");
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;
   if (FLAGS_config.empty() || FLAGS_output.empty()) {

@@ -1,6 +1,8 @@
 // Scoring and report (see wheelins/evaluation/score.h).
 #include "wheelins/evaluation/score.h"
 
+#include "wheelins/core/io.h"
+
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -91,7 +93,24 @@ Scores Score(const Association& association, const ScoreOptions& options) {
   s.horizontal = HorizontalPositionErrors(aligned);
   s.heading = VehicleHeadingErrors(aligned);
   s.kitti = KittiSegmentDrift(aligned, options.kitti);
+  if (!options.score_heading) {
+    s.heading_scored = false;
+    s.heading.rms = kNaN;
+    s.heading.max = kNaN;
+    s.kitti.rotation = kNaN;
+    for (KittiLengthError& le : s.kitti.per_length) le.rotation = kNaN;
+  }
   return s;
+}
+
+ScoreOptions DefaultScoreOptions(const std::string& truth_path) {
+  ScoreOptions o;
+  o.association.truth_name = truth_path;
+  o.score_heading = ReadTruthDescription(truth_path).has_heading;
+  // kStart takes the initial heading from the truth: without one, nothing
+  // is fitted (the estimate must start in the truth's frame).
+  o.alignment = o.score_heading ? AlignmentMode::kStart : AlignmentMode::kNone;
+  return o;
 }
 
 Scores Score(const Trajectory& estimate, const TruthSeries& truth, const ScoreOptions& options) {
@@ -134,17 +153,23 @@ std::string FormatTable(const Scores& s, const std::string& label) {
   row("horizontal error final / distance",
       s.horizontal.distance > 0.0 ? fixed(s.horizontal.final_fraction * kPercent, 3) : "", "%");
   row("vertical error RMS", fixed(s.horizontal.vertical_rms, 3), "m");
-  row("vehicle heading error RMS", fixed(s.heading.rms * kRadToDeg, 3), "deg");
-  row("vehicle heading error MAX", fixed(s.heading.max * kRadToDeg, 3), "deg");
+  if (s.heading_scored) {
+    row("vehicle heading error RMS", fixed(s.heading.rms * kRadToDeg, 3), "deg");
+    row("vehicle heading error MAX", fixed(s.heading.max * kRadToDeg, 3), "deg");
+  } else {
+    o << "  vehicle heading and KITTI rotation: not scored (the truth has no heading)\n";
+  }
   std::snprintf(line, sizeof(line), "KITTI translation (%d segments)", s.kitti.segments);
   row(line, s.kitti.valid() ? fixed(s.kitti.translation * kPercent, 3) : "", "%");
-  row("KITTI rotation", s.kitti.valid() ? fixed(s.kitti.rotation * kRadToDeg * kPer100m, 4) : "",
-      "deg/100m");
+  if (s.heading_scored)
+    row("KITTI rotation", s.kitti.valid() ? fixed(s.kitti.rotation * kRadToDeg * kPer100m, 4) : "",
+        "deg/100m");
   for (const KittiLengthError& le : s.kitti.per_length) {
     if (le.segments == 0) continue;
     std::snprintf(line, sizeof(line), "    KITTI %4.0f m (%d segments)", le.length, le.segments);
-    o << line << ": " << fixed(le.translation * kPercent, 3) << " %, "
-      << fixed(le.rotation * kRadToDeg * kPer100m, 4) << " deg/100m\n";
+    o << line << ": " << fixed(le.translation * kPercent, 3) << " %";
+    if (s.heading_scored) o << ", " << fixed(le.rotation * kRadToDeg * kPer100m, 4) << " deg/100m";
+    o << "\n";
   }
   return o.str();
 }
@@ -165,7 +190,9 @@ std::string ToJson(const Scores& s, const std::string& label) {
     const KittiLengthError& le = s.kitti.per_length[k];
     const bool valid = le.segments > 0;
     const std::string t = valid ? Number(le.translation * kPercent) : "null";
-    const std::string r = valid ? Number(le.rotation * kRadToDeg * kPer100m) : "null";
+    const std::string r = valid && std::isfinite(le.rotation)
+                              ? Number(le.rotation * kRadToDeg * kPer100m)
+                              : "null";
     o << (k ? ", " : "") << "{\"length_m\": " << Number(le.length)
       << ", \"segments\": " << le.segments << ", \"translation_pct\": " << t
       << ", \"rotation_deg_per_100m\": " << r << "}";

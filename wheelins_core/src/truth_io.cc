@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
 
@@ -26,6 +27,8 @@ enum TruthColumn : std::size_t {
   kTruthDistance = 16,
 };
 constexpr const char* kTruthMagic = "# wheelins-truth v1";
+const std::string kTruthPointPrefix = "# point: ";
+constexpr const char* kTruthNoHeadingLine = "# heading: none";
 constexpr const char* kTruthColumnLine =
     "# t p_wheel_n(3) v_wheel_n(3) rpy_vehicle(3) rpy_imu(3) p_imu_n(3) distance  "
     "(s, m, m/s, deg Euler ZYX [roll pitch yaw] of C_n_v, deg of C_n_b, m, m)";
@@ -95,8 +98,32 @@ TruthSeries ReadTruth(const std::string& path) {
   return out;
 }
 
-void WriteTruth(const std::string& path, const TruthSeries& truth) {
-  std::string text = std::string(kTruthMagic) + "\n" + kTruthColumnLine + "\n";
+TruthDescription ReadTruthDescription(const std::string& path) {
+  TruthDescription d;
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".nav") return d;
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open the truth file");
+  std::string line;
+  std::getline(in, line);  // the magic line
+  while (std::getline(in, line) && line.rfind('#', 0) == 0) {
+    if (line.rfind(kTruthPointPrefix, 0) == 0) {
+      d.point = line.substr(std::string(kTruthPointPrefix).size());
+    } else if (line == kTruthNoHeadingLine) {
+      d.has_heading = false;
+    }
+  }
+  return d;
+}
+
+void WriteTruth(const std::string& path, const TruthSeries& truth,
+                const TruthDescription& description) {
+  std::string text = std::string(kTruthMagic) + "\n";
+  if (description.point != TruthDescription().point)
+    text += kTruthPointPrefix + description.point + "\n";
+  if (!description.has_heading) text += std::string(kTruthNoHeadingLine) + "\n";
+  text += std::string(kTruthColumnLine) + "\n";
   char buf[64];
   for (const TruthRecord& r : truth) {
     double v[kTruthColumns];

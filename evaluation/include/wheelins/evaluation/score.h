@@ -20,7 +20,18 @@ struct ScoreOptions {
   AlignmentMode alignment = AlignmentMode::kStart;  // the paper's protocol
   double drift_increment = 100.0;                   // l [m]
   KittiOptions kitti;
+  // false when the truth has no measured heading (TruthDescription,
+  // wheelins/core/io.h; e.g. a GNSS antenna track): the vehicle heading
+  // errors and the KITTI rotation are not computed (NaN, "n/a", JSON null)
+  // and the table says so instead of printing them.
+  bool score_heading = true;
 };
+
+// The options both wheelins_score and wheelins_run use by default for a
+// truth file (TruthDescription, wheelins/core/io.h): with a heading, the
+// paper's protocol (alignment start, heading scored); without one, alignment
+// none and heading not scored. One place, so that the two programs agree.
+ScoreOptions DefaultScoreOptions(const std::string& truth_path);
 
 struct Scores {
   std::size_t epochs = 0;        // associated (scored) estimate epochs
@@ -32,6 +43,7 @@ struct Scores {
   HorizontalErrors horizontal;
   HeadingErrors heading;
   KittiDrift kitti;
+  bool heading_scored = true;    // ScoreOptions::score_heading
 };
 
 // Associates, aligns (options.alignment) and scores.

@@ -87,7 +87,20 @@ void WriteOdometer(const std::string& path, const OdoSeries& odo,
 //   rpy_imu (3) [deg], p_imu_n (3) [m], distance [m].
 constexpr std::size_t kTruthColumns = 17;
 TruthSeries ReadTruth(const std::string& path);
-void WriteTruth(const std::string& path, const TruthSeries& truth);
+// What a truth file's positions and headings are (docs/formats.md): optional
+// "#" lines after the first, "# point: <text>" naming the point p_wheel_n
+// holds (default "wheel centre"; a WID import writes "GNSS antenna") and
+// "# heading: none" when rpy_vehicle is not a measured heading (then
+// heading is not scored).
+struct TruthDescription {
+  std::string point = "wheel centre";
+  bool has_heading = true;
+};
+// The description of a truth file; the defaults for a .nav reference or a
+// file without the lines. Throws InputError if the file cannot be read.
+TruthDescription ReadTruthDescription(const std::string& path);
+void WriteTruth(const std::string& path, const TruthSeries& truth,
+                const TruthDescription& description = {});
 
 // The i2Nav `.nav` reference layout, 11 columns: GPS week, seconds of week,
 // lat [deg], lon [deg], h [m], vn ve vd [m/s], roll pitch yaw [deg].
