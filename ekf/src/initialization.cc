@@ -1,6 +1,7 @@
 // Initial alignment; the equations are in initialization.h.
 #include "wheelins/ekf/initialization.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -13,7 +14,37 @@ namespace ekf {
 namespace {
 // An axis within ~0.06 deg of the vertical has no usable heading.
 constexpr double kMinHorizontalNorm = 1e-3;
+// A first window that looks like this is not at rest: a rolling wheel sees
+// gravity turn in b (a std of ~7 m/s^2 over a revolution; an idling car's
+// front-wheel DOT reads up to 3 m/s^2 at rest); a MEMS gyro bias is a few
+// deg/s, far below this rate.
+constexpr double kRestMaxAccelStd = 5.0;  // [m/s^2]
+constexpr double kRestMaxRate = 0.2;      // [rad/s] (11 deg/s)
+
 }  // namespace
+
+RestPattern FirstWindowRest(const ImuSeries& samples, double t0, double t_end, double window) {
+  RestPattern r;
+  const double t1 = std::min(t_end, t0 + window);
+  double span = 0.0, sum_w2 = 0.0;
+  Vec3 sum_w = Vec3::Zero(), sum_f = Vec3::Zero(), sum_f2 = Vec3::Zero();
+  for (const ImuSample& s : samples) {
+    if (s.t > t1) break;
+    if (!(s.dt > 0.0)) continue;
+    span += s.dt;
+    sum_w += s.gyro * s.dt;
+    sum_w2 += s.gyro.squaredNorm() * s.dt;
+    sum_f += s.accel * s.dt;
+    sum_f2 += s.accel.cwiseAbs2() * s.dt;
+  }
+  if (!(span > 0.0)) return r;
+  r.gyro_mean = sum_w / span;
+  r.gyro_rms = std::sqrt(std::max(0.0, sum_w2 / span - r.gyro_mean.squaredNorm()));
+  const Vec3 f = sum_f / span;
+  r.accel_std = std::sqrt((sum_f2 / span - f.cwiseAbs2()).cwiseMax(0.0).maxCoeff());
+  r.at_rest = r.accel_std < kRestMaxAccelStd && r.gyro_mean.norm() < kRestMaxRate;
+  return r;
+}
 
 Vec3 TiltFromSpecificForce(const Vec3& f_b) {
   const double pitch = std::atan2(f_b.x(), std::hypot(f_b.y(), f_b.z()));
@@ -63,11 +94,16 @@ AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSe
     double t_end = t0 + init.static_duration;
     if (detector_options.enabled) {
       StationaryDetector detector(detector_options);
+      const RestPattern rest = FirstWindowRest(samples, t0, t_end, detector_options.window);
+      if (rest.at_rest) {
+        detector.SetRestRate(rest.gyro_mean);
+        detector.SetRestStatistics(rest.gyro_rms, rest.accel_std);
+      }
       for (const ImuSample& s : samples) {
         if (s.t > t_end) break;
         detector.Add(s);
-        const double speed =
-            mode == Mode::kWheelImu ? config.installation.WheelSpeed(s.gyro) : 0.0;
+        const Vec3 w = rest.at_rest ? Vec3(s.gyro - rest.gyro_mean) : s.gyro;
+        const double speed = mode == Mode::kWheelImu ? config.installation.WheelSpeed(w) : 0.0;
         if (s.t - t0 >= detector_options.window && !detector.Stationary(speed)) {
           t_end = std::max(t0, s.t - detector_options.window);
           LOG(WARNING) << "static period cut to " << t_end - t0 << " s (configured "
@@ -79,11 +115,15 @@ AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSe
     double span = 0.0;
     Vec3 sum_f = Vec3::Zero();
     Vec3 sum_w = Vec3::Zero();
+    Vec3 sum_f2 = Vec3::Zero();
+    double sum_w2 = 0.0;
     for (const ImuSample& s : samples) {
       if (s.t > t_end) break;
       if (!(s.dt > 0.0)) continue;
       sum_f += s.accel * s.dt;
       sum_w += s.gyro * s.dt;
+      sum_f2 += s.accel.cwiseAbs2() * s.dt;
+      sum_w2 += s.gyro.squaredNorm() * s.dt;
       span += s.dt;
       ++out.static_samples;
     }
@@ -95,6 +135,9 @@ AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSe
     out.static_used = span;
     out.mean_accel = sum_f / span;
     out.mean_gyro = sum_w / span;
+    out.rest_gyro_rms = std::sqrt(std::max(0.0, sum_w2 / span - out.mean_gyro.squaredNorm()));
+    out.rest_accel_std =
+        std::sqrt((sum_f2 / span - out.mean_accel.cwiseAbs2()).cwiseMax(0.0).maxCoeff());
     out.from_static = true;
   }
 
@@ -105,7 +148,7 @@ AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSe
   } else {
     if (!out.from_static) {
       throw InputError(file, "key initial.static_duration",
-                       "no initial attitude: configure initial.attitude (roll, pitch, yaw) or a "
+                       "no initial attitude: configure initial.attitude_rpy (roll, pitch, yaw) or a "
                        "static period initial.static_duration > 0 at the start of the data");
     }
     if (!(out.mean_accel.norm() > 0.5 * config.mechanization.gravity)) {
@@ -124,14 +167,14 @@ AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSe
       } catch (const std::domain_error&) {
         throw InputError(file, "key initial.vehicle_heading",
                          "the vehicle axis used for the heading is vertical at the start; "
-                         "configure initial.attitude instead");
+                         "configure initial.attitude_rpy instead");
       }
     } else if (config.original_layout) {
       rpy.z() = 0.0;  // the original program's initial Euler angles are 0
     } else {
       throw InputError(file, "key initial.vehicle_heading",
                        "no initial heading: configure initial.vehicle_heading or "
-                       "initial.attitude");
+                       "initial.attitude_rpy");
     }
   }
   out.nav.q_n_b = QuatFromEuler(rpy);

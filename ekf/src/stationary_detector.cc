@@ -16,6 +16,7 @@ void StationaryDetector::Add(const ImuSample& raw) {
   items_.push_back(raw);
   span_ += dt;
   sum_w2_ += raw.gyro.squaredNorm() * dt;
+  sum_w_ += raw.gyro * dt;
   sum_f_ += raw.accel * dt;
   sum_f2_ += raw.accel.cwiseAbs2() * dt;
   last_dt_ = dt;
@@ -23,6 +24,7 @@ void StationaryDetector::Add(const ImuSample& raw) {
     const ImuSample& s = items_.front();
     span_ -= s.dt;
     sum_w2_ -= s.gyro.squaredNorm() * s.dt;
+    sum_w_ -= s.gyro * s.dt;
     sum_f_ -= s.accel * s.dt;
     sum_f2_ -= s.accel.cwiseAbs2() * s.dt;
     items_.pop_front();
@@ -31,11 +33,13 @@ void StationaryDetector::Add(const ImuSample& raw) {
     adds_since_resum_ = 0;
     span_ = 0.0;
     sum_w2_ = 0.0;
+    sum_w_.setZero();
     sum_f_.setZero();
     sum_f2_.setZero();
     for (const ImuSample& s : items_) {
       span_ += s.dt;
       sum_w2_ += s.gyro.squaredNorm() * s.dt;
+      sum_w_ += s.gyro * s.dt;
       sum_f_ += s.accel * s.dt;
       sum_f2_ += s.accel.cwiseAbs2() * s.dt;
     }
@@ -46,12 +50,33 @@ void StationaryDetector::Clear() {
   items_.clear();
   span_ = 0.0;
   sum_w2_ = 0.0;
+  sum_w_.setZero();
   sum_f_.setZero();
   sum_f2_.setZero();
 }
 
+void StationaryDetector::SetRestStatistics(double gyro_rms, double accel_std) {
+  rest_gyro_rms_ = std::isfinite(gyro_rms) ? std::max(0.0, gyro_rms) : 0.0;
+  rest_accel_std_ = std::isfinite(accel_std) ? std::max(0.0, accel_std) : 0.0;
+}
+
 double StationaryDetector::GyroRms() const {
-  return span_ > 0.0 ? std::sqrt(std::max(0.0, sum_w2_ / span_)) : 0.0;
+  if (!(span_ > 0.0)) return 0.0;
+  const double ms =
+      (sum_w2_ - 2.0 * rest_rate_.dot(sum_w_) + rest_rate_.squaredNorm() * span_) / span_;
+  return std::sqrt(std::max(0.0, ms));
+}
+
+double StationaryDetector::GyroThreshold() const {
+  return std::max(options_.gyro_rms_max, kRestFactor * rest_gyro_rms_);
+}
+
+double StationaryDetector::AccelThreshold() const {
+  double accel_max = options_.accel_std_max;
+  if (accel_max <= 0.0 && last_dt_ > 0.0) {
+    accel_max = kAutoAccelSigmas * options_.vrw / std::sqrt(last_dt_) + kAutoAccelFloor;
+  }
+  return std::max(accel_max, kRestFactor * rest_accel_std_);
 }
 
 double StationaryDetector::AccelStdMax() const {
@@ -64,11 +89,7 @@ double StationaryDetector::AccelStdMax() const {
 bool StationaryDetector::Stationary(double speed) const {
   if (!options_.enabled || items_.empty()) return false;
   if (span_ < options_.window - 0.5 * last_dt_) return false;
-  double accel_max = options_.accel_std_max;
-  if (accel_max <= 0.0) {
-    accel_max = kAutoAccelSigmas * options_.vrw / std::sqrt(last_dt_) + kAutoAccelFloor;
-  }
-  return GyroRms() < options_.gyro_rms_max && AccelStdMax() < accel_max &&
+  return GyroRms() < GyroThreshold() && AccelStdMax() < AccelThreshold() &&
          std::abs(speed) < options_.speed_max;
 }
 

@@ -154,6 +154,10 @@ void WheelInsFilter::Initialize() {
   sd.gyro_scale = Or(options_.init_gyro_scale_std, n.gs_std);
   sd.accel_scale = Or(options_.init_accel_scale_std, n.as_std);
   ekf_->Initialize(stats_.alignment.nav, errors, sd);
+  // The detector's thresholds: at least kRestFactor x the statistics of the
+  // static alignment period (stationary_detector.h).
+  if (stats_.alignment.from_static)
+    detector_.SetRestStatistics(stats_.alignment.rest_gyro_rms, stats_.alignment.rest_accel_std);
   initialized_ = true;
   stats_.first_time = stats_.alignment.nav.t;
   stats_.last_time = stats_.first_time;
@@ -255,6 +259,10 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
     detector_.Add(raw);
     if (scheduler_.Due(raw.t)) {
       const double speed = CurrentSpeed(raw.t);
+      // Rates about what the gyro reads at rest: the current bias estimate
+      // plus the Earth rate (stationary_detector.h).
+      detector_.SetRestRate(ekf_->errors().bg + ekf_->nav().C_n_b().transpose() *
+                                                    config_.mechanization.omega_ie_n());
       const bool stationary = (options_.zupt || options_.zihr) && detector_.Stationary(speed);
       if (stationary) {
         ++stats_.stationary_epochs;

@@ -71,6 +71,11 @@ class Paired(unittest.TestCase):
         self.assertAlmostEqual(got[("a", "ekf", "15")]["mean_ratio"], 2.0)
         self.assertAlmostEqual(got[("b", "batch", "default")]["mean_ratio"], 0.5)
 
+    def test_metric_undefined_for_the_reference_is_left_out(self):
+        rows = [dict(row("a", "ekf", 1, 1.0), drift_mean_pct=None), dict(row("a", "sm", 1, 0.5), drift_mean_pct=0.3)]
+        out = compare_stats.paired(rows, ("ekf", "default"), ["final_pct", "drift_mean_pct"])
+        self.assertEqual([c["metric"] for c in out], ["final_pct"])
+
     def test_no_pair_gives_none(self):
         rows = [row("a", "ekf", 1, 1.0), row("a", "sm", 1, 1.0, status="failed")]
         c = compare_stats.paired(rows, ("ekf", "default"), ["final_pct"])[0]

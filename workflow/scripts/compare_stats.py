@@ -9,7 +9,9 @@ percentile bootstrap: B resamples of the seeds with replacement (numpy
 Generator with a fixed seed, so the report is reproducible), the mean ratio
 of each, the 2.5 and 97.5 percentiles. With one seed the interval is that
 single ratio (n = 1 is reported; no spread can be estimated from it).
-A ratio below 1 means E has the smaller error.
+A ratio below 1 means E has the smaller error. A metric the reference has
+on no seed of a dataset (n/a: e.g. the drift rate of a route shorter than
+its increment) is left out for that dataset.
 """
 import math
 
@@ -62,6 +64,9 @@ def paired(rows, reference, metrics, resamples=2000, seed=20240101):
             if not any(r["dataset"] == ds and r["estimator"] == est and r["variant"] == var for r in rows):
                 continue
             for metric in metrics:
+                if not any(_finite(r.get(metric)) for k, r in by_key.items()
+                           if k[0] == ds and k[1] == ref_est and k[2] == ref_var):
+                    continue  # undefined for this dataset (e.g. a drift rate on a short route)
                 ratios = []
                 for s in seeds:
                     a = by_key.get((ds, est, var, s))

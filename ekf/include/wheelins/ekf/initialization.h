@@ -16,7 +16,7 @@
 // (the paper's eq. 1, psi_b = psi_v + 90 deg, when the IMU x axis is a
 // right-pointing axle and there is no mounting angle). A vertical axle has
 // no heading: an InputError.
-// Configured attitude (initial.attitude, C_n_b as roll, pitch, yaw) takes
+// Configured attitude (initial.attitude_rpy, C_n_b as roll, pitch, yaw) takes
 // precedence over the alignment of roll and pitch; a static period then
 // still gives the gyro bias.
 // ODO/INS mode: the vehicle heading of a body IMU is the heading of
@@ -26,8 +26,13 @@
 // the original starts with Euler angles 0, so the IMU yaw is 0 there
 // (trajectory in the original's frame) and roll/pitch come from the data.
 // The static period is checked with the stationary detector
-// (stationary_detector.h; the wheel speed from the uncorrected gyro in
-// Wheel-IMU mode): if motion is detected before its configured end, the
+// (stationary_detector.h), its rates taken about the mean gyro of the first
+// detector window and its thresholds at least kRestFactor times that
+// window's statistics (FirstWindowRest; the wheel speed from the gyro minus
+// that mean in Wheel-IMU mode), so that a MEMS gyro bias of a few deg/s or
+// an idling engine's vibration is not taken for motion; a first window that
+// does not look like rest (FirstWindowRest.at_rest false) is checked with
+// the raw rates. If motion is detected before its configured end, the
 // period is cut at the start of the first non-stationary window (logged as a
 // warning), so that a configured period that overlaps the start of motion
 // does not corrupt the gyro bias and the tilt.
@@ -55,7 +60,22 @@ struct AlignmentResult {
   double static_used = 0.0;  // [s] length of the static period actually used
   Vec3 mean_accel = Vec3::Zero();
   Vec3 mean_gyro = Vec3::Zero();
+  // Over the static period used: rms |omega - mean_gyro| [rad/s] and the
+  // largest per-axis std of f [m/s^2] (StationaryDetector::SetRestStatistics).
+  double rest_gyro_rms = 0.0;
+  double rest_accel_std = 0.0;
 };
+
+// The first `window` seconds from t0 (not past t_end): mean gyro, rms
+// |omega - mean|, largest per-axis std of f, and whether it looks like rest
+// (std of f below 5 m/s^2 and |mean gyro| below 0.2 rad/s).
+struct RestPattern {
+  bool at_rest = false;
+  Vec3 gyro_mean = Vec3::Zero();
+  double gyro_rms = 0.0;
+  double accel_std = 0.0;
+};
+RestPattern FirstWindowRest(const ImuSeries& samples, double t0, double t_end, double window);
 
 // Roll and pitch [rad] of C_n_b from a mean specific force at rest.
 Vec3 TiltFromSpecificForce(const Vec3& f_b);

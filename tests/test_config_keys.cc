@@ -1,0 +1,158 @@
+// Every configuration key named in a message of the toolkit exists (issue
+// 12: an error told the user to configure `initial.attitude`, a key that
+// does not exist; it is `initial.attitude_rpy`).
+//
+// The known keys are the ones docs/config.md documents (every key the
+// ConfigReader reads is documented there, the project's rule): in "Native
+// layout", each "### `section`" table row "| `key` |" is section.key (a row
+// that already starts with a section name is taken as it is); in "Original
+// Wheel-INS layout" the first cell is the original key. Prefixes of known
+// keys (sub-sections such as ekf.stationary) are known too.
+// The sources (every .h/.cc of the libraries and apps) are scanned for
+// string literals holding a dotted name whose first part is a config section
+// (imu.path, ekf.stationary.window, ...); a file name (imu.bin, truth.txt)
+// or a source file (mechanization.h) is not a key. Each must be known.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+const std::string kSource = WHEELINS_SOURCE_DIR;
+
+const std::set<std::string> kSections = {"imu",           "truth",   "odometer",      "output",
+                                         "installation",  "body",    "imu_noise",     "initial",
+                                         "mechanization", "updates", "ekf",           "imunoise"};
+const std::set<std::string> kFileExtensions = {"bin", "txt", "yaml", "csv", "json",
+                                               "nav", "md",  "h",    "cc",  "py"};
+
+std::vector<std::string> Backticked(const std::string& text) {
+  std::vector<std::string> out;
+  static const std::regex re("`([^`]+)`");
+  for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it)
+    out.push_back((*it)[1]);
+  return out;
+}
+
+std::set<std::string> DocumentedKeys(const std::string& config_md) {
+  std::ifstream in(config_md);
+  std::set<std::string> keys;
+  std::string line;
+  enum { kOther, kNative, kOriginal } part = kOther;
+  std::vector<std::string> sections;
+  while (std::getline(in, line)) {
+    if (line.rfind("## ", 0) == 0) {
+      part = line.find("Native layout") != std::string::npos     ? kNative
+             : line.find("Original Wheel-INS") != std::string::npos ? kOriginal
+                                                                    : kOther;
+      sections.clear();
+      continue;
+    }
+    if (line.rfind("### ", 0) == 0) {
+      const std::string head = line.substr(0, line.find(" — "));
+      sections = Backticked(head);
+      continue;
+    }
+    if (line.rfind("| `", 0) != 0) continue;
+    const std::string cell = line.substr(1, line.find('|', 1) - 1);
+    for (const std::string& key : Backticked(cell)) {
+      if (part == kOriginal) {
+        keys.insert(key);
+      } else if (part == kNative) {
+        const std::string first = key.substr(0, key.find('.'));
+        bool qualified = false;
+        for (const std::string& s : sections) qualified = qualified || s == first;
+        if (qualified) {
+          keys.insert(key);
+        } else {
+          for (const std::string& s : sections) keys.insert(s + "." + key);
+        }
+      }
+    }
+  }
+  std::set<std::string> with_prefixes = keys;
+  for (const std::string& k : keys)
+    for (std::size_t p = k.find('.'); p != std::string::npos; p = k.find('.', p + 1))
+      with_prefixes.insert(k.substr(0, p));
+  return with_prefixes;
+}
+
+// Dotted names in the string literals of `text` whose first part is a
+// section, with their line numbers ("<line>: <name>").
+std::vector<std::pair<int, std::string>> KeyMentions(const std::string& text) {
+  std::vector<std::pair<int, std::string>> out;
+  static const std::regex literal("\"((?:[^\"\\\\]|\\\\.)*)\"");
+  static const std::regex dotted("(^|[^A-Za-z0-9_.])([a-z_]+(\\.[A-Za-z_][A-Za-z0-9_]*)+)");
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    for (std::sregex_iterator it(line.begin(), line.end(), literal), end; it != end; ++it) {
+      const std::string s = (*it)[1];
+      for (std::sregex_iterator d(s.begin(), s.end(), dotted), e; d != e; ++d) {
+        const std::string name = (*d)[2];
+        const std::string first = name.substr(0, name.find('.'));
+        const std::string last = name.substr(name.rfind('.') + 1);
+        if (kSections.count(first) && !kFileExtensions.count(last)) out.emplace_back(n, name);
+      }
+    }
+  }
+  return out;
+}
+
+TEST(ConfigKeys, DocumentedKeysAreParsed) {
+  const std::set<std::string> keys = DocumentedKeys(kSource + "/docs/config.md");
+  for (const char* k : {"imu.path", "initial.attitude_rpy", "initial.static_duration",
+                        "ekf.stationary.gyro_rms_max", "truth.path", "imunoise.arw",
+                        "ekf.stationary", "installation.wheel_radius"})
+    EXPECT_TRUE(keys.count(k)) << k;
+  EXPECT_FALSE(keys.count("initial.attitude"));
+}
+
+TEST(ConfigKeys, ScannerFindsAKeyThatDoesNotExist) {
+  const std::set<std::string> keys = DocumentedKeys(kSource + "/docs/config.md");
+  const auto found =
+      KeyMentions("throw InputError(f, \"key initial.static_duration\",\n"
+                  "  \"configure initial.attitude (roll, pitch, yaw) or read imu.bin\");\n");
+  ASSERT_EQ(found.size(), 2u);
+  EXPECT_EQ(found[0].second, "initial.static_duration");
+  EXPECT_EQ(found[1].second, "initial.attitude");
+  EXPECT_EQ(found[1].first, 2);
+  EXPECT_TRUE(keys.count(found[0].second));
+  EXPECT_FALSE(keys.count(found[1].second));
+}
+
+TEST(ConfigKeys, EveryKeyNamedInTheSourcesExists) {
+  const std::set<std::string> keys = DocumentedKeys(kSource + "/docs/config.md");
+  ASSERT_GT(keys.size(), 50u) << "docs/config.md was not parsed";
+  std::size_t files = 0, mentions = 0;
+  for (const char* dir : {"wheelins_core", "ekf", "evaluation", "importers", "simulator",
+                          "smoother", "factors", "apps"}) {
+    const std::filesystem::path root = std::filesystem::path(kSource) / dir;
+    if (!std::filesystem::is_directory(root)) continue;
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
+      const std::string ext = entry.path().extension().string();
+      if (ext != ".cc" && ext != ".h") continue;
+      std::ifstream in(entry.path());
+      std::stringstream text;
+      text << in.rdbuf();
+      ++files;
+      for (const auto& [line, name] : KeyMentions(text.str())) {
+        ++mentions;
+        EXPECT_TRUE(keys.count(name)) << entry.path().string() << ":" << line << ": '" << name
+                                      << "' is not a key of docs/config.md";
+      }
+    }
+  }
+  EXPECT_GT(files, 20u);
+  EXPECT_GT(mentions, 5u);
+}
+
+}  // namespace
