@@ -4,3 +4,5 @@ wheelins_test(test_ekf_parts SOURCES test_ekf_parts.cc DEPS ekf wheelins_testsup
 wheelins_test(test_ekf_smoke SOURCES test_ekf_smoke.cc DEPS ekf wheelins_testsupport)
 # Monte-Carlo NEES (20 simulated runs of the smoke route, in memory).
 wheelins_test(test_ekf_nees SOURCES test_ekf_nees.cc DEPS ekf simulator)
+# Issue 12: the stationary detector on bias-corrected rates (a MEMS bias, vibration at rest).
+wheelins_test(test_ekf_stationary SOURCES test_ekf_stationary.cc DEPS ekf)

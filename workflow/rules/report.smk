@@ -1,5 +1,6 @@
 # Results table, paired comparison, plots, index.html, and the final check.
 STATUS = [mf.job_dir(OUT, j) + "/status.json" for j in JOBS]
+SERIES = [mf.job_dir(OUT, j) + "/series.npz" for j in JOBS]
 TABLES = [OUT + "/" + f for f in ("results.csv", "results.json", "results.md", "comparison.csv",
                                   "comparison.md", "failed.json")]
 PLOTS = [OUT + "/plots/" + f for f in
@@ -28,7 +29,7 @@ rule collect:
 rule plots:
     input:
         MANIFEST,
-        STATUS,
+        SERIES,
         OUT + "/results.json",
         script("plots.py"),
     output:

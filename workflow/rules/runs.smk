@@ -1,10 +1,12 @@
-# One job per (dataset, estimator, variant, seed): run + scoring (run_job.py).
+# One job per (dataset, estimator, variant, seed): run + scoring (run_job.py),
+# then the decimated series of the plots (series.py), a step of its own so
+# that changing the plots never re-runs an estimator.
 
 
 def run_inputs(wildcards):
     ds = M["datasets"][wildcards.dataset]
     inputs = {"app": APP["run"], "score_app": APP["score"],
-              "scripts": [os.path.join(SCRIPTS, f) for f in ("run_job.py", "derive_config.py", "series.py")]}
+              "scripts": [os.path.join(SCRIPTS, f) for f in ("run_job.py", "derive_config.py")]}
     if "configs" in ds:
         inputs["config"] = ds["configs"][M["estimators"][wildcards.estimator]["input"]]
     else:
@@ -22,20 +24,21 @@ def run_params(wildcards):
         "trajectory": est["trajectory"],
         "input": est["input"],
         "truth": M["datasets"][wildcards.dataset].get("truth", ""),
-        "sensor_truth": mf.sensor_truth(M, OUT, wildcards.dataset, wildcards.seed),
     }
+
+
+JOB_DIR = OUT + "/runs/{dataset}/{estimator}/{variant}/seed_{seed}"
 
 
 rule run:
     input:
         unpack(run_inputs),
     output:
-        OUT + "/runs/{dataset}/{estimator}/{variant}/seed_{seed}/status.json",
+        JOB_DIR + "/status.json",
     log:
-        OUT + "/runs/{dataset}/{estimator}/{variant}/seed_{seed}/run.log",
+        JOB_DIR + "/run.log",
     params:
         p=run_params,
-        max_points=M["plots"]["max_points"],
     threads: 1
     shell:
         "{PY} {SCRIPTS}/run_job.py --job {wildcards.dataset}/{wildcards.estimator}/{wildcards.variant}/seed_{wildcards.seed}"
@@ -43,5 +46,19 @@ rule run:
         " --estimator {params.p[estimator]:q} --input {params.p[input]} --app {input.app}"
         " --scores {params.p[scores]:q} --trajectory {params.p[trajectory]:q}"
         " --score-app {input.score_app} --dir $(dirname {output})"
-        " --truth={params.p[truth]:q} --sensor-truth={params.p[sensor_truth]:q}"
-        " --max-points {params.max_points}"
+        " --truth={params.p[truth]:q}"
+
+
+rule series:
+    input:
+        JOB_DIR + "/status.json",
+        os.path.join(SCRIPTS, "series.py"),
+    output:
+        JOB_DIR + "/series.npz",
+    params:
+        input=lambda wc: M["estimators"][wc.estimator]["input"],
+        sensor_truth=lambda wc: mf.sensor_truth(M, OUT, wc.dataset, wc.seed),
+        max_points=M["plots"]["max_points"],
+    shell:
+        "{PY} {SCRIPTS}/series.py --dir $(dirname {output}) --input {params.input}"
+        " --sensor-truth={params.sensor_truth:q} --max-points {params.max_points}"

@@ -59,7 +59,11 @@ def load_series(m, out, dataset, seed, rows):
             failed.append(label(est, var))
             continue
         with np.load(path) as z:
-            ok.append((label(est, var), {k: z[k] for k in z.files}))
+            arrays = {k: z[k] for k in z.files}
+        if "failed" in arrays:  # the run's outputs could not be read (series.py said why)
+            failed.append(label(est, var) + " (outputs unreadable)")
+        else:
+            ok.append((label(est, var), arrays))
     return ok, failed
 
 
@@ -121,11 +125,16 @@ def plot_imu_errors(path, title, series, failed):
     for i, (key, std_key, true_key, what) in enumerate(rows):
         for j in range(3):
             ax = axes[i, j]
+            drawn = set()
             for name, a in series:
                 c = color(name)
                 true = a[true_key][j] if true_key in a else np.nan
-                if np.isfinite(true):  # each run's own IMU (wheel or body)
-                    ax.axhline(true, color=c, ls="--", lw=1.0, label="%s truth (turn-on)" % name)
+                imu = str(a["imu"]) if "imu" in a else "wheel"
+                if np.isfinite(true) and imu not in drawn:  # once per IMU (wheel or body)
+                    drawn.add(imu)
+                    ax.axhline(true, color="black" if imu == "wheel" else "dimgray",
+                               ls="--" if imu == "wheel" else ":", lw=1.2,
+                               label="truth (turn-on), %s IMU" % imu)
                 if key not in a:
                     continue
                 sd = np.interp(a["ie_t"], a["std_t"], a[std_key][:, j])
@@ -161,7 +170,7 @@ def _stats(rows, dataset, est, var, metric):
     return float(np.mean(vals)), float(np.min(vals)), float(np.max(vals))
 
 
-def plot_bars(path, m, rows, metrics, title):
+def plot_bars(path, m, rows, metrics, title, log=False):
     datasets = list(m["datasets"])
     syss = systems(m)
     fig, axes = plt.subplots(1, len(metrics), figsize=(max(8.0, 4.2 * len(metrics)), 3.8), squeeze=False)
@@ -174,7 +183,8 @@ def plot_bars(path, m, rows, metrics, title):
                 s = _stats(rows, ds, est, var, metric)
                 x = d - 0.4 + width * (k + 0.5)
                 if s is None:
-                    ax.text(x, 0, "n/a", rotation=90, fontsize=7, ha="center", va="bottom", color="gray")
+                    ax.text(x, 0.01, "n/a", rotation=90, fontsize=7, ha="center", va="bottom", color="gray",
+                            transform=ax.get_xaxis_transform())
                     continue
                 xs.append(x)
                 ys.append(s[0])
@@ -185,7 +195,10 @@ def plot_bars(path, m, rows, metrics, title):
                 any_bar = True
         ax.set_xticks(range(len(datasets)))
         ax.set_xticklabels(datasets, fontsize=8)
-        ax.set_title("%s [%s]" % (metric, collect.UNITS.get(metric, "")), fontsize=9)
+        ax.set_title("%s [%s]%s" % (metric, collect.UNITS.get(metric, ""), ", log scale" if log else ""),
+                     fontsize=9)
+        if log and any_bar:
+            ax.set_yscale("log")
         ax.grid(axis="y", alpha=0.3)
         if any_bar:
             ax.legend(fontsize=7)
@@ -217,7 +230,7 @@ def main():
     plot_bars(os.path.join(plots, "metrics.png"), m, rows, m["plots"]["bars"],
               "errors per estimator (mean over seeds, whiskers min..max)")
     plot_bars(os.path.join(plots, "runtime.png"), m, rows, ["wall_s", "samples_per_s"],
-              "run time per job (wall clock of wheelins_run, its I/O included)")
+              "run time per job (wall clock of wheelins_run, its I/O included)", log=True)
 
 
 if __name__ == "__main__":

@@ -1,11 +1,11 @@
 #!/usr/bin/python3
 """One job of the comparison workflow: derive the config, run wheelins_run,
-score, extract the plotted series, write status.json.
+score, write status.json (the plotted series are the next step, series.py).
 
   run_job.py --job smoke/ekf/default/seed_7 --base-config B.yaml --overrides JSON
              --estimator ekf --input wheel --app build/release/apps/wheelins_run
              --score-app build/release/apps/wheelins_score --dir JOBDIR
-             [--truth FILE] [--sensor-truth FILE] [--max-points N]
+             [--truth FILE] [--scores scores.json] [--trajectory vehicle.txt]
 
 A failing run (non-zero exit, missing outputs, a scoring failure) is not an
 error of this script: status.json then says "failed", names the log and
@@ -25,7 +25,6 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import derive_config  # noqa: E402
-import series  # noqa: E402
 
 SCORE_KEYS = {  # status.json key -> scores.json key (evaluation/score.h ToJson)
     "drift_mean_pct": "drift_mean_pct", "drift_std_pct": "drift_std_pct",
@@ -66,15 +65,14 @@ def main(argv=None):
     p.add_argument("--score-app", required=True)
     p.add_argument("--dir", required=True)
     p.add_argument("--truth", default="")
-    p.add_argument("--sensor-truth", default="")
-    p.add_argument("--max-points", type=int, default=3000)
     a = p.parse_args(argv)
 
     os.makedirs(a.dir, exist_ok=True)
     out_dir = os.path.join(a.dir, "out")
     log = os.path.join(a.dir, "run.log")
     status = {"job": a.job, "status": "ok", "log": os.path.abspath(log), "estimator_run": a.estimator,
-              "returncode": 0, "message": ""}
+              "returncode": 0, "message": "", "output": os.path.abspath(out_dir), "truth": "",
+              "scores_file": a.scores, "trajectory": a.trajectory}
     for k in list(SCORE_KEYS) + ["imu_samples", "wall_s", "samples_per_s"]:
         status[k] = None
 
@@ -113,6 +111,7 @@ def main(argv=None):
     status["samples_per_s"] = n / wall if n and wall > 0 else None
 
     truth = a.truth or ((cfg.get("truth") or {}).get("path", "") if isinstance(cfg.get("truth"), dict) else "")
+    status["truth"] = truth
     scores_path = os.path.join(out_dir, a.scores)
     vehicle = os.path.join(out_dir, a.trajectory)
     if not os.path.isfile(scores_path) and truth:
@@ -130,13 +129,6 @@ def main(argv=None):
             scores = json.load(f)
         for k, sk in SCORE_KEYS.items():
             status[k] = scores.get(sk)
-    try:
-        series.extract(out_dir, a.trajectory, truth, scores, a.sensor_truth, a.input,
-                       os.path.join(a.dir, "series.npz"), a.max_points)
-    except (OSError, ValueError) as e:
-        with open(log, "a") as lf:
-            lf.write("series for the plots: %s\n" % e)
-        return finish("failed", "reading the outputs for the plots failed: %s" % e)
     return finish("ok")
 
 

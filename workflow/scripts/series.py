@@ -1,4 +1,11 @@
+#!/usr/bin/python3
 """Decimated per-epoch series of one run for the report's plots (series.npz).
+
+  series.py --dir JOBDIR --input wheel|body [--sensor-truth FILE] [--max-points N]
+
+reads JOBDIR/status.json (run_job.py: the output folder, the truth, the
+scores file, the trajectory) and writes JOBDIR/series.npz; for a failed run
+an npz with only `failed` (the plots name it).
 
 Reads the run's outputs (ekf/outputs.h, docs/ekf.md "Outputs"): vehicle.txt
 (t, x y z [m], vx vy vz [m/s], roll pitch yaw [deg] of C_n_v), imuerror.txt
@@ -13,7 +20,10 @@ turn-on values of sensor_truth.yaml (docs/datasets.md); the slow
 Gauss-Markov drift on top is not in that file.
 Frames: wheelins_core/include/wheelins/core/conventions.h (n = NED).
 """
+import argparse
+import json
 import os
+import sys
 
 import numpy as np
 import yaml
@@ -94,6 +104,36 @@ def extract(out_dir, trajectory, truth_path, scores, sensor_truth, input_kind, n
         arrays.update(ie_t=ie[i_ie, 0], bg=ie[i_ie, IE_BG], sg=ie[i_ie, IE_SG],
                       std_t=sd[i_sd, 0], bg_std=sd[i_sd, STD_BG], sg_std=sd[i_sd, STD_SG])
     bg_true, sg_true = sensor_truth_errors(sensor_truth, input_kind)
-    arrays.update(bg_true=bg_true, sg_true=sg_true)
+    arrays.update(bg_true=bg_true, sg_true=sg_true, imu=np.array(input_kind))
     np.savez_compressed(npz_path, **arrays)
     return arrays
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[1])
+    p.add_argument("--dir", required=True)
+    p.add_argument("--input", default="wheel", choices=sorted(SENSOR_SECTION))
+    p.add_argument("--sensor-truth", default="")
+    p.add_argument("--max-points", type=int, default=3000)
+    a = p.parse_args(argv)
+    with open(os.path.join(a.dir, "status.json")) as f:
+        st = json.load(f)
+    npz = os.path.join(a.dir, "series.npz")
+    if st["status"] != "ok":
+        np.savez_compressed(npz, failed=np.array(True))
+        return 0
+    scores = {}
+    scores_path = os.path.join(st["output"], st["scores_file"])
+    if os.path.isfile(scores_path):
+        with open(scores_path) as f:
+            scores = json.load(f)
+    try:
+        extract(st["output"], st["trajectory"], st["truth"], scores, a.sensor_truth, a.input, npz, a.max_points)
+    except (OSError, ValueError, KeyError) as e:  # unreadable outputs: the plots say so
+        print("series.py: %s: %s" % (a.dir, e), file=sys.stderr)
+        np.savez_compressed(npz, failed=np.array(True), error=np.array(str(e)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
