@@ -3,3 +3,8 @@
 # absent; WHEELINS_WID_DIR overrides the location).
 wheelins_test(test_importers SOURCES test_importers.cc DEPS importers wheelins_core)
 wheelins_test(test_importers_wid SOURCES test_importers_wid.cc DEPS importers wheelins_core)
+# Synthetic WID-like trials (tests/support/synthetic_wid_trial.h): standstill,
+# reference checks, gap line numbers (issue 12).
+wheelins_test(test_importers_trial SOURCES test_importers_trial.cc DEPS importers wheelins_core glog::glog)
+# The checks on the real WID recordings and on copies cut from them (skipped without them).
+wheelins_test(test_importers_wid_checks SOURCES test_importers_wid_checks.cc DEPS importers wheelins_core)

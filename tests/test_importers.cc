@@ -331,31 +331,6 @@ TEST(WheelGeometry, MountAnglesFromTheSpinAxis) {
   EXPECT_EQ(none.mount_heading, 0.0);
 }
 
-// The standstill statistics written as the EKF's stationary thresholds: a
-// constant gyro (bias) and a square-wave accelerometer (vibration) of known
-// rms and std.
-TEST(WidDataset, StandstillStatisticsOfKnownSignals) {
-  constexpr double kRate = 120.0, kLength = 10.0, kVibration = 0.3;  // m/s^2
-  const Vec3 bias(0.03, -0.04, 0.0);  // rad/s, |bias| = 0.05
-  ImuSeries imu;
-  int k = 0;
-  for (double t = 0.0; t < kLength; t += 1.0 / kRate, ++k) {
-    ImuSample s;
-    s.t = t;
-    s.dt = imu.empty() ? 0.0 : 1.0 / kRate;
-    s.gyro = bias;
-    s.accel = Vec3(0.0, (k % 2 ? 1.0 : -1.0) * kVibration, -kDefaultGravity);
-    imu.push_back(s);
-  }
-  const StandstillStatistics st = MeasureStandstill(imu, 0.0, kLength - 1.0);
-  ASSERT_TRUE(st.valid);
-  EXPECT_NEAR(st.gyro_rms_max, bias.norm(), 1e-12);
-  // A square wave of amplitude A over an even-ish number of samples: std ~ A.
-  EXPECT_NEAR(st.accel_std_max, kVibration, 0.01 * kVibration);
-  // A span shorter than one window gives no statistics.
-  EXPECT_FALSE(MeasureStandstill(imu, 0.0, 0.5 * kStationaryWindow).valid);
-}
-
 }  // namespace
 }  // namespace importers
 }  // namespace wheelins

@@ -11,21 +11,14 @@
 #include <iostream>
 #include <string>
 
+#include "support/wid_dir.h"
 #include "wheelins/importers/wid_trial.h"
 
 namespace wheelins {
 namespace importers {
 namespace {
 
-std::string WidDir() {
-  const char* env = std::getenv("WHEELINS_WID_DIR");
-  return env ? std::string(env) : std::string(WHEELINS_SOURCE_DIR) + "/../shared/data/wid";
-}
-
-#define SKIP_WITHOUT_WID()                                                              \
-  if (!std::filesystem::is_directory(WidDir() + "/trial02"))                            \
-  GTEST_SKIP() << "WID recordings not found at " << WidDir()                            \
-               << " (set WHEELINS_WID_DIR; see docs/wid.md for where to get them)"
+using test_support::WidDir;
 
 // The README's offsets L (t_gnss = t_dot - L), "confirmed by two other
 // estimators ... about +-0.05 s".

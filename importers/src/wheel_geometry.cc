@@ -60,6 +60,82 @@ double FirstMotionTime(const TruthSeries& ref, double min_distance) {
   return ref.back().t;
 }
 
+namespace {
+
+struct WindowStats {
+  int samples = 0;
+  double span = 0.0;
+  Vec3 mean_gyro = Vec3::Zero();
+  Vec3 mean_accel = Vec3::Zero();
+  Vec3 accel_std = Vec3::Zero();
+  double gyro_rms_about = 0.0;  // rms |omega - b| for the b given
+};
+
+// Samples with t0 <= t < t0 + window (dt-weighted; the first sample of a
+// series, dt = 0, counts as one nominal interval of its neighbour).
+WindowStats Window(const ImuSeries& imu, std::size_t first, double t0, double window,
+                   const Vec3& b) {
+  WindowStats w;
+  Vec3 sum_f2 = Vec3::Zero();
+  double sum_dev2 = 0.0;
+  for (std::size_t i = first; i < imu.size() && imu[i].t < t0 + window; ++i) {
+    const ImuSample& s = imu[i];
+    double dt = s.dt;
+    if (!(dt > 0.0)) dt = i + 1 < imu.size() ? imu[i + 1].t - s.t : 0.0;
+    if (!(dt > 0.0)) continue;
+    ++w.samples;
+    w.span += dt;
+    w.mean_gyro += s.gyro * dt;
+    w.mean_accel += s.accel * dt;
+    sum_f2 += s.accel.cwiseAbs2() * dt;
+    sum_dev2 += (s.gyro - b).squaredNorm() * dt;
+  }
+  if (!(w.span > 0.0)) return w;
+  w.mean_gyro /= w.span;
+  w.mean_accel /= w.span;
+  w.accel_std = (sum_f2 / w.span - w.mean_accel.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+  w.gyro_rms_about = std::sqrt(sum_dev2 / w.span);
+  return w;
+}
+
+}  // namespace
+
+ImuStandstill ImuStandstillAtStart(const ImuSeries& imu) {
+  ImuStandstill out;
+  if (imu.size() < 2) return out;
+  const double t_first = imu.front().t;
+  if (imu.back().t - t_first < kStandstillWindow) return out;
+  const WindowStats w0 = Window(imu, 0, t_first, kStandstillWindow, Vec3::Zero());
+  if (!(w0.span > 0.0)) return out;
+  out.gyro_bias = w0.mean_gyro;
+  out.gyro_rms = Window(imu, 0, t_first, kStandstillWindow, out.gyro_bias).gyro_rms_about;
+  out.end = t_first;
+  if (out.gyro_bias.norm() >= kStandstillMaxRate || out.gyro_rms >= kStandstillMaxGyroStd ||
+      w0.accel_std.maxCoeff() >= kStandstillMaxAccelStd)
+    return out;
+  out.found = true;
+  out.gyro_threshold = std::max(kStandstillGyroFactor * out.gyro_rms, kStandstillGyroFloor);
+  const double accel_threshold =
+      std::max(kStandstillAccelShift,
+               kStandstillGyroFactor * w0.accel_std.maxCoeff() / std::sqrt(std::max(w0.samples, 1)));
+  const double step = 0.5 * kStandstillWindow;
+  std::size_t first = 0;
+  for (double ws = t_first + step;; ws += step) {
+    if (ws + kStandstillWindow > imu.back().t) {
+      out.end = imu.back().t;
+      return out;
+    }
+    while (first < imu.size() && imu[first].t < ws) ++first;
+    const WindowStats w = Window(imu, first, ws, kStandstillWindow, out.gyro_bias);
+    if (!(w.span > 0.0)) continue;
+    if (w.gyro_rms_about >= out.gyro_threshold ||
+        (w.mean_accel - w0.mean_accel).norm() >= accel_threshold) {
+      out.end = ws;
+      return out;
+    }
+  }
+}
+
 RadiusEstimate ImpliedRadius(const ImuSeries& imu, const Vec3& axle_b, double offset,
                              const TruthSeries& ref, double static_end) {
   RadiusEstimate e;

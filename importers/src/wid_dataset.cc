@@ -39,35 +39,6 @@ double NominalRate(const ImuSeries& s) {
 
 }  // namespace
 
-StandstillStatistics MeasureStandstill(const ImuSeries& samples, double t0, double t1,
-                                       double window) {
-  StandstillStatistics out;
-  if (!(window > 0.0) || t1 - t0 < window) return out;
-  const double step = 0.5 * window;
-  std::size_t first = 0;
-  while (first < samples.size() && samples[first].t < t0) ++first;
-  for (double ws = t0; ws + window <= t1; ws += step) {
-    while (first < samples.size() && samples[first].t < ws) ++first;
-    double span = 0.0, sum_w2 = 0.0;
-    Vec3 sum_f = Vec3::Zero(), sum_f2 = Vec3::Zero();
-    for (std::size_t i = first; i < samples.size() && samples[i].t <= ws + window; ++i) {
-      const ImuSample& x = samples[i];
-      if (!(x.dt > 0.0)) continue;
-      span += x.dt;
-      sum_w2 += x.gyro.squaredNorm() * x.dt;
-      sum_f += x.accel * x.dt;
-      sum_f2 += x.accel.cwiseProduct(x.accel) * x.dt;
-    }
-    if (!(span > 0.0)) continue;
-    const Vec3 mean = sum_f / span;
-    const Vec3 var = (sum_f2 / span - mean.cwiseProduct(mean)).cwiseMax(0.0);
-    out.gyro_rms_max = std::max(out.gyro_rms_max, std::sqrt(sum_w2 / span));
-    out.accel_std_max = std::max(out.accel_std_max, std::sqrt(var.maxCoeff()));
-    out.valid = true;
-  }
-  return out;
-}
-
 WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions& o,
                                 const std::string& output_dir) {
   namespace fs = std::filesystem;
@@ -82,7 +53,11 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
   files.summary = (dir / kSummaryFile).string();
 
   WriteWheelInsImuBinary(files.imu, imp.imu.samples);
-  WriteTruth(files.truth, imp.reference);
+  // The GNSS antenna; its course over ground is not a vehicle heading.
+  TruthDescription truth_description;
+  truth_description.point = "GNSS antenna";
+  truth_description.has_heading = false;
+  WriteTruth(files.truth, imp.reference, truth_description);
   const bool body = imp.kind == ImuKind::kBody;
   if (body && o.odometer) {
     files.odometer = (dir / kOdoFile).string();
@@ -165,29 +140,11 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
       << "   # [deg] from the reference track: direction of the first " << imp.heading.distance
       << " m of motion\n";
   c << "  static_duration: " << static_duration
-    << "   # [s] standstill from start_time (reference: motion from " << imp.first_motion_ref
-    << " s)\n";
+    << "   # [s] standstill from start_time, from the IMU (reference: motion from "
+    << imp.first_motion_ref << " s)\n";
   c << "updates:\n"
     << "  wheel_speed_std: [" << kDotWheelSpeedStd << ", " << kDotWheelSpeedStd << ", "
     << kDotWheelSpeedStd << "]   # [m/s] speed, lateral, vertical (DOT on a car wheel)\n";
-  const StandstillStatistics still =
-      MeasureStandstill(imp.imu.samples, imp.imu.samples.front().t, imp.static_end_sensor);
-  if (still.valid) {
-    const double gyro_max_deg =
-        std::max(kStationaryThresholdFactor * still.gyro_rms_max * kRadToDeg,
-                 kStationaryGyroFloorDegPerSec);
-    const double accel_max =
-        std::max(kStationaryThresholdFactor * still.accel_std_max, kStationaryAccelFloor);
-    c << "ekf:\n"
-      << "  stationary:   # " << kStationaryThresholdFactor
-      << " x the largest value over the initial standstill (windows of " << kStationaryWindow
-      << " s)\n"
-      << "    window: " << kStationaryWindow << "   # [s]\n"
-      << "    gyro_rms_max: " << gyro_max_deg << "   # [deg/s] raw rms|omega| (bias included) "
-      << still.gyro_rms_max * kRadToDeg << " deg/s at the standstill\n"
-      << "    accel_std_max: " << accel_max << "   # [m/s^2] measured " << still.accel_std_max
-      << " m/s^2 at the standstill\n";
-  }
   c << "mechanization:\n"
     << "  earth_rotation: true\n"
     << "  latitude: " << imp.origin.lat * kRadToDeg << "   # [deg] of the first GNSS epoch\n";

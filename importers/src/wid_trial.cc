@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <glog/logging.h>
+
 #include "wheelins/core/error.h"
 
 namespace wheelins {
@@ -29,8 +31,10 @@ WidImuImport ImportWidImu(const std::string& trial_dir, const std::string& imu_n
   ImuCheckOptions check;
   check.max_gap = o.max_gap;
   imp.max_gap = o.max_gap;
+  // Messages (gaps, non-finite rows) name the file line of the kept row.
   RecordLocator where;
   where.kind = "line";
+  where.numbers = imp.recording.lines;
   imp.imu = ValidateImu(imp.imu_path, imp.recording.samples, check, where);
 
   imp.gnss = ReadWidGnssCsv(imp.gnss_path, o.gnss);
@@ -61,7 +65,9 @@ WidImuImport ImportWidImu(const std::string& trial_dir, const std::string& imu_n
   }
   const double L = imp.alignment.offset;
   imp.first_motion_ref = FirstMotionTime(imp.reference, o.motion_distance);
-  imp.static_end_sensor = imp.first_motion_ref + L - o.static_margin;
+  imp.imu_standstill = ImuStandstillAtStart(imp.imu.samples);
+  imp.static_end_sensor =
+      imp.imu_standstill.found ? imp.imu_standstill.end : imp.imu.samples.front().t;
   imp.heading = InitialHeading(imp.reference, o.heading_distance);
   if (imp.kind == ImuKind::kWheel) {
     imp.implied_radius =
@@ -81,9 +87,15 @@ OdoSeries WheelOdometer(const WidImuImport& wheel, double radius) {
   odo.reserve(wheel.imu.samples.size());
   const double sign = AxleSign(wheel.axle.direction);
   for (const ImuSample& s : wheel.imu.samples) {
+    imp.reference_at_rest =
+        MeasureReferenceAtRest(imp.imu.samples, imp.axle.axle_b, imp.implied_radius.spin_bias,
+                               o.radius, L, imp.reference);
     const double spin = wheel.axle.axle_b.dot(s.gyro) - wheel.implied_radius.spin_bias;
     odo.push_back({s.t - wheel.alignment.offset, sign * radius * spin});
   }
+  imp.checks = CheckImport(imp, o.radius);
+  for (const ImportCheck& c : imp.checks)
+    if (!c.ok) LOG(WARNING) << imp.imu_path << ": check " << c.name << " failed: " << c.detail;
   return odo;
 }
 
@@ -107,8 +119,11 @@ std::string Summary(const WidImuImport& imp) {
      << " s / " << a.offset_second_half << " s (difference " << a.HalfDifference()
      << " s, peaks " << a.peak_first_half << " / " << a.peak_second_half << "), overlap "
      << a.overlap << " s\n";
-  os << "standstill    motion starts at t_ref = " << imp.first_motion_ref
-     << " s; static until t_imu = " << imp.static_end_sensor << " s\n";
+  os << "standstill    " << (imp.imu_standstill.found ? "" : "(none at the start) ")
+     << "static until t_imu = " << imp.static_end_sensor
+     << " s (from the IMU: rms |omega - b| below "
+     << imp.imu_standstill.gyro_threshold * kRadToDeg << " deg/s); the reference moves from t_ref = "
+     << imp.first_motion_ref << " s\n";
   if (imp.heading.found)
     os << "heading       " << imp.heading.heading * kRadToDeg
        << " deg, from the reference track: direction of the first " << imp.heading.distance
@@ -140,3 +155,4 @@ std::string Summary(const WidImuImport& imp) {
 
 }  // namespace importers
 }  // namespace wheelins
+  os << FormatChecks(imp.checks);

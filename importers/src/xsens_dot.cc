@@ -161,6 +161,7 @@ DotRecording ReadXsensDotCsv(const std::string& path) {
   if (rec.samples.empty())
     throw InputError(path, "line " + std::to_string(line_no), "no valid sample rows");
   return rec;
+    rec.lines.push_back(static_cast<std::size_t>(line_no));
 }
 
 std::string Summary(const DotRecording& rec) {

@@ -76,6 +76,39 @@ MountEstimate EstimateMountAngles(const ImuSeries& imu, const AxleEstimate& axle
 // before it.
 double FirstMotionTime(const TruthSeries& reference, double min_distance = 0.2);
 
+// The standstill at the start read from the IMU itself (it does not depend
+// on the reference, which may creep or start late). Windows of
+// kStandstillWindow seconds, stepped by half a window from the first sample:
+// the first window is the rest pattern, b = its mean gyro, f0 its mean
+// specific force, s0 = rms |omega - b| and sf = the largest per-axis std of
+// f over it. The first window is at rest only if |b| < kStandstillMaxRate (a
+// wheel rolling at 0.1 m/s on r = 0.3 m turns at 19 deg/s; a MEMS bias is a
+// few deg/s), s0 < kStandstillMaxGyroStd and sf < kStandstillMaxAccelStd (a
+// wheel that turns a revolution per window sees gravity turn, a std of ~7
+// m/s^2; an idling car's front wheel DOT reads up to 3 m/s^2 at rest). A
+// later window of N samples is still while
+//   rms |omega - b| < max(kStandstillGyroFactor s0, kStandstillGyroFloor)
+//   |mean f - f0|   < max(kStandstillAccelShift, kStandstillGyroFactor sf / sqrt(N))
+// (a vehicle pulling away shifts the mean f by its acceleration; the second
+// bound is the noise of a window mean). `end` is the start of the first
+// window that is not still (sensor clock, from the first sample's time), or
+// the end of the data.
+constexpr double kStandstillWindow = 0.5;          // [s]
+constexpr double kStandstillMaxRate = 0.2;         // [rad/s] (11.5 deg/s)
+constexpr double kStandstillMaxAccelStd = 5.0;     // [m/s^2]
+constexpr double kStandstillMaxGyroStd = 0.1;      // [rad/s] (5.7 deg/s)
+constexpr double kStandstillGyroFactor = 4.0;
+constexpr double kStandstillGyroFloor = 0.0175;    // [rad/s] (1 deg/s)
+constexpr double kStandstillAccelShift = 0.3;      // [m/s^2]
+struct ImuStandstill {
+  bool found = false;         // the first window is at rest
+  double end = 0.0;           // [s] sensor clock
+  Vec3 gyro_bias = Vec3::Zero();  // b [rad/s]
+  double gyro_rms = 0.0;      // s0 [rad/s]
+  double gyro_threshold = 0.0;    // [rad/s]
+};
+ImuStandstill ImuStandstillAtStart(const ImuSeries& imu);
+
 // ---------------------------------------------------------------------------
 // Implied radius
 // ---------------------------------------------------------------------------

@@ -13,9 +13,10 @@
 //                 initial.vehicle_heading from the reference track;
 //                 initial.static_duration the standstill at the start;
 //                 imu_noise the starting values of kDot* below;
-//                 updates.wheel_speed_std = kDotWheelSpeedStd;
-//                 ekf.stationary thresholds scaled to the recording's own
-//                 standstill (StandstillStatistics below);
+//                 updates.wheel_speed_std = kDotWheelSpeedStd (no
+//                 stationary thresholds: the EKF's detector compares
+//                 bias-corrected rates and learns the vibration at rest
+//                 from the static alignment, stationary_detector.h);
 //   import_summary.txt  the printed summary.
 #pragma once
 
@@ -46,33 +47,6 @@ constexpr double kDotWheelSpeedStd = 0.1;
 // In-plane lever arms shorter than this are written as zero (a hub IMU: the
 // fit only measures mounting noise there).
 constexpr double kMinWrittenLeverArm = 0.03;  // [m]
-
-// Stationary-detector thresholds for the EKF (docs/config.md "ekf"). The
-// detector compares the RAW rms(|omega^b|) and the largest per-axis std(f^b)
-// over a window with fixed thresholds; a DOT's raw gyro carries biases of a
-// few deg/s and the car's idling engine shakes the wheel by ~0.1-0.3 m/s^2,
-// both far above the EKF's defaults (0.573 deg/s, 3 vrw/sqrt(dt) + 0.05 m/s^2),
-// so no stop would ever be detected. The importer measures, over the initial
-// standstill, the largest windowed value of both statistics and writes
-//   threshold = kStationaryThresholdFactor * measured, at least the floor.
-// A wheel rolling at 0.1 m/s with r = 0.29 m spins at 20 deg/s, well above
-// any threshold written for these recordings (largest a few deg/s).
-constexpr double kStationaryWindow = 0.5;             // [s] = ekf.stationary.window default
-constexpr double kStationaryThresholdFactor = 2.0;
-constexpr double kStationaryGyroFloorDegPerSec = 0.573;  // the EKF default (0.01 rad/s)
-constexpr double kStationaryAccelFloor = 0.1;            // [m/s^2]
-
-struct StandstillStatistics {
-  bool valid = false;           // at least one full window in the standstill
-  double gyro_rms_max = 0.0;    // [rad/s] largest windowed rms(|omega^b|)
-  double accel_std_max = 0.0;   // [m/s^2] largest windowed per-axis std(f^b)
-};
-
-// The statistics of the stationary detector (ekf/stationary_detector.h:
-// dt-weighted, per window of `window` s, windows stepped by half a window)
-// over the samples with t0 <= t <= t1 (sensor clock).
-StandstillStatistics MeasureStandstill(const ImuSeries& samples, double t0, double t1,
-                                       double window = kStationaryWindow);
 
 struct WidDatasetOptions {
   double radius = 0.29;                 // [m] written to the config

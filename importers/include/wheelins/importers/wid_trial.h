@@ -6,6 +6,9 @@
 // Kind of IMU: a WHEEL IMU spins about one axis for many revolutions
 // (|net wheel angle| >= kMinWheelRevolutions turns); anything else is a BODY
 // (chassis) IMU. The kind can be forced.
+// Standstill at the start: from the IMU (ImuStandstillAtStart), never from
+// the reference, which may creep before the IMU starts; the reference's
+// motion start is compared with it in the checks (import_checks.h).
 // Alignment: a wheel IMU by its wheel speed |omega_axle| r against the
 // reference horizontal speed; a body IMU by its angular-rate magnitude
 // |omega| against the MRU-P gyro in GNSS.csv (axes need not agree).
@@ -16,6 +19,7 @@
 #include <string>
 
 #include "wheelins/core/imu_checks.h"
+#include "wheelins/importers/import_checks.h"
 #include "wheelins/importers/time_alignment.h"
 #include "wheelins/importers/wheel_geometry.h"
 #include "wheelins/importers/wid_gnss.h"
@@ -36,8 +40,7 @@ struct WidImportOptions {
   bool estimate_mount = true;           // mounting angles from the spin axis (else 0)
   double max_gap = 0.1;                 // [s] an interval longer than this is a gap
   double heading_distance = 5.0;        // [m] "first metres" of the track
-  double motion_distance = 0.2;         // [m] moved farther = motion has begun
-  double static_margin = 0.5;           // [s] kept off the start of motion
+  double motion_distance = 0.2;         // [m] reference moved farther = motion has begun
   double lever_arm_min_rate = 5.0;      // [rad/s] spin rate used by the lever-arm fit
   GnssReadOptions gnss;
   AlignmentOptions alignment;
@@ -54,8 +57,12 @@ struct WidImuImport {
   ImuKind kind = ImuKind::kWheel;
   AxleEstimate axle;              // detected (overrides applied)
   AlignmentResult alignment;      // L
-  double first_motion_ref = 0.0;  // [s] reference clock
+  double first_motion_ref = 0.0;  // [s] reference clock (compared in the checks)
+  ImuStandstill imu_standstill;   // the standstill at the start, from the IMU
   double static_end_sensor = 0.0; // [s] sensor clock: standstill before it
+                                  // (imu_standstill.end; the first sample if none)
+  ReferenceAtRest reference_at_rest;  // wheel IMU only
+  std::vector<ImportCheck> checks;    // import_checks.h; failed ones logged
   RadiusEstimate implied_radius;  // wheel IMU only
   LeverArmEstimate lever_arm;     // wheel IMU only
   MountEstimate mount;            // wheel IMU only: spin axis -> mounting angles
@@ -65,8 +72,9 @@ struct WidImuImport {
   double TimeOffset() const { return -alignment.offset; }
 };
 
-// Reads <trial_dir>/<imu_name>.csv and <trial_dir>/GNSS.csv and estimates
-// everything above. Throws InputError on unreadable input.
+// Reads <trial_dir>/<imu_name>.csv and <trial_dir>/GNSS.csv, estimates
+// everything above and runs the checks (a failed one is a glog WARNING).
+// Throws InputError on unreadable input.
 WidImuImport ImportWidImu(const std::string& trial_dir, const std::string& imu_name,
                           const WidImportOptions& options = {});
 
@@ -76,7 +84,8 @@ WidImuImport ImportWidImu(const std::string& trial_dir, const std::string& imu_n
 OdoSeries WheelOdometer(const WidImuImport& wheel, double radius);
 
 // A multi-line human-readable summary (rows, drops per reason, gaps, offset
-// and its confidence, implied radius, initial heading, lever arm, mount).
+// and its confidence, implied radius, initial heading, lever arm, mount) and
+// the checks (FormatChecks).
 std::string Summary(const WidImuImport& imp);
 
 }  // namespace importers
