@@ -76,9 +76,15 @@ WidImuImport ImportWidImu(const std::string& trial_dir, const std::string& imu_n
     if (o.estimate_mount)
       imp.mount = EstimateMountAngles(imp.imu.samples, imp.axle, imp.static_end_sensor,
                                       o.lever_arm_min_rate);
+    imp.reference_at_rest =
+        MeasureReferenceAtRest(imp.imu.samples, imp.axle.axle_b, imp.implied_radius.spin_bias,
+                               o.radius, L, imp.reference);
   } else {
     imp.body_mount = EstimateBodyMount(imp.imu.samples, L, imp.reference, imp.static_end_sensor);
   }
+  imp.checks = CheckImport(imp, o.radius);
+  for (const ImportCheck& c : imp.checks)
+    if (!c.ok) LOG(WARNING) << imp.imu_path << ": check " << c.name << " failed: " << c.detail;
   return imp;
 }
 
@@ -87,15 +93,9 @@ OdoSeries WheelOdometer(const WidImuImport& wheel, double radius) {
   odo.reserve(wheel.imu.samples.size());
   const double sign = AxleSign(wheel.axle.direction);
   for (const ImuSample& s : wheel.imu.samples) {
-    imp.reference_at_rest =
-        MeasureReferenceAtRest(imp.imu.samples, imp.axle.axle_b, imp.implied_radius.spin_bias,
-                               o.radius, L, imp.reference);
     const double spin = wheel.axle.axle_b.dot(s.gyro) - wheel.implied_radius.spin_bias;
     odo.push_back({s.t - wheel.alignment.offset, sign * radius * spin});
   }
-  imp.checks = CheckImport(imp, o.radius);
-  for (const ImportCheck& c : imp.checks)
-    if (!c.ok) LOG(WARNING) << imp.imu_path << ": check " << c.name << " failed: " << c.detail;
   return odo;
 }
 
@@ -150,9 +150,9 @@ std::string Summary(const WidImuImport& imp) {
        << "] deg (levelled at the standstill, forward axis from the acceleration, correlation "
        << b.fit_correlation << ")\n";
   }
+  os << FormatChecks(imp.checks);
   return os.str();
 }
 
 }  // namespace importers
 }  // namespace wheelins
-  os << FormatChecks(imp.checks);
