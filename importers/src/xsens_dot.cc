@@ -151,6 +151,7 @@ DotRecording ReadXsensDotCsv(const std::string& path) {
     s.accel = Vec3(acc[0], acc[1], acc[2]);
     s.gyro = Vec3(gyr[0], gyr[1], gyr[2]) * kDegToRad;
     rec.samples.push_back(s);
+    rec.lines.push_back(static_cast<std::size_t>(line_no));
     raw_prev = raw;
     t_prev = s.t;
     have_kept = true;
@@ -161,7 +162,6 @@ DotRecording ReadXsensDotCsv(const std::string& path) {
   if (rec.samples.empty())
     throw InputError(path, "line " + std::to_string(line_no), "no valid sample rows");
   return rec;
-    rec.lines.push_back(static_cast<std::size_t>(line_no));
 }
 
 std::string Summary(const DotRecording& rec) {
