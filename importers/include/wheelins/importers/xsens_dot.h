@@ -62,13 +62,13 @@ struct DroppedRow {
 struct DotRecording {
   std::string path;
   ImuSeries samples;          // kept rows, t from the first data row [s]
+  std::vector<std::size_t> lines;  // 1-based file line of each kept row
   int rows_read = 0;          // data rows in the file (after the header)
   DotDropCounts drops;
   std::vector<DroppedRow> dropped;  // every dropped row, in file order
   bool has_status = false;    // the file has a Status column
   std::uint32_t first_sample_time_fine = 0;  // raw clock of the first row [us]
   int wraps = 0;              // times the uint32 clock wrapped around
-  std::vector<std::size_t> lines;  // 1-based file line of each kept row
 };
 
 // Reads one DOT CSV file (see the header comment). Throws InputError on a
