@@ -278,5 +278,272 @@ TEST(ImuErrorFactor, JacobiansAndResidual) {
   }
 }
 
+
+// ---------------------------------------------------------------------------
+// Rolling wheel: chained preintegrations predict the mechanization's state.
+// ---------------------------------------------------------------------------
+double AttitudeDiff(const Quat& a, const Quat& b) {
+  return LogSO3(a.toRotationMatrix().transpose() * b.toRotationMatrix()).norm();
+}
+
+TEST(Preintegration, RollingWheelChainedIntervalsEqualTheMechanization) {
+  constexpr double kRelTol = 1e-6;  // of the distance (position), speed (velocity); rad (attitude)
+  for (bool earth : {false, true}) {
+    for (double spin : {15.0, 25.0}) {
+      for (double rate : {120.0, 200.0}) {
+        WheelCase c;
+        c.spin = spin;
+        c.rate = rate;
+        const auto wheel = MakeWheel(c);
+        const PreintegrationParams params = Params(earth);
+        const ImuErrors err = TestErrors();
+        ImuSeries samples = test::SynthesizeImu(*wheel, 0.0, c.duration, rate, params.mechanization);
+        for (ImuSample& s : samples) s = Distort(s, err);
+        // Mechanization over every sample, on the error-corrected samples.
+        Mechanization mech(params.mechanization);
+        NavState mech_state = test::TruthState(*wheel, samples.front().t);
+        for (std::size_t k = 1; k < samples.size(); ++k) mech.Propagate(err.Correct(samples[k]), &mech_state);
+        // Chained preintegrations, nodes every 0.37 s (not a multiple of the sample period).
+        NavState pre_state = test::TruthState(*wheel, samples.front().t);
+        ImuHistory history;
+        std::size_t k = 1;
+        int intervals = 0;
+        while (k < samples.size()) {
+          Preintegration pre(params, pre_state.t, err, history);
+          const double t_node = pre_state.t + 0.37;
+          while (k < samples.size() && (pre.num_samples() == 0 || samples[k].t <= t_node)) pre.Add(samples[k++]);
+          pre_state = pre.Predict(pre_state, err);
+          history = pre.EndHistory();
+          ++intervals;
+        }
+        const double distance = spin * TestInstallation().wheel_radius * c.duration;
+        const double speed = mech_state.v_n.norm();
+        const double dp = (pre_state.p_n - mech_state.p_n).norm() / distance;
+        const double dv = (pre_state.v_n - mech_state.v_n).norm() / speed;
+        const double dq = AttitudeDiff(pre_state.q_n_b, mech_state.q_n_b);
+        std::printf("earth %d spin %.0f rad/s %.0f Hz, %d intervals: position %.2e of the distance, "
+                    "velocity %.2e of the speed, attitude %.2e rad\n",
+                    earth, spin, rate, intervals, dp, dv, dq);
+        EXPECT_LT(dp, kRelTol);
+        EXPECT_LT(dv, kRelTol);
+        EXPECT_LT(dq, kRelTol);
+        EXPECT_GT(intervals, 8);
+      }
+    }
+  }
+}
+
+// Without the history a node boundary restarts the coning terms: the chained
+// prediction then departs from the mechanization (what the history is for).
+TEST(Preintegration, HistoryCarriesConingAcrossNodes) {
+  WheelCase c;
+  const auto wheel = MakeWheel(c);
+  const PreintegrationParams params = Params(false);
+  const ImuSeries samples = test::SynthesizeImu(*wheel, 0.0, 1.0, c.rate, params.mechanization);
+  const std::size_t mid = samples.size() / 2;
+  const auto whole = Preintegrate(params, samples, 0, samples.size() - 1, ImuErrors());
+  const NavState x0 = test::TruthState(*wheel, 0.0);
+  const NavState direct = whole->Predict(x0, ImuErrors());
+  const auto first = Preintegrate(params, samples, 0, mid, ImuErrors());
+  auto chained = [&](const ImuHistory& h) {
+    Preintegration second(params, samples[mid].t, ImuErrors(), h);
+    for (std::size_t k = mid + 1; k < samples.size(); ++k) second.Add(samples[k]);
+    return second.Predict(first->Predict(x0, ImuErrors()), ImuErrors());
+  };
+  const NavState with = chained(first->EndHistory());
+  const NavState without = chained(ImuHistory());
+  EXPECT_LT((with.p_n - direct.p_n).norm(), 1e-12);
+  EXPECT_LT(AttitudeDiff(with.q_n_b, direct.q_n_b), 1e-13);
+  EXPECT_GT(AttitudeDiff(without.q_n_b, direct.q_n_b), 100.0 * AttitudeDiff(with.q_n_b, direct.q_n_b) + 1e-12);
+}
+
+// ---------------------------------------------------------------------------
+// Monte Carlo: the propagated covariance against the scatter of noisy runs.
+// ---------------------------------------------------------------------------
+TEST(Preintegration, CovarianceMatchesMonteCarloScatter) {
+  constexpr int kRuns = 2000;
+  constexpr double kDiagTol = 0.15;  // sampling std of a variance: sqrt(2 / kRuns) = 3.2 %
+  WheelCase c;
+  const auto wheel = MakeWheel(c);
+  PreintegrationParams params = Params(false);
+  params.noise.arw = 0.5 * kDegPerSqrtHourToRadPerSqrtSec;   // consumer MEMS
+  params.noise.vrw = 0.5 * kMPerSecPerSqrtHourToMPerSecPerSqrtSec;
+  const ImuSeries samples = test::SynthesizeImu(*wheel, 0.0, 1.0, c.rate, params.mechanization);
+  const std::size_t first = 5, last = first + 100;  // 0.5 s
+  const auto nominal = Preintegrate(params, samples, first, last, ImuErrors());
+  const PreintCovariance& P = nominal->covariance();
+  const PreintCovariance P_inv = P.inverse();
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  PreintCovariance scatter = PreintCovariance::Zero();
+  double nees = 0.0;
+  for (int run = 0; run < kRuns; ++run) {
+    ImuSeries noisy = samples;
+    for (std::size_t k = first + 1; k <= last; ++k) {
+      const double dt = samples[k].t - samples[k - 1].t;
+      for (int a = 0; a < 3; ++a) {
+        noisy[k].gyro(a) += params.noise.arw / std::sqrt(dt) * normal(rng);
+        noisy[k].accel(a) += params.noise.vrw / std::sqrt(dt) * normal(rng);
+      }
+    }
+    const auto p = Preintegrate(params, noisy, first, last, ImuErrors());
+    Eigen::Matrix<double, kPreintDim, 1> xi;
+    xi.segment<3>(kPreintPos) = p->delta_p() - nominal->delta_p();
+    xi.segment<3>(kPreintVel) = p->delta_v() - nominal->delta_v();
+    xi.segment<3>(kPreintAtt) = LogSO3(nominal->delta_R().transpose() * p->delta_R());
+    scatter += xi * xi.transpose();
+    nees += xi.dot(P_inv * xi);
+  }
+  scatter /= kRuns;
+  nees /= kRuns;
+  const double nees_tol = 4.0 * std::sqrt(2.0 * kPreintDim / kRuns);
+  std::printf("Monte Carlo, %d runs: mean NEES %.3f (expected %d +- %.3f)\n", kRuns, nees, kPreintDim,
+              nees_tol);
+  EXPECT_NEAR(nees, kPreintDim, nees_tol);
+  for (int i = 0; i < kPreintDim; ++i) {
+    const double ratio = scatter(i, i) / P(i, i);
+    std::printf("  state %d: propagated std %.3e, scatter std %.3e, variance ratio %.3f\n", i,
+                std::sqrt(P(i, i)), std::sqrt(scatter(i, i)), ratio);
+    EXPECT_NEAR(ratio, 1.0, kDiagTol) << "state " << i;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Re-integration: automatic in the factor past the threshold; what the
+// first-order correction alone costs on a spinning wheel.
+// ---------------------------------------------------------------------------
+TEST(ImuFactor, ReintegratesPastTheThreshold) {
+  WheelCase c;
+  const auto wheel = MakeWheel(c);
+  const PreintegrationParams params = Params(false);
+  const ImuSeries samples = test::SynthesizeImu(*wheel, 0.0, 1.0, c.rate, params.mechanization);
+  auto pre = Preintegrate(params, samples, 2, 150, ImuErrors());
+  std::unique_ptr<ImuFactor> factor(static_cast<ImuFactor*>(ImuFactor::Create(pre)));
+  const NavState xi = test::TruthState(*wheel, samples[2].t), xj = test::TruthState(*wheel, samples[150].t);
+  double p_i[3], q_i[4], v_i[3], bg[3] = {0, 0, 0}, ba[3] = {0, 0, 0}, sg[3] = {0, 0, 0},
+         sa[3] = {0, 0, 0}, p_j[3], q_j[4], v_j[3];
+  Eigen::Map<Vec3>{p_i} = xi.p_n;
+  Eigen::Map<Vec3>{v_i} = xi.v_n;
+  Eigen::Map<Quat>{q_i} = xi.q_n_b;
+  Eigen::Map<Vec3>{p_j} = xj.p_n;
+  Eigen::Map<Vec3>{v_j} = xj.v_n;
+  Eigen::Map<Quat>{q_j} = xj.q_n_b;
+  const double* blocks[kImuNumBlocks] = {p_i, q_i, v_i, bg, ba, sg, sa, p_j, q_j, v_j};
+  double r[kPreintDim];
+  bg[0] = 0.5 * params.reintegrate_threshold_bg;
+  ASSERT_TRUE(factor->Evaluate(blocks, r, nullptr));
+  EXPECT_EQ(factor->num_reintegrations(), 0);
+  bg[0] = 1.5 * params.reintegrate_threshold_bg;
+  ba[2] = 0.1 * params.reintegrate_threshold_ba;
+  ASSERT_TRUE(factor->Evaluate(blocks, r, nullptr));
+  EXPECT_EQ(factor->num_reintegrations(), 1);
+  // Equal to a factor built at these errors from the start.
+  ImuErrors e;
+  e.bg = Eigen::Map<Vec3>(bg);
+  e.ba = Eigen::Map<Vec3>(ba);
+  std::unique_ptr<ceres::CostFunction> fresh(ImuFactor::Create(Preintegrate(params, samples, 2, 150, e)));
+  double r_fresh[kPreintDim];
+  ASSERT_TRUE(fresh->Evaluate(blocks, r_fresh, nullptr));
+  for (int i = 0; i < kPreintDim; ++i) EXPECT_NEAR(r[i], r_fresh[i], 1e-9 * (1.0 + std::abs(r_fresh[i])));
+  EXPECT_EQ(pre->lin().bg.x(), bg[0]);
+}
+
+// The end-state error of the first-order correction alone (no
+// re-integration) for an error offset de from the linearisation point, on a
+// spinning wheel over 1 s (docs/smoother.md). It is second order in de.
+TEST(Preintegration, FirstOrderCorrectionErrorOnASpinningWheel) {
+  WheelCase c;
+  c.spin = 20.0;
+  const auto wheel = MakeWheel(c);
+  const PreintegrationParams params = Params(false);
+  const ImuSeries truth_samples = test::SynthesizeImu(*wheel, 0.0, 1.5, c.rate, params.mechanization);
+  const NavState x0 = test::TruthState(*wheel, truth_samples[1].t);
+  const char* names[4] = {"bg [rad/s]", "ba [m/s^2]", "sg [-]", "sa [-]"};
+  const double offsets[4][3] = {{1e-4, 1e-3, 1e-2}, {1e-3, 1e-2, 1e-1}, {1e-4, 1e-3, 1e-2}, {1e-4, 1e-3, 1e-2}};
+  for (int kind = 0; kind < 4; ++kind) {
+    double prev_pos_err = 0.0;
+    for (int m = 0; m < 3; ++m) {
+      ImuErrors truth;
+      Vec3* v[4] = {&truth.bg, &truth.ba, &truth.sg, &truth.sa};
+      *v[kind] = offsets[kind][m] * Vec3(1.0, -0.7, 0.4).normalized();
+      ImuSeries samples = truth_samples;
+      for (ImuSample& s : samples) s = Distort(s, truth);
+      auto pre = Preintegrate(params, samples, 1, 201, ImuErrors());  // linearised at 0
+      const NavState first_order = pre->Predict(x0, truth);
+      pre->Reintegrate(truth);
+      const NavState exact = pre->Predict(x0, truth);
+      const double ep = (first_order.p_n - exact.p_n).norm();
+      const double ev = (first_order.v_n - exact.v_n).norm();
+      const double eq = AttitudeDiff(first_order.q_n_b, exact.q_n_b);
+      std::printf("first-order correction, |d%s| = %.0e: error after 1 s: position %.2e m, "
+                  "velocity %.2e m/s, attitude %.2e rad\n",
+                  names[kind], offsets[kind][m], ep, ev, eq);
+      // (Re-integrated = the mechanization: RollingWheelChainedIntervalsEqualTheMechanization.)
+      if (m > 0 && prev_pos_err > 1e-12) {
+        const double ratio = ep / prev_pos_err;  // second order: ~100 for a 10x offset
+        EXPECT_GT(ratio, 30.0) << names[kind];
+        EXPECT_LT(ratio, 300.0) << names[kind];
+      }
+      prev_pos_err = ep;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Bad input.
+// ---------------------------------------------------------------------------
+TEST(Preintegration, BadInputNamesTheTime) {
+  const PreintegrationParams params = Params(false);
+  Preintegration pre(params, 10.0, ImuErrors());
+  ImuSample s;
+  s.t = 10.005;
+  s.accel = Vec3(0, 0, -9.8);
+  pre.Add(s);
+  ImuSample nan = s;
+  nan.t = 10.01;
+  nan.gyro.y() = std::nan("");
+  try {
+    pre.Add(nan);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t = 10.01 s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+  }
+  ImuSample repeated = s;
+  try {
+    pre.Add(repeated);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not increase"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(pre.num_samples(), 1);
+  // No samples: no factor, no prediction.
+  auto empty = std::make_shared<Preintegration>(params, 3.0, ImuErrors());
+  try {
+    ImuFactor::Create(empty);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("t = 3 .. 3 s"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(empty->Predict(NavState(), ImuErrors()), InputError);
+  // Zero white noise: no information matrix.
+  PreintegrationParams no_noise = params;
+  no_noise.noise.arw = 0.0;
+  auto p0 = std::make_shared<Preintegration>(no_noise, 10.0, ImuErrors());
+  p0->Add(s);
+  EXPECT_THROW(ImuFactor::Create(p0), InputError);
+  // A NaN parameter block: Evaluate returns false.
+  auto p1 = std::make_shared<Preintegration>(params, 10.0, ImuErrors());
+  p1->Add(s);
+  std::unique_ptr<ceres::CostFunction> f(ImuFactor::Create(p1));
+  double zeros[kImuNumBlocks][4] = {};
+  for (int k : {kImuBlockQi, kImuBlockQj}) zeros[k][3] = 1.0;
+  zeros[kImuBlockVj][0] = std::nan("");
+  const double* blocks[kImuNumBlocks];
+  for (int k = 0; k < kImuNumBlocks; ++k) blocks[k] = zeros[k];
+  double r[kPreintDim];
+  EXPECT_FALSE(f->Evaluate(blocks, r, nullptr));
+}
+
 }  // namespace
 }  // namespace wheelins::smoother

@@ -226,6 +226,8 @@ void Preintegration::Integrate(const ImuSample& raw) {
   const double qa = params_.noise.vrw * params_.noise.vrw * dt;
   const Eigen::Matrix<double, 6, 1> q = (Eigen::Matrix<double, 6, 1>() << qg, qg, qg, qa, qa, qa).finished();
   cov_ = A * cov_ * A.transpose() + B * q.asDiagonal() * B.transpose();
+  cov_.block<3, 3>(kPreintPos, kPreintPos).diagonal().array() +=
+      params_.integration_std * params_.integration_std * dt;
   cov_ = 0.5 * (cov_ + cov_.transpose()).eval();
 
   // Deltas.

@@ -71,7 +71,8 @@
 //        d_p   <- d_p + d_v dt_k - dR_{k-1} [u_k x] d_phi dt_k / 2
 //   B_k: d_phi from n_g: Jr(phi_k);  d_v from n_a: dR_{k-1} Jr^-1(dtheta_k),
 //        d_v from n_g: dR_{k-1} d(Jr^-1(dtheta) dvel)/d dtheta;  d_p: dt_k / 2 times d_v's
-//   Sigma_k = A_k Sigma_{k-1} A_k^T + B_k Q_k B_k^T,  Q_k = diag(arw^2, vrw^2) dt_k.
+//   Sigma_k = A_k Sigma_{k-1} A_k^T + B_k Q_k B_k^T,  Q_k = diag(arw^2, vrw^2) dt_k,
+//   plus integration_std^2 dt_k on d_p (PreintegrationParams).
 // The coning and sculling terms' share of the noise (they are differences of
 // consecutive samples, of relative size |omega dt| / 12) is left out of B_k.
 // The bias and scale-factor random processes are NOT in Sigma: they are the
@@ -152,6 +153,11 @@ struct PreintegrationParams {
   double reintegrate_threshold_ba = 1.0e-2;  // [m/s^2]
   double reintegrate_threshold_sg = 1.0e-3;  // [-] (1000 ppm)
   double reintegrate_threshold_sa = 1.0e-3;  // [-]
+  // White-noise density added to the position delta for the integration
+  // error of the trapezoid (GTSAM's integrationCovariance); it keeps the
+  // covariance of a one-sample interval (where d_p = d_v dt / 2 exactly)
+  // positive definite. Far below the VRW's share for any real IMU.
+  double integration_std = 1.0e-6;  // [m/sqrt(s)]
 };
 
 // The raw samples just before t_start (at most two), so that the first
