@@ -110,6 +110,9 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
+  } catch (...) {
+    std::cerr << "error: unknown error\n";
+    return 1;
   }
   return 0;
 }

@@ -24,7 +24,9 @@
 
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
+#include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/output_file.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
@@ -97,7 +99,11 @@ int Run() {
   if (out_dir.empty()) {
     throw InputError(run.config_path, "key output.dir", "no output folder: give --output DIR");
   }
-  const ImuData imu = ReadImu(run.imu);
+  // One run at a time per output folder (output_file.h); held to the end.
+  const OutputFolderLock lock(out_dir);
+  // The IMU is streamed (imu_stream.h): memory does not grow with the
+  // recording's length.
+  ImuStream imu(run.imu);
   ekf::WheelInsFilter filter(run, resolved);
   if (mode == ekf::Mode::kOdoIns) {
     if (run.odometer_path.empty()) {
@@ -106,13 +112,16 @@ int Run() {
     filter.SetOdometer(ReadOdometer(run.odometer_path));
   }
   ekf::RunOutputs outputs(out_dir);
+  // The vehicle trajectory is kept for the scores only (with a truth file).
+  const bool scored = !run.truth_path.empty();
   Trajectory vehicle;
-  vehicle.reserve(imu.samples.size());
   filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
     outputs.Write(f);
-    vehicle.push_back(f.Vehicle());
+    if (scored) vehicle.push_back(f.Vehicle());
   });
-  for (std::size_t i = 0; i < imu.samples.size(); ++i) filter.AddImu(imu.samples[i], imu.AfterGap(i));
+  ImuSample sample;
+  bool after_gap = false;
+  while (imu.Next(&sample, &after_gap)) filter.AddImu(sample, after_gap);
   filter.Finish();
   outputs.Close();
   const double seconds =
@@ -130,11 +139,11 @@ int Run() {
                ", compared with the truth's " + ReadTruthDescription(run.truth_path).point +
                "; the same figures: wheelins_score --estimate " + out_dir +
                "/vehicle.txt --estimate_frame vehicle --truth " + run.truth_path + ")\n";
-    std::ofstream(out_dir + "/scores.json") << evaluation::ToJson(scores, "ekf " + ekf::ModeName(mode))
-                                            << "\n";
+    WriteTextFile(out_dir + "/scores.json",
+                  evaluation::ToJson(scores, "ekf " + ekf::ModeName(mode)) + "\n");
   }
   std::cout << summary;
-  std::ofstream(out_dir + "/summary.txt") << summary;
+  WriteTextFile(out_dir + "/summary.txt", summary);
   return 0;
 }
 
@@ -149,6 +158,12 @@ int main(int argc, char** argv) {
     return Run();
   } catch (const wheelins::InputError& e) {
     std::cerr << "wheelins_run: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "wheelins_run: error: " << e.what() << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << "wheelins_run: unknown error\n";
     return 1;
   }
 }

@@ -41,6 +41,7 @@
 #include "app_flags.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -50,6 +51,7 @@
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/output_file.h"
 #include "wheelins/evaluation/score.h"
 
 DEFINE_string(estimate, "", "trajectory to score (Wheel-INS traj.txt or TUM)");
@@ -146,11 +148,22 @@ Vec3 ParseVector(const std::string& text, const std::string& flag) {
   return v;
 }
 
+// A file flag that names a folder is an error naming the flag and the path.
+void RequireNotFolder(const std::string& flag, const std::string& path) {
+  std::error_code ec;
+  if (!path.empty() && std::filesystem::is_directory(path, ec)) {
+    throw InputError(flag, "", "'" + path + "' is a folder, not a file");
+  }
+}
+
 int Run() {
   if (FLAGS_estimate.empty() || FLAGS_truth.empty()) {
     std::cerr << "wheelins_score: --estimate and --truth are required (--help)\n";
     return kExitBadFlags;
   }
+  RequireNotFolder("--estimate", FLAGS_estimate);
+  RequireNotFolder("--truth", FLAGS_truth);
+  RequireNotFolder("--config", FLAGS_config);
   // The defaults wheelins_run uses too (evaluation/score.h).
   ScoreOptions options = DefaultScoreOptions(FLAGS_truth);
   const TruthDescription truth_description = ReadTruthDescription(FLAGS_truth);
@@ -205,21 +218,17 @@ int Run() {
                                                       : truth_description.point)
             << (assoc.lever_arm_x.isZero() ? "" : ", estimate moved by the lever arm") << ")\n";
 
-  if (!FLAGS_json.empty()) {
-    std::ofstream out(FLAGS_json);
-    if (!(out << ToJson(scores, label) << "\n"))
-      throw InputError(FLAGS_json, "", "cannot write the JSON file");
-  }
+  // Checked writes (output_file.h): a full disk is an error naming the file.
+  if (!FLAGS_json.empty()) WriteTextFile(FLAGS_json, ToJson(scores, label) + "\n");
   if (!FLAGS_csv.empty()) {
     bool need_header = true;
     {
       std::ifstream existing(FLAGS_csv);
       need_header = !existing || existing.peek() == std::ifstream::traits_type::eof();
     }
-    std::ofstream out(FLAGS_csv, std::ios::app);
-    if (need_header) out << CsvHeader() << "\n";
-    if (!(out << CsvRow(scores, label) << "\n"))
-      throw InputError(FLAGS_csv, "", "cannot write the CSV file");
+    WriteTextFile(FLAGS_csv, (need_header ? CsvHeader() + "\n" : std::string()) +
+                                 CsvRow(scores, label) + "\n",
+                  /*append=*/true);
   }
   return 0;
 }
@@ -237,6 +246,12 @@ int main(int argc, char** argv) {
     return Run();
   } catch (const wheelins::InputError& e) {
     std::cerr << "wheelins_score: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "wheelins_score: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (...) {
+    std::cerr << "wheelins_score: unknown error\n";
     return kExitBadInput;
   }
 }

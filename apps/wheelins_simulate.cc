@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "wheelins_simulate: %s\n", e.what());
     return 1;
+  } catch (...) {
+    std::fprintf(stderr, "wheelins_simulate: unknown error\n");
+    return 1;
   }
   return 0;
 }

@@ -9,10 +9,12 @@
 // BM_FilterWithOutputs/<ms>  the same writing to the six output files
 //                       (RunOutputs, into a temporary folder) every epoch (0)
 //                       or every 10 ms (100 Hz): output I/O included.
-// BM_RunFromFile        reading data/generated/robot-track1/wheel_imu.bin
-//                       (ReadImu), the filter and the outputs: all I/O
-//                       included (skipped when the dataset is not generated,
-//                       scripts/generate_datasets.sh robot-track1).
+// BM_RunFromFile/<route>  file to files as wheelins_run: the IMU of
+//                       data/generated/<route>/wheel_imu.bin streamed
+//                       (ImuStream), the filter with the config's ekf section
+//                       and the six output files with the default outputs:
+//                       all I/O included (robot_track1, car_track3; skipped
+//                       when not generated, scripts/generate_datasets.sh).
 // The synthetic motion is a wheel of radius 0.3 m rolling straight at 5 m/s
 // (spin 16.7 rad/s) at 200 Hz, samples at the interval midpoint.
 #include <benchmark/benchmark.h>
@@ -20,7 +22,9 @@
 
 #include <filesystem>
 
+#include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
+#include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 
@@ -129,30 +133,42 @@ void BM_FilterWithOutputs(benchmark::State& state) {
 }
 BENCHMARK(BM_FilterWithOutputs)->Arg(0)->Arg(10)->Unit(benchmark::kMillisecond);
 
-void BM_RunFromFile(benchmark::State& state) {
-  const std::string data = std::string(WHEELINS_SOURCE_DIR) + "/data/generated/robot-track1";
+// File to files as wheelins_run does it: the IMU streamed (ImuStream), the
+// config's ekf section, the six output files with the default outputs.
+void BM_RunFromFile(benchmark::State& state, const std::string& dataset) {
+  const std::string data = std::string(WHEELINS_SOURCE_DIR) + "/data/generated/" + dataset;
   const std::string config_path = data + "/wheel_imu.yaml";
   if (!std::filesystem::exists(config_path)) {
-    state.SkipWithError("robot-track1 not generated (scripts/generate_datasets.sh robot-track1)");
+    state.SkipWithError((dataset + " not generated (scripts/generate_datasets.sh " + dataset + ")").c_str());
     return;
   }
-  const RunConfig run = LoadRunConfig(config_path, {"ekf"});
-  const std::string dir = (std::filesystem::temp_directory_path() / "wheelins_bench_ekf_file").string();
+  const ConfigReader root = ConfigReader::Load(config_path);
+  const RunConfig run = LoadRunConfig(root, {"ekf"});
+  const EkfOptions options = ReadEkfOptions(root.Child("ekf"));
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("wheelins_bench_ekf_" + dataset)).string();
   int64_t samples = 0;
   for (auto _ : state) {
-    const ImuData imu = ReadImu(run.imu);
-    WheelInsFilter f(run, EkfOptions());
+    ImuStream imu(run.imu);
+    WheelInsFilter f(run, options);
     RunOutputs out(dir);
     f.SetEpochCallback([&out](const WheelInsFilter& w) { out.Write(w); });
-    for (std::size_t i = 0; i < imu.samples.size(); ++i) f.AddImu(imu.samples[i], imu.AfterGap(i));
+    ImuSample s;
+    bool after_gap = false;
+    while (imu.Next(&s, &after_gap)) f.AddImu(s, after_gap);
     f.Finish();
     out.Close();
-    samples = static_cast<int64_t>(imu.samples.size());
+    samples = static_cast<int64_t>(imu.samples());
   }
   std::filesystem::remove_all(dir);
   state.SetItemsProcessed(state.iterations() * samples);
 }
-BENCHMARK(BM_RunFromFile)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_RunFromFile, robot_track1, std::string("robot-track1"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_RunFromFile, car_track3, std::string("car-track3"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace
 }  // namespace ekf

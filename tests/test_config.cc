@@ -367,5 +367,46 @@ TEST(ConfigReaderApi, TypedAccessAndPaths) {
   EXPECT_EQ(ResolvePath("rel/p", "/base"), "/base/rel/p");
 }
 
+// yaml-cpp keeps one of two equal keys silently: a duplicate is an error
+// naming the file, the line of the repetition and the key path.
+TEST(ConfigErrors, DuplicateKeyNamesFileLineAndKey) {
+  const std::string top = LoadError(Native("output:\n  dir: a\noutput:\n  dir: b\n"));
+  EXPECT_TRUE(Contains(top, "duplicate key")) << top;
+  EXPECT_TRUE(Contains(top, "key output")) << top;
+  EXPECT_TRUE(Contains(top, "line 14")) << top;  // the second "output:"
+  EXPECT_TRUE(Contains(top, "line 12")) << top;  // the first one
+  const std::string nested = LoadError(Native("", "  arw: 2\n"));
+  EXPECT_TRUE(Contains(nested, "duplicate key")) << nested;
+  EXPECT_TRUE(Contains(nested, "key imu_noise.arw")) << nested;
+  EXPECT_TRUE(Contains(nested, "line 12")) << nested;  // the second arw
+  EXPECT_TRUE(Contains(nested, "line 6")) << nested;   // the first
+  // Inside a module section too (read later by the module).
+  const std::string module =
+      LoadError(Native("ekf:\n  gating: true\n  gating: false\n"), {"ekf"});
+  EXPECT_TRUE(Contains(module, "key ekf.gating")) << module;
+}
+
+// updates.speed_window: 0 silently disabled every wheel update.
+TEST(ConfigErrors, ZeroSpeedWindowIsAnError) {
+  const std::string msg = LoadError(Native("updates:\n  speed_window: 0\n"));
+  EXPECT_TRUE(Contains(msg, "key updates.speed_window")) << msg;
+  EXPECT_TRUE(Contains(msg, "> 0")) << msg;
+}
+
+// A folder where an input file is expected names the key and the path.
+TEST(ConfigErrors, FolderAsInputFileNamesTheKey) {
+  TempYaml f(Native("truth:\n  path: sub\n"));
+  std::filesystem::create_directories(f.dir() + "/sub");
+  try {
+    LoadRunConfig(f.path());
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_TRUE(Contains(msg, "key truth.path")) << msg;
+    EXPECT_TRUE(Contains(msg, f.dir() + "/sub")) << msg;
+    EXPECT_TRUE(Contains(msg, "is a folder")) << msg;
+  }
+}
+
 }  // namespace
 }  // namespace wheelins

@@ -2,20 +2,26 @@
 // of imu_checks.h and the geodesy of geodesy.h: round trips, the binary
 // layout byte for byte, the committed fixtures, and every bad input.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "wheelins/core/error.h"
 #include "wheelins/core/geodesy.h"
+#include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/output_file.h"
 
 namespace wheelins {
 namespace {
@@ -718,6 +724,173 @@ TEST(AppendFixed, MatchesPrintfRounding) {
   EXPECT_STREQ(fast, "3000000000000.00");
   *AppendFixed(fast, std::numeric_limits<double>::quiet_NaN(), 3) = '\0';
   EXPECT_STREQ(fast, "nan");
+}
+
+// Issue 13: AppendFixed advanced by what snprintf would have written (up to
+// 316 characters) into a 64-character promise. Every finite double now fits
+// kMaxFixedChars and matches printf exactly beyond the fast path.
+TEST(AppendFixed, AnyFiniteDoubleFitsTheBoundAndMatchesPrintf) {
+  const double max = std::numeric_limits<double>::max();
+  const double denorm = std::numeric_limits<double>::denorm_min();
+  const double values[] = {1e50, -1e50, 1e300, 5.69e307, max, -max, -0.0, 0.0,
+                           denorm, -denorm, std::numeric_limits<double>::min(), 9.0e15, 2.5e-7};
+  constexpr std::size_t kGuard = 64;
+  std::vector<char> buffer(kMaxFixedChars + kGuard);
+  std::vector<char> ref(kMaxFixedChars + kGuard);
+  for (const double x : values) {
+    for (const int d : {0, 6, 9, kMaxFixedDecimals, kMaxFixedDecimals + 5}) {
+      std::fill(buffer.begin(), buffer.end(), 'Z');
+      const char* end = AppendFixed(buffer.data(), x, d);
+      const std::size_t n = static_cast<std::size_t>(end - buffer.data());
+      EXPECT_LE(n, kMaxFixedChars) << x << " " << d;
+      for (std::size_t i = n; i < buffer.size(); ++i) ASSERT_EQ(buffer[i], 'Z') << x << " " << d;
+      const int printed = std::snprintf(ref.data(), ref.size(), "%.*f",
+                                        std::min(d, kMaxFixedDecimals), x);
+      ASSERT_GT(printed, 0);
+      EXPECT_EQ(std::string(buffer.data(), n), std::string(ref.data(), static_cast<std::size_t>(printed)))
+          << x << " " << d;
+      EXPECT_EQ(std::memchr(buffer.data(), '\0', n), nullptr);
+    }
+  }
+  // -0.0 and denormals keep printf's sign.
+  char small[kMaxFixedChars];
+  *AppendFixed(small, -0.0, 6) = '\0';
+  EXPECT_STREQ(small, "-0.000000");
+  *AppendFixed(small, denorm, 9) = '\0';
+  EXPECT_STREQ(small, "0.000000000");
+}
+
+// Huge positions through the streaming writer (several buffer flushes):
+// no NUL bytes, every row read back exactly.
+TEST(Trajectory, HugeValuesThroughTheWriterReadBackExactly) {
+  TempDir dir;
+  const std::string path = dir.Path("huge.txt");
+  const double max = std::numeric_limits<double>::max();
+  const double denorm = std::numeric_limits<double>::denorm_min();
+  constexpr int kRows = 5000;  // ~1 kB a row: more than one 4 MiB buffer
+  {
+    TrajectoryWriter w(path, TrajectoryFormat::kWheelInsTraj);
+    for (int k = 0; k < kRows; ++k) {
+      TrajectoryPoint p;
+      p.t = k;
+      p.p_n = Vec3(1e50, 1e300, 5.69e307);
+      p.v_n = Vec3(-0.0, denorm, -max);
+      w.Write(p);
+    }
+    w.Close();
+  }
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text.find('\0'), std::string::npos);
+  const Trajectory r = ReadTrajectory(path, TrajectoryFormat::kWheelInsTraj);
+  ASSERT_EQ(r.size(), static_cast<std::size_t>(kRows));
+  for (const TrajectoryPoint& p : r) {
+    EXPECT_EQ(p.p_n, Vec3(1e50, 1e300, 5.69e307));
+    EXPECT_EQ(p.v_n.z(), -max);
+    EXPECT_EQ(p.v_n.x(), 0.0);
+  }
+}
+
+// Writes onto a full disk fail, naming the file and the reason.
+TEST(OutputFile, FullDiskIsAnErrorNamingTheFile) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  ExpectInputError([] { WriteTextFile("/dev/full", "summary\n"); }, "/dev/full",
+                   {"No space left on device"});
+  ExpectInputError(
+      [] {
+        TrajectoryWriter w("/dev/full", TrajectoryFormat::kTum);
+        TrajectoryPoint p;
+        w.Write(p);
+        w.Close();
+      },
+      "/dev/full", {"No space left on device"});
+  ExpectInputError([] { WriteImuText("/dev/full", RampSeries(10, 0.0, 0.01)); }, "/dev/full",
+                   {"write failed", "No space left on device"});
+}
+
+// A second lock on one folder (another run) is refused, naming the folder.
+TEST(OutputFile, OutputFolderLockIsExclusive) {
+  TempDir dir;
+  const std::string out = dir.Path("out");
+  {
+    const OutputFolderLock first(out);
+    ExpectInputError([&] { OutputFolderLock second(out); }, out,
+                     {"in use by another run", std::to_string(::getpid())});
+  }
+  EXPECT_NO_THROW(OutputFolderLock again(out));
+}
+
+// Impossible IMU values (beyond any sensor's range) are errors naming the
+// record, or dropped with the non-finite records under non_finite: drop.
+TEST(ImuChecks, ImpossibleValuesAreErrorsOrDropped) {
+  TempDir dir;
+  ImuSeries s = RampSeries(50, 100.0, 0.01);
+  s[10].gyro.y() = 1e10;                        // rad/s
+  s[20].accel.z() = -2.0 * kMaxPlausibleAccel;  // m/s^2
+  const std::string path = dir.Path("imu.bin");
+  WriteWheelInsImuBinary(path, s);
+  ImuSource src;
+  src.path = path;
+  ExpectInputError([&] { ReadImu(src); }, path, {"record 11", "impossible value", "gyro y"});
+  src.drop_non_finite = true;
+  const ImuData d = ReadImu(src);
+  EXPECT_EQ(d.dropped_non_finite, 2u);
+  EXPECT_EQ(d.samples.size(), 48u);
+  // The limits themselves pass; increments are checked per nominal interval.
+  s = RampSeries(50, 100.0, 0.01);
+  s[10].gyro.x() = kMaxPlausibleGyro;
+  s[11].accel.x() = -kMaxPlausibleAccel;
+  WriteWheelInsImuBinary(path, s);
+  src.drop_non_finite = false;
+  EXPECT_EQ(ReadImu(src).samples.size(), 50u);
+  src.increments = true;
+  src.rate = 100.0;
+  ExpectInputError([&] { ReadImu(src); }, path, {"record 11", "impossible value", "gyro x"});
+}
+
+// A folder where a file is read names the folder (it was an uncaught
+// std::length_error).
+TEST(ImuReaders, FolderIsAnError) {
+  TempDir dir;
+  const std::string folder = dir.Path("sub");
+  std::filesystem::create_directories(folder);
+  ImuSource src;
+  src.path = folder;
+  ExpectInputError([&] { ReadImu(src); }, folder, {"is a folder"});
+  ExpectInputError([&] { ReadTruth(folder); }, folder, {"is a folder"});
+  ExpectInputError([&] { ReadOdometer(folder); }, folder, {"is a folder"});
+  ExpectInputError([&] { ReadTrajectory(folder, TrajectoryFormat::kTum); }, folder, {"is a folder"});
+}
+
+// The streaming reader yields what ReadImu returns (ReadImu collects it),
+// gaps flagged on the sample after them, with a start-time cut.
+TEST(ImuStream, YieldsTheSamplesOfReadImuOneByOne) {
+  TempDir dir;
+  ImuSeries s = RampSeries(3000, 10.0, 0.005);
+  for (std::size_t i = 1500; i < s.size(); ++i) s[i].t += 0.7;  // one gap
+  const std::string path = dir.Path("stream.bin");
+  WriteWheelInsImuBinary(path, s);
+  ImuSource src;
+  src.path = path;
+  src.start_time = 10.5;
+  const ImuData all = ReadImu(src);
+  ImuStream stream(src);
+  ImuSample x;
+  bool after_gap = false;
+  std::size_t i = 0;
+  while (stream.Next(&x, &after_gap)) {
+    ASSERT_LT(i, all.samples.size());
+    EXPECT_EQ(x.t, all.samples[i].t);
+    EXPECT_EQ(x.dt, all.samples[i].dt);
+    EXPECT_EQ(x.gyro, all.samples[i].gyro);
+    EXPECT_EQ(after_gap, all.AfterGap(i));
+    ++i;
+  }
+  EXPECT_EQ(i, all.samples.size());
+  EXPECT_EQ(stream.samples(), i);
+  ASSERT_EQ(all.gaps.size(), 1u);
+  EXPECT_EQ(all.samples[all.gaps[0].index].t, s[1500].t);
+  EXPECT_NEAR(all.samples.front().dt, 0.005, 1e-12);  // the record before the cut
 }
 
 }  // namespace

@@ -67,6 +67,10 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
   const ConfigReader st = s.Child("stationary");
   o.stationary.enabled = st.Bool("enabled", o.stationary.enabled);
   o.stationary.window = st.Number("window", o.stationary.window, 0.0, kMaxWindow);
+  if (o.stationary.enabled && !(o.stationary.window > 0.0)) {
+    throw st.Error("window", "must be > 0 s while the stationary detector is enabled (an empty "
+                             "window never detects a stop; set enabled: false to switch it off)");
+  }
   o.stationary.gyro_rms_max =
       st.Number("gyro_rms_max", o.stationary.gyro_rms_max * kRadToDeg, 0.0, kMaxRateDegPerSec) *
       kDegToRad;

@@ -20,7 +20,7 @@ void StationaryDetector::Add(const ImuSample& raw) {
   sum_f_ += raw.accel * dt;
   sum_f2_ += raw.accel.cwiseAbs2() * dt;
   last_dt_ = dt;
-  while (!items_.empty() && span_ - items_.front().dt >= options_.window - 0.5 * dt) {
+  while (items_.size() > 1 && span_ - items_.front().dt >= options_.window - 0.5 * dt) {
     const ImuSample& s = items_.front();
     span_ -= s.dt;
     sum_w2_ -= s.gyro.squaredNorm() * s.dt;

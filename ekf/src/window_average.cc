@@ -16,8 +16,9 @@ void WindowAverage::Add(double t, double dt, const Vec3& x) {
   span_ += dt;
   last_dt_ = dt;
   // Keep the samples whose interval ends after t - window, i.e. drop the
-  // oldest while the remaining ones still cover the window.
-  while (!items_.empty() && span_ - items_.front().dt >= window_ - 0.5 * dt) {
+  // oldest while the remaining ones still cover the window; the newest
+  // sample always stays (a window shorter than one interval is that sample).
+  while (items_.size() > 1 && span_ - items_.front().dt >= window_ - 0.5 * dt) {
     sum_ -= items_.front().x * items_.front().dt;
     span_ -= items_.front().dt;
     items_.pop_front();

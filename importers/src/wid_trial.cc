@@ -63,6 +63,17 @@ WidImuImport ImportWidImu(const std::string& trial_dir, const std::string& imu_n
     imp.alignment = EstimateTimeOffset(AngularRateMagnitude(imp.imu.samples),
                                        ScalarSeries{imp.gnss.gyro_t, imp.gnss.gyro_rate}, o.alignment);
   }
+  if (!(imp.alignment.peak_correlation >= o.alignment.min_peak_correlation)) {
+    std::ostringstream msg;
+    msg << "time alignment failed: the peak correlation of the "
+        << (imp.kind == ImuKind::kWheel ? "wheel speed with the reference speed"
+                                        : "angular rate with the reference gyro (GNSS.csv)")
+        << " is " << imp.alignment.peak_correlation << ", below "
+        << o.alignment.min_peak_correlation
+        << " (AlignmentOptions::min_peak_correlation): the two recordings do not describe the "
+           "same motion (corrupt rows, a wrong file or IMU name?)";
+    throw InputError(imp.imu_path, "", msg.str());
+  }
   const double L = imp.alignment.offset;
   imp.first_motion_ref = FirstMotionTime(imp.reference, o.motion_distance);
   imp.imu_standstill = ImuStandstillAtStart(imp.imu.samples);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "wheelins/core/error.h"
+#include "wheelins/core/imu_checks.h"
 #include "wheelins/importers/csv_util.h"
 
 namespace wheelins {
@@ -129,6 +130,15 @@ DotRecording ReadXsensDotCsv(const std::string& path) {
     }
     if (rec.has_status && status != 0.0) {
       drop("bad_status", &rec.drops.bad_status);
+      continue;
+    }
+    bool impossible = false;
+    for (int k = 0; k < 3; ++k) {
+      impossible = impossible || std::abs(acc[k]) > kMaxPlausibleAccel ||
+                   std::abs(gyr[k] * kDegToRad) > kMaxPlausibleGyro;
+    }
+    if (impossible) {
+      drop("impossible", &rec.drops.impossible);
       continue;
     }
     bool all_zero = true;

@@ -33,7 +33,8 @@ class SlurmProfile(unittest.TestCase):
                              ["wheelins-run", "wheelins-simulate"])
             self.assertTrue(all("--mem=" in c and "--cpus-per-task=1" in c for c in calls), calls)
             self.assertTrue(os.path.isfile(os.path.join(d, "out", "index.html")))
-            self.assertEqual(job_counts(r.stdout), {}, "no dry-run table expected")
+            counts = job_counts(r.stdout)
+            self.assertEqual((counts.get("simulate"), counts.get("run")), (1, 1), r.stdout[-2000:])
             self.assertTrue(any(n.startswith("run-") for n in os.listdir(os.path.join(d, "slurm-logs"))))
 
 

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "wheelins/core/error.h"
@@ -72,6 +73,37 @@ bool ParseDouble(const std::string& text, double* out) {
   return true;
 }
 
+// Throws InputError on the first key that appears twice in one mapping
+// (anywhere in the document): yaml-cpp would keep one of them silently.
+void CheckNoDuplicateKeys(const std::string& file, const YAML::Node& root) {
+  std::vector<std::pair<YAML::Node, std::string>> pending{{root, ""}};  // (node, key path)
+  while (!pending.empty()) {
+    const YAML::Node node = pending.back().first;
+    const std::string prefix = pending.back().second;
+    pending.pop_back();
+    if (node.IsSequence()) {
+      for (std::size_t i = 0; i < node.size(); ++i) {
+        pending.emplace_back(node[i], prefix + "[" + std::to_string(i) + "]");
+      }
+      continue;
+    }
+    if (!node.IsMap()) continue;
+    std::map<std::string, int> first_line;  // key -> line (1-based)
+    for (const auto& kv : node) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "<complex key>";
+      const std::string full = prefix.empty() ? key : prefix + "." + key;
+      const int line = kv.first.Mark().line + 1;
+      const auto [it, inserted] = first_line.emplace(key, line);
+      if (!inserted) {
+        throw InputError(file, "line " + std::to_string(line) + ", key " + full,
+                         "duplicate key (first at line " + std::to_string(it->second) +
+                             "): give each key once");
+      }
+      pending.emplace_back(kv.second, full);
+    }
+  }
+}
+
 }  // namespace
 
 struct ConfigReader::Shared {
@@ -105,6 +137,7 @@ ConfigReader ConfigReader::Load(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(path, "", std::string("YAML error: ") + e.what());
   }
+  CheckNoDuplicateKeys(path, *node);
   if (node->IsNull()) {
     *node = YAML::Node(YAML::NodeType::Map);  // an empty file is an empty mapping
   } else if (!node->IsMap()) {
@@ -437,8 +470,20 @@ Mat3 ReadNominalRotation(const ConfigReader& inst) {
   return Mat3::Identity();
 }
 
+// A path key that names an input file: a folder there is an error naming
+// the key and the path (a missing file is reported by the reader).
+std::string InputFilePath(const ConfigReader& r, const std::string& key,
+                          const std::optional<std::string>& def = std::nullopt) {
+  const std::string path = def ? r.Path(key, *def) : r.Path(key);
+  std::error_code ec;
+  if (!path.empty() && std::filesystem::is_directory(path, ec)) {
+    throw r.Error(key, "'" + path + "' is a folder, not a file");
+  }
+  return path;
+}
+
 void ReadImuSource(const ConfigReader& imu, ImuSource* src) {
-  src->path = imu.Path("path");
+  src->path = InputFilePath(imu, "path");
   src->format = imu.Choice("format", "auto", {"auto", "wheelins_bin", "text"});
   src->rate = imu.Number("rate", 0.0, 0.0, kMaxRate);
   src->start_time = imu.Number("start_time", 0.0, -kMaxAbsTime, kMaxAbsTime);
@@ -456,8 +501,8 @@ void ReadImuSource(const ConfigReader& imu, ImuSource* src) {
 void ReadNative(const ConfigReader& root, RunConfig* cfg) {
   ReadImuSource(root.Child("imu", true), &cfg->imu);
 
-  cfg->truth_path = root.Child("truth").Path("path", "");
-  cfg->odometer_path = root.Child("odometer").Path("path", "");
+  cfg->truth_path = InputFilePath(root.Child("truth"), "path", "");
+  cfg->odometer_path = InputFilePath(root.Child("odometer"), "path", "");
   cfg->output_dir = root.Child("output").Path("dir", "");
 
   const ConfigReader inst = root.Child("installation");
@@ -534,6 +579,12 @@ void ReadNative(const ConfigReader& root, RunConfig* cfg) {
   cfg->wheel_speed_std = upd.Vector3("wheel_speed_std", cfg->wheel_speed_std, 0.0, kMaxStd);
   cfg->update_interval = upd.Number("interval", cfg->update_interval, 0.0, kMaxInterval);
   cfg->speed_window = upd.Number("speed_window", cfg->speed_window, 0.0, kMaxInterval);
+  if (!(cfg->speed_window > 0.0)) {
+    throw upd.Error("speed_window",
+                    "must be > 0 s: the wheel speed is the gyro averaged over this window, and "
+                    "an empty window would disable every wheel update (a window shorter than "
+                    "the sample interval uses the latest sample)");
+  }
   cfg->wheel_speed_gyro_compensation =
       upd.Bool("wheel_speed_gyro_compensation", cfg->wheel_speed_gyro_compensation);
 }
@@ -543,7 +594,7 @@ void ReadNative(const ConfigReader& root, RunConfig* cfg) {
 void ReadOriginal(const ConfigReader& root, RunConfig* cfg) {
   cfg->original_layout = true;
   ImuSource& src = cfg->imu;
-  src.path = root.Path("imupath");
+  src.path = InputFilePath(root, "imupath");
   src.format = "wheelins_bin";  // the original reads binary files only
   cfg->output_dir = root.Path("outputpath");
   root.Integer("imudatalen", kOriginalImuDataLen, kOriginalImuDataLen, kOriginalImuDataLen);

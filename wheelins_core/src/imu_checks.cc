@@ -23,21 +23,36 @@ std::string Num(double v) {
   return os.str();
 }
 
-// Name and value of the first non-finite field of a sample, or empty.
-std::string FirstNonFinite(const ImuSample& s) {
+}  // namespace
+
+std::string InvalidImuValue(const ImuSample& s, const ImuLimits& limits) {
   static const char* kGyroNames[] = {"gyro x", "gyro y", "gyro z"};
   static const char* kAccelNames[] = {"accel x", "accel y", "accel z"};
-  if (!std::isfinite(s.t)) return "t = " + Num(s.t);
+  if (!std::isfinite(s.t)) return "non-finite value: t = " + Num(s.t);
   for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(s.gyro[i])) return std::string(kGyroNames[i]) + " = " + Num(s.gyro[i]);
+    if (!std::isfinite(s.gyro[i])) {
+      return "non-finite value: " + std::string(kGyroNames[i]) + " = " + Num(s.gyro[i]);
+    }
   }
   for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(s.accel[i])) return std::string(kAccelNames[i]) + " = " + Num(s.accel[i]);
+    if (!std::isfinite(s.accel[i])) {
+      return "non-finite value: " + std::string(kAccelNames[i]) + " = " + Num(s.accel[i]);
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(s.gyro[i]) > limits.gyro) {
+      return "impossible value: " + std::string(kGyroNames[i]) + " = " + Num(s.gyro[i]) +
+             " (beyond any gyro: |rate| > " + Num(limits.gyro) + ")";
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(s.accel[i]) > limits.accel) {
+      return "impossible value: " + std::string(kAccelNames[i]) + " = " + Num(s.accel[i]) +
+             " (beyond any accelerometer: |specific force| > " + Num(limits.accel) + ")";
+    }
   }
   return "";
 }
-
-}  // namespace
 
 bool ImuData::AfterGap(std::size_t i) const {
   auto it = std::lower_bound(gaps.begin(), gaps.end(), i,
@@ -51,7 +66,7 @@ std::string RecordLocator::operator()(std::size_t i) const {
 }
 
 std::size_t CheckFinite(const std::string& file, NonFinitePolicy policy, ImuSeries* samples,
-                        RecordLocator* where) {
+                        RecordLocator* where, const ImuLimits& limits) {
   RecordLocator local;
   RecordLocator& loc = where ? *where : local;
   // Explicit numbers so that the names survive the removal of records.
@@ -62,12 +77,11 @@ std::size_t CheckFinite(const std::string& file, NonFinitePolicy policy, ImuSeri
   std::size_t dropped = 0;
   std::string first_dropped;
   for (std::size_t i = 0; i < samples->size(); ++i) {
-    const std::string bad = FirstNonFinite((*samples)[i]);
+    const std::string bad = InvalidImuValue((*samples)[i], limits);
     if (!bad.empty()) {
       if (policy == NonFinitePolicy::kError) {
         throw InputError(file, loc(i),
-                         "non-finite value: " + bad +
-                             " (set the IMU option non_finite: drop to skip such records)");
+                         bad + " (set the IMU option non_finite: drop to skip such records)");
       }
       if (dropped == 0) first_dropped = loc(i) + " (" + bad + ")";
       ++dropped;
@@ -81,19 +95,39 @@ std::size_t CheckFinite(const std::string& file, NonFinitePolicy policy, ImuSeri
     samples->resize(kept);
     loc.numbers.resize(kept);
     LOG(WARNING) << file << ": dropped " << dropped
-                 << " record(s) with NaN or Inf (non_finite: drop); first: " << first_dropped;
+                 << " record(s) with NaN, Inf or impossible values (non_finite: drop); first: "
+                 << first_dropped;
   }
   return dropped;
+}
+
+InputError TimeOrderError(const std::string& file, const std::string& where, double t,
+                          const std::string& where_prev, double t_prev) {
+  const char* what = t == t_prev ? "repeats" : "goes backwards";
+  return InputError(file, where,
+                    std::string("timestamp ") + what + ": t = " + Num(t) + " s after t = " +
+                        Num(t_prev) + " s at " + where_prev);
+}
+
+void LogGap(const std::string& file, const std::string& where, const ImuGap& gap,
+            double max_gap, std::size_t gaps_so_far) {
+  if (gaps_so_far > kMaxGapWarnings) return;  // summarised by LogGapTotal
+  LOG(WARNING) << file << ": " << where << ": gap of " << gap.length() << " s from t = "
+               << Num(gap.t_begin) << " s to t = " << Num(gap.t_end) << " s (longer than max_gap "
+               << max_gap << " s): prediction only across it";
+}
+
+void LogGapTotal(const std::string& file, std::size_t gaps, double max_gap) {
+  if (gaps <= kMaxGapWarnings) return;
+  LOG(WARNING) << file << ": " << gaps << " gaps longer than max_gap " << max_gap
+               << " s in total (the first " << kMaxGapWarnings << " were listed)";
 }
 
 void CheckIncreasingTimes(const std::string& file, const std::vector<double>& times,
                           const RecordLocator& where) {
   for (std::size_t i = 1; i < times.size(); ++i) {
     if (!(times[i] > times[i - 1])) {
-      const char* what = times[i] == times[i - 1] ? "repeats" : "goes backwards";
-      throw InputError(file, where(i),
-                       std::string("timestamp ") + what + ": t = " + Num(times[i]) + " s after t = " +
-                           Num(times[i - 1]) + " s at " + where(i - 1));
+      throw TimeOrderError(file, where(i), times[i], where(i - 1), times[i - 1]);
     }
   }
 }
@@ -106,7 +140,8 @@ ImuData ValidateImu(const std::string& file, ImuSeries samples, const ImuCheckOp
     where.numbers.resize(samples.size());
     for (std::size_t i = 0; i < samples.size(); ++i) where.numbers[i] = i + 1;
   }
-  data.dropped_non_finite = CheckFinite(file, options.non_finite, &samples, &where);
+  data.dropped_non_finite =
+      CheckFinite(file, options.non_finite, &samples, &where, options.limits);
   std::vector<double> times(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) times[i] = samples[i].t;
   CheckIncreasingTimes(file, times, where);
@@ -118,18 +153,10 @@ ImuData ValidateImu(const std::string& file, ImuSeries samples, const ImuCheckOp
       gap.t_begin = samples[i - 1].t;
       gap.t_end = samples[i].t;
       data.gaps.push_back(gap);
-      if (data.gaps.size() > kMaxGapWarnings) continue;  // summarised below
-      LOG(WARNING) << file << ": " << where(i) << ": gap of " << gap.length() << " s from t = "
-                   << Num(gap.t_begin) << " s to t = " << Num(gap.t_end)
-                   << " s (longer than max_gap " << options.max_gap
-                   << " s): prediction only across it";
+      LogGap(file, where(i), gap, options.max_gap, data.gaps.size());
     }
   }
-  if (data.gaps.size() > kMaxGapWarnings) {
-    LOG(WARNING) << file << ": " << data.gaps.size() << " gaps longer than max_gap "
-                 << options.max_gap << " s in total (the first " << kMaxGapWarnings
-                 << " were listed)";
-  }
+  LogGapTotal(file, data.gaps.size(), options.max_gap);
   data.samples = std::move(samples);
   return data;
 }

@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <sstream>
 
 #include "io_util.h"
 #include "wheelins/core/error.h"
+#include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
 
 namespace wheelins {
@@ -93,72 +96,182 @@ ImuSeries ReadImuTextRaw(const std::string& path, RecordLocator* where) {
   return out;
 }
 
-ImuData ReadImu(const ImuSource& source) {
-  const std::string& path = source.path;
-  if (path.empty()) throw InputError(source.config_file, "key imu.path", "no IMU file given");
+// ---------------------------------------------------------------------------
+// ImuStream (imu_stream.h) and ReadImu on top of it
+// ---------------------------------------------------------------------------
+struct ImuStream::Raw {
+  std::unique_ptr<io_internal::Float64RecordReader> binary;
+  std::unique_ptr<io_internal::TextTableReader> text;
+};
+
+ImuStream::ImuStream(const ImuSource& source) : source_(source), raw_(std::make_unique<Raw>()) {
+  const std::string& path = source_.path;
+  if (path.empty()) throw InputError(source_.config_file, "key imu.path", "no IMU file given");
   const ImuFileFormat format =
-      ResolveImuFileFormat(ParseImuFileFormat(source.format, source.config_file), path);
-  RecordLocator where;
-  ImuSeries raw = format == ImuFileFormat::kWheelInsBinary ? ReadWheelInsImuBinaryRaw(path, &where)
-                                                           : ReadImuTextRaw(path, &where);
-  const NonFinitePolicy policy =
-      source.drop_non_finite ? NonFinitePolicy::kDrop : NonFinitePolicy::kError;
-  const std::size_t dropped = CheckFinite(path, policy, &raw, &where);
-  for (ImuSample& s : raw) s.t += source.time_offset;
-  std::vector<double> times(raw.size());
-  for (std::size_t i = 0; i < raw.size(); ++i) times[i] = raw[i].t;
-  CheckIncreasingTimes(path, times, where);
-
-  // Selection [start_time, end_time] (end_time < 0: to the end).
-  const auto first = std::lower_bound(times.begin(), times.end(), source.start_time);
-  const auto last = source.end_time < 0.0
-                        ? times.end()
-                        : std::upper_bound(times.begin(), times.end(), source.end_time);
-  if (first >= last) {
-    const std::string span = times.empty() ? std::string("no samples")
-                                           : "samples from t = " + std::to_string(times.front()) +
-                                                 " to " + std::to_string(times.back()) + " s";
-    throw InputError(path, "",
-                     "no IMU samples between start_time " + std::to_string(source.start_time) +
-                         " and end_time " + std::to_string(source.end_time) + " s (file has " +
-                         span + ", after time_offset " + std::to_string(source.time_offset) + ")");
+      ResolveImuFileFormat(ParseImuFileFormat(source_.format, source_.config_file), path);
+  if (format == ImuFileFormat::kWheelInsBinary) {
+    kind_ = "record";
+    raw_->binary = std::make_unique<io_internal::Float64RecordReader>(path, kWheelInsImuFields);
+  } else {
+    kind_ = "line";
+    raw_->text = std::make_unique<io_internal::TextTableReader>(
+        path, std::vector<std::size_t>{kWheelInsImuFields}, /*allow_header=*/true);
   }
-  const std::size_t i0 = static_cast<std::size_t>(first - times.begin());
-  const std::size_t i1 = static_cast<std::size_t>(last - times.begin());
-  ImuSeries selected(raw.begin() + i0, raw.begin() + i1);
-  RecordLocator sel_where;
-  sel_where.kind = where.kind;
-  sel_where.numbers.assign(where.numbers.begin() + i0, where.numbers.begin() + i1);
-
-  ImuCheckOptions options;
-  options.max_gap = source.max_gap;
-  options.non_finite = NonFinitePolicy::kError;  // already handled above
-  // The first kept sample's interval is known if a record precedes it (and
-  // is not itself a gap).
-  if (i0 > 0 && times[i0] - times[i0 - 1] <= source.max_gap) {
-    options.first_dt = times[i0] - times[i0 - 1];
+  // Increments: the limits of a rate over one nominal interval, with room
+  // for timing jitter; without a nominal rate they are not checked.
+  constexpr double kIncrementIntervalSlack = 2.0;
+  constexpr double kUnchecked = std::numeric_limits<double>::infinity();
+  if (source_.increments) {
+    const double interval = source_.rate > 0.0 ? kIncrementIntervalSlack / source_.rate : kUnchecked;
+    limits_.gyro *= interval;
+    limits_.accel *= interval;
   }
-  ImuData data = ValidateImu(path, std::move(selected), options, std::move(sel_where));
-  data.dropped_non_finite = dropped;
+}
 
-  const double nominal_dt = source.rate > 0.0 ? 1.0 / source.rate : 0.0;
-  if (source.increments) IncrementsToRates(&data, nominal_dt);
+ImuStream::~ImuStream() = default;
 
-  if (nominal_dt > 0.0 && data.samples.size() > 2) {
-    std::vector<double> dts;
-    dts.reserve(data.samples.size());
-    for (std::size_t i = 1; i < data.samples.size(); ++i) dts.push_back(data.samples[i].dt);
-    std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
-    const double median = dts[dts.size() / 2];
-    if (std::abs(median - nominal_dt) > kRateMismatch * nominal_dt) {
-      LOG(WARNING) << path << ": median sample interval " << median << " s does not match the "
-                   << "configured rate " << source.rate << " Hz (" << nominal_dt << " s)";
+std::string ImuStream::Where(std::size_t number) const {
+  return kind_ + " " + std::to_string(number);
+}
+
+bool ImuStream::NextRaw(ImuSample* s, std::size_t* number) {
+  const double* v = nullptr;
+  std::size_t count = 0;
+  const bool ok = raw_->binary ? raw_->binary->Next(number, &v)
+                               : raw_->text->Next(number, &v, &count);
+  if (ok) *s = SampleFromFields(v);
+  return ok;
+}
+
+bool ImuStream::Next(ImuSample* out, bool* after_gap) {
+  if (finished_) return false;
+  const bool drop = source_.drop_non_finite;
+  const double nominal_dt = source_.rate > 0.0 ? 1.0 / source_.rate : 0.0;
+  ImuSample s;
+  std::size_t number = 0;
+  while (NextRaw(&s, &number)) {
+    const std::string bad = InvalidImuValue(s, limits_);
+    if (!bad.empty()) {
+      if (!drop) {
+        throw InputError(source_.path, Where(number),
+                         bad + " (set the IMU option non_finite: drop to skip such records)");
+      }
+      if (dropped_ == 0) first_dropped_ = Where(number) + " (" + bad + ")";
+      ++dropped_;
+      continue;
     }
+    s.t += source_.time_offset;
+    if (have_prev_ && !(s.t > prev_t_)) {
+      throw TimeOrderError(source_.path, Where(number), s.t, Where(prev_number_), prev_t_);
+    }
+    if (!have_span_) first_t_ = s.t;
+    have_span_ = true;
+    last_t_ = s.t;
+    const bool had_prev = have_prev_;
+    const double before_t = prev_t_;
+    have_prev_ = true;
+    prev_t_ = s.t;
+    prev_number_ = number;
+    if (s.t < source_.start_time) continue;
+    if (source_.end_time >= 0.0 && s.t > source_.end_time) continue;  // checked to the end
+
+    bool gap = false;
+    const double selected_before_t = prev_selected_t_;
+    if (!have_selected_) {
+      // The first kept sample's interval is known if a record precedes it
+      // (and is not itself a gap).
+      s.dt = had_prev && s.t - before_t <= source_.max_gap ? s.t - before_t : 0.0;
+    } else {
+      s.dt = s.t - prev_selected_t_;
+      gap = s.dt > source_.max_gap;
+    }
+    have_selected_ = true;
+    prev_selected_t_ = s.t;
+    if (source_.increments) {
+      if (!(s.dt > 0.0)) {
+        if (!(nominal_dt > 0.0)) {
+          ++removed_increments_;  // no interval: cannot be a rate
+          continue;
+        }
+        s.dt = nominal_dt;
+      }
+      s.gyro /= s.dt;
+      s.accel /= s.dt;
+    }
+    if (gap) {
+      ImuGap g;
+      g.index = yielded_;
+      g.t_begin = selected_before_t;
+      g.t_end = s.t;
+      gaps_.push_back(g);
+      LogGap(source_.path, Where(number), g, source_.max_gap, gaps_.size());
+    }
+    if (yielded_ > 0 && rate_dts_.size() < kRateCheckIntervals) {
+      rate_dts_.push_back(s.dt);
+      if (rate_dts_.size() == kRateCheckIntervals) CheckRate(false);
+    }
+    ++yielded_;
+    *out = s;
+    if (after_gap) *after_gap = gap;
+    return true;
   }
-  LOG(INFO) << path << ": " << data.samples.size() << " IMU samples from t = "
-            << data.samples.front().t << " to " << data.samples.back().t << " s, "
-            << data.gaps.size() << " gap(s), " << data.dropped_non_finite
-            << " non-finite record(s) dropped";
+  Finish();
+  return false;
+}
+
+void ImuStream::CheckRate(bool final) {
+  if (rate_checked_) return;
+  rate_checked_ = true;
+  const double nominal_dt = source_.rate > 0.0 ? 1.0 / source_.rate : 0.0;
+  // As ReadImu did: more than 2 samples, median interval against 1 / rate.
+  if (!(nominal_dt > 0.0) || (final && yielded_ <= 2) || rate_dts_.empty()) return;
+  std::vector<double> dts = rate_dts_;
+  std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
+  const double median = dts[dts.size() / 2];
+  if (std::abs(median - nominal_dt) > kRateMismatch * nominal_dt) {
+    LOG(WARNING) << source_.path << ": median sample interval " << median
+                 << " s does not match the configured rate " << source_.rate << " Hz ("
+                 << nominal_dt << " s)";
+  }
+  rate_dts_.clear();
+  rate_dts_.shrink_to_fit();
+}
+
+void ImuStream::Finish() {
+  finished_ = true;
+  if (yielded_ == 0) {
+    const std::string span = !have_span_ ? std::string("no samples")
+                                         : "samples from t = " + std::to_string(first_t_) +
+                                               " to " + std::to_string(last_t_) + " s";
+    throw InputError(source_.path, "",
+                     "no IMU samples between start_time " + std::to_string(source_.start_time) +
+                         " and end_time " + std::to_string(source_.end_time) + " s (file has " +
+                         span + ", after time_offset " + std::to_string(source_.time_offset) + ")");
+  }
+  if (dropped_ > 0) {
+    LOG(WARNING) << source_.path << ": dropped " << dropped_
+                 << " record(s) with NaN, Inf or impossible values (non_finite: drop); first: "
+                 << first_dropped_;
+  }
+  LogGapTotal(source_.path, gaps_.size(), source_.max_gap);
+  if (removed_increments_ > 0) {
+    LOG(INFO) << source_.path << ": " << removed_increments_
+              << " increment sample(s) without a known interval removed (no nominal rate)";
+  }
+  CheckRate(true);
+  LOG(INFO) << source_.path << ": " << yielded_ << " IMU samples from t = " << first_t_
+            << " to " << last_t_ << " s, " << gaps_.size() << " gap(s), " << dropped_
+            << " non-finite or impossible record(s) dropped";
+}
+
+ImuData ReadImu(const ImuSource& source) {
+  ImuStream stream(source);
+  ImuData data;
+  data.file = source.path;
+  ImuSample s;
+  while (stream.Next(&s)) data.samples.push_back(s);
+  data.gaps = stream.gaps();
+  data.dropped_non_finite = stream.dropped();
   return data;
 }
 

@@ -26,13 +26,9 @@ constexpr double kQuatNormTolerance = 1e-3;
 constexpr int kTimeDecimals = 9;
 constexpr int kLengthDecimals = 6;  // m, m/s
 constexpr int kAngleDecimals = 9;   // deg, quaternion components
-// The fast fixed-point path is used while |x| * 10^decimals < 2^53, where
-// the scaled value is an exactly representable integer after rounding (the
-// result differs from printf only at exact rounding ties).
-constexpr double kFastLimit = 9007199254740992.0;  // 2^53
-constexpr int kMaxFastDecimals = 9;
-constexpr std::size_t kBufferBytes = 1 << 20;
-constexpr std::size_t kMaxRowBytes = 1024;
+// A row: at most kWheelInsTrajColumns fields of kMaxFixedChars, each with a
+// separator (the last one is the newline).
+constexpr std::size_t kMaxRowBytes = kWheelInsTrajColumns * (kMaxFixedChars + 1);
 
 const char* kTrajHeader =
     "# t x y z vx vy vz roll pitch yaw  (s; position m and velocity m/s in n (NED); Euler ZYX "
@@ -41,45 +37,6 @@ const char* kTumHeader = "# t x y z qx qy qz qw  (s; position m in n (NED); q_n_
 
 Vec3 At(const double* v, std::size_t i) { return Vec3(v[i], v[i + 1], v[i + 2]); }
 }  // namespace
-
-char* AppendFixed(char* out, double x, int decimals) {
-  if (!std::isfinite(x)) {
-    const char* s = std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
-    const std::size_t n = std::strlen(s);
-    std::memcpy(out, s, n);
-    return out + n;
-  }
-  static const std::uint64_t kPow10[kMaxFastDecimals + 1] = {
-      1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000, 1000000000};
-  if (decimals < 0 || decimals > kMaxFastDecimals ||
-      std::abs(x) * static_cast<double>(kPow10[decimals]) >= kFastLimit) {
-    return out + std::snprintf(out, 64, "%.*f", decimals < 0 ? 0 : decimals, x);
-  }
-  const std::uint64_t scale = kPow10[decimals];
-  // The product in long double (64-bit mantissa on x86) is exact for these
-  // magnitudes, so the rounding matches printf's.
-  const long double product = std::fabs(static_cast<long double>(x)) * scale;
-  const std::uint64_t scaled = static_cast<std::uint64_t>(std::llround(product));
-  std::uint64_t int_part = scaled / scale;
-  std::uint64_t frac = scaled % scale;
-  if (std::signbit(x)) *out++ = '-';  // as printf: "-0.000" for small negatives
-  char digits[24];
-  int n = 0;
-  do {
-    digits[n++] = static_cast<char>('0' + int_part % 10);
-    int_part /= 10;
-  } while (int_part > 0);
-  while (n > 0) *out++ = digits[--n];
-  if (decimals > 0) {
-    *out++ = '.';
-    for (int i = decimals - 1; i >= 0; --i) {
-      out[i] = static_cast<char>('0' + frac % 10);
-      frac /= 10;
-    }
-    out += decimals;
-  }
-  return out;
-}
 
 TrajectoryFormat ParseTrajectoryFormat(const std::string& word, const std::string& file) {
   if (word == "traj" || word == "wheelins") return TrajectoryFormat::kWheelInsTraj;
@@ -131,39 +88,17 @@ void WriteTrajectory(const std::string& path, const Trajectory& trajectory,
 }
 
 TrajectoryWriter::TrajectoryWriter(const std::string& path, TrajectoryFormat format, bool header)
-    : path_(path), format_(format), buffer_(kBufferBytes) {
-  file_ = io_internal::OpenForWrite(path, false);
-  if (header) {
-    const char* h = format == TrajectoryFormat::kTum ? kTumHeader : kTrajHeader;
-    const std::size_t n = std::strlen(h);
-    std::memcpy(buffer_.data(), h, n);
-    used_ = n;
-  }
+    : format_(format), file_(std::make_unique<BufferedOutputFile>(path)) {
+  if (header) file_->Append(format == TrajectoryFormat::kTum ? kTumHeader : kTrajHeader);
 }
 
-TrajectoryWriter::~TrajectoryWriter() {
-  try {
-    Close();
-  } catch (const std::exception& e) {
-    LOG(ERROR) << e.what();
-  }
-}
+TrajectoryWriter::~TrajectoryWriter() = default;  // BufferedOutputFile logs a close error
 
-void TrajectoryWriter::Flush() {
-  if (!file_ || used_ == 0) return;
-  const std::size_t written = std::fwrite(buffer_.data(), 1, used_, file_);
-  if (written != used_) {
-    std::fclose(file_);
-    file_ = nullptr;
-    throw InputError(path_, "", "write failed");
-  }
-  used_ = 0;
-}
+const std::string& TrajectoryWriter::path() const { return file_->path(); }
 
 void TrajectoryWriter::Write(const TrajectoryPoint& p) {
-  if (!file_) throw InputError(path_, "", "write after Close()");
-  if (used_ + kMaxRowBytes > buffer_.size()) Flush();
-  char* out = buffer_.data() + used_;
+  char* const begin = file_->Reserve(kMaxRowBytes);
+  char* out = begin;
   auto field = [&out](double x, int decimals) {
     out = AppendFixed(out, x, decimals);
     *out++ = ' ';
@@ -182,7 +117,7 @@ void TrajectoryWriter::Write(const TrajectoryPoint& p) {
     for (int i = 0; i < 3; ++i) field(rpy_deg[i], kAngleDecimals);
   }
   out[-1] = '\n';  // replaces the last separator
-  used_ = static_cast<std::size_t>(out - buffer_.data());
+  file_->Commit(out);
   ++rows_;
 }
 
@@ -195,12 +130,6 @@ void TrajectoryWriter::Write(const NavState& state) {
   Write(p);
 }
 
-void TrajectoryWriter::Close() {
-  if (!file_) return;
-  Flush();
-  const bool failed = std::fclose(file_) != 0;
-  file_ = nullptr;
-  if (failed) throw InputError(path_, "", "close failed (disk full?)");
-}
+void TrajectoryWriter::Close() { file_->Close(); }
 
 }  // namespace wheelins

@@ -124,7 +124,7 @@ void WriteTruth(const std::string& path, const TruthSeries& truth,
     text += kTruthPointPrefix + description.point + "\n";
   if (!description.has_heading) text += std::string(kTruthNoHeadingLine) + "\n";
   text += std::string(kTruthColumnLine) + "\n";
-  char buf[64];
+  char buf[kMaxFixedChars];
   for (const TruthRecord& r : truth) {
     double v[kTruthColumns];
     v[kTruthT] = r.t;

@@ -12,11 +12,15 @@
 //                    x3, b_a [mGal] x3, s_g [ppm] x3, s_a [ppm] x3 (the
 //                    original's wheelins_STD.txt columns; 0 for states
 //                    outside the layout)
-// Rows are formatted with AppendFixed (wheelins/core/io.h) into buffers.
+// Rows are formatted with AppendFixed into BufferedOutputFile buffers
+// (wheelins/core/output_file.h), every write checked.
 #pragma once
 
+#include <array>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "wheelins/core/io.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
@@ -24,7 +28,8 @@
 namespace wheelins {
 namespace ekf {
 
-// Writes fixed-point rows of doubles, buffered.
+// Writes fixed-point rows of doubles, buffered and checked (InputError
+// naming the file on a write error).
 class RowWriter {
  public:
   RowWriter(const std::string& path, const std::string& header);
@@ -36,27 +41,79 @@ class RowWriter {
   void Close();
 
  private:
-  void Flush();
-  std::string path_;
-  std::FILE* file_ = nullptr;
-  std::vector<char> buffer_;
-  std::size_t used_ = 0;
+  std::unique_ptr<BufferedOutputFile> file_;
+  // The previous row's values and their text (reused when they repeat).
+  std::vector<double> last_values_;
+  std::string last_tail_;
+  int last_decimals_ = -1;
 };
 
+// One output epoch of any estimator: the IMU state, its errors, the std of
+// every error-state entry (factors/error_state.h indices kPos..kSa, SI
+// units; 0 for states the estimator does not hold) and the vehicle point.
+struct OutputEpoch {
+  NavState nav;
+  ImuErrors errors;
+  std::array<double, factors::kFull> std{};
+  TrajectoryPoint vehicle;
+};
+
+// Speed beyond which an estimate is impossible for any vehicle a wheel IMU
+// rides on (720 km/h; the wheeled land-speed record, 341 m/s, aside).
+constexpr double kMaxPlausibleSpeed = 200.0;  // [m/s]
+
+// An epoch that cannot be a vehicle's state: what() names the time.
+class ImplausibleStateError : public std::runtime_error {
+ public:
+  ImplausibleStateError(double t, const std::string& what) : std::runtime_error(what), t_(t) {}
+  double t() const { return t_; }
+
+ private:
+  double t_;
+};
+
+// Throws ImplausibleStateError when any value of the epoch is NaN or Inf
+// (state, IMU errors, std, vehicle point) or the IMU speed |v_n| exceeds
+// kMaxPlausibleSpeed, naming the time. RunOutputs::Write calls it before
+// writing, so no run writes a non-finite or impossible row.
+void CheckPlausibleEpoch(const OutputEpoch& epoch);
+
+// The six files of a run. With `background` (the default) the rows are
+// formatted and written by a writer thread: Write() checks the epoch
+// (CheckPlausibleEpoch, in the caller's thread, so a bad state stops the run
+// at its time) and queues it; at most kMaxQueuedBatches batches of
+// kBatchEpochs epochs wait (bounded memory: the caller waits when the
+// writer lags). A write error of the writer thread (a full disk) is thrown,
+// naming the file, by the next Write() or by Close().
 class RunOutputs {
  public:
   // Creates `dir` if needed; throws InputError if a file cannot be written.
-  explicit RunOutputs(const std::string& dir);
-  void Write(const WheelInsFilter& filter);
+  explicit RunOutputs(const std::string& dir, bool background = true);
+  ~RunOutputs();
+  RunOutputs(const RunOutputs&) = delete;
+  RunOutputs& operator=(const RunOutputs&) = delete;
+  void Write(const WheelInsFilter& filter);  // the filter's current epoch
+  void Write(const OutputEpoch& epoch);
+  // Writes what is queued, stops the writer, closes the files; throws the
+  // first write error.
   void Close();
   const std::string& dir() const { return dir_; }
   std::size_t epochs() const { return epochs_; }
 
+  static constexpr std::size_t kBatchEpochs = 2048;
+  static constexpr std::size_t kMaxQueuedBatches = 4;
+
  private:
+  struct Writer;
+  void WriteRows(const OutputEpoch& epoch);
+  void Hand(bool final);
   std::string dir_;
   std::unique_ptr<TrajectoryWriter> traj_, traj_tum_, vehicle_, vehicle_tum_;
   std::unique_ptr<RowWriter> imuerror_, std_;
+  std::unique_ptr<Writer> writer_;  // background writer (null: synchronous)
+  std::vector<OutputEpoch> batch_;
   std::size_t epochs_ = 0;
+  bool closed_ = false;
 };
 
 }  // namespace ekf

@@ -43,6 +43,11 @@ struct AlignmentOptions {
   double smoothing = 0.2;             // [s] moving average of the sensor signal
   double min_overlap_fraction = 0.5;  // of the shorter signal
   double half_search = 2.0;           // [s] search range of the half fits about L
+  // A peak correlation below this means the two signals do not describe the
+  // same motion (corrupt rows, a wrong file): the importer refuses the
+  // offset (ImportWidImu throws InputError). Every real WID file peaks at
+  // 0.84 (CAR) to 0.9998 (hubs), docs/wid.md; corrupt ones at ~0.1.
+  double min_peak_correlation = 0.5;
 };
 
 struct AlignmentResult {

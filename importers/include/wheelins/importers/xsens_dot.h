@@ -21,6 +21,9 @@
 // (never an exception, never silently kept):
 //   malformed     wrong number of fields or a field that is not a number
 //   non_finite    NaN or inf in a time, accel or gyro field
+//   impossible    a gyro or accel value beyond any IMU's range
+//                 (kMaxPlausibleGyro, kMaxPlausibleAccel of
+//                 wheelins/core/imu_checks.h, after the unit conversion)
 //   bad_status    a non-zero Status (the DOT flags the row as corrupted even
 //                 when its numbers are finite)
 //   dummy_zero    all six accel and gyro values exactly zero (row 0 of every
@@ -50,7 +53,10 @@ struct DotDropCounts {
   int bad_status = 0;
   int dummy_zero = 0;
   int time_order = 0;
-  int Total() const { return malformed + non_finite + bad_status + dummy_zero + time_order; }
+  int impossible = 0;
+  int Total() const {
+    return malformed + non_finite + bad_status + dummy_zero + time_order + impossible;
+  }
 };
 
 // One dropped row, for the log and for tests.

@@ -2,8 +2,10 @@
 // binary and text IMU readers of io.h and the importers of other datasets.
 //
 // Rules (docs/formats.md, "Bad input"):
-//  - NaN or Inf in any field: InputError naming the file, the record or line,
-//    the field and the value (NonFinitePolicy::kError, the default), or, with
+//  - NaN or Inf in any field, or a physically impossible value (a gyro
+//    component beyond ImuLimits::gyro, an accelerometer component beyond
+//    ImuLimits::accel): InputError naming the file, the record or line, the
+//    field and the value (NonFinitePolicy::kError, the default), or, with
 //    NonFinitePolicy::kDrop, the record is dropped and the number of dropped
 //    records is logged (glog WARNING) and returned.
 //  - A timestamp that goes backwards or repeats (t_k <= t_{k-1}): InputError
@@ -24,12 +26,31 @@
 #include <string>
 #include <vector>
 
+#include "wheelins/core/error.h"
 #include "wheelins/core/types.h"
 
 namespace wheelins {
 
-// What to do with a record that holds NaN or Inf.
+// What to do with a record that holds NaN, Inf or an impossible value.
 enum class NonFinitePolicy { kError, kDrop };
+
+// Largest plausible |component| of an IMU sample (docs/formats.md, "Bad
+// input"). A value beyond cannot come from a working sensor, only from a
+// corrupt record:
+//  - gyro 1000 rad/s (57 300 deg/s): about 3x the widest MEMS gyro range
+//    (+-20 000 deg/s = 349 rad/s; ordinary ones, e.g. the Xsens DOT,
+//    2000 deg/s = 35 rad/s), and 300 m/s on a 0.3 m wheel, while a wheel IMU
+//    spins at up to ~40-100 rad/s;
+//  - accelerometer 1e4 m/s^2 (1020 g): about 2.5x the widest MEMS range
+//    (+-400 g = 3924 m/s^2; the DOT has 16 g), while the centripetal force of
+//    a wheel IMU 0.2 m off the hub at 100 rad/s is 2000 m/s^2.
+// A sensor saturates at its range, so a real recording never exceeds these.
+constexpr double kMaxPlausibleGyro = 1000.0;   // [rad/s]
+constexpr double kMaxPlausibleAccel = 1.0e4;   // [m/s^2]
+struct ImuLimits {
+  double gyro = kMaxPlausibleGyro;    // [rad/s] (or rad per sample for increments)
+  double accel = kMaxPlausibleAccel;  // [m/s^2] (or m/s per sample)
+};
 
 // A gap: the interval between samples[index - 1] and samples[index] is longer
 // than the configured limit.
@@ -44,7 +65,8 @@ struct ImuGap {
 struct ImuData {
   ImuSeries samples;
   std::vector<ImuGap> gaps;           // in increasing order of index
-  std::size_t dropped_non_finite = 0;  // records dropped (NonFinitePolicy::kDrop)
+  std::size_t dropped_non_finite = 0;  // records dropped (NonFinitePolicy::kDrop):
+                                       // NaN, Inf or impossible values
   std::string file;                    // where the data came from
 
   // True if samples[i] is the first sample after a gap (predict only across
@@ -63,14 +85,34 @@ struct RecordLocator {
 struct ImuCheckOptions {
   double max_gap = 0.1;  // [s] an interval longer than this is a gap
   NonFinitePolicy non_finite = NonFinitePolicy::kError;
+  ImuLimits limits;      // impossible values, handled as non_finite says
   double first_dt = 0.0;  // dt of the first sample [s]
 };
 
-// Removes (kDrop) or rejects (kError) non-finite records of `samples`,
-// keeping `where` in step with the removed records. Returns the number
-// dropped. Throws InputError naming file, record, field and value.
+// What is wrong with the first bad field of one record ("non-finite value:
+// gyro y = nan", "impossible value: accel x = 1e+50 (...)"), or empty when
+// it is valid.
+std::string InvalidImuValue(const ImuSample& sample, const ImuLimits& limits = ImuLimits());
+
+// Removes (kDrop) or rejects (kError) the records of `samples` that hold a
+// non-finite value or a value beyond `limits`, keeping `where` in step with
+// the removed records. Returns the number dropped. Throws InputError naming
+// file, record, field and value.
 std::size_t CheckFinite(const std::string& file, NonFinitePolicy policy,
-                        ImuSeries* samples, RecordLocator* where);
+                        ImuSeries* samples, RecordLocator* where,
+                        const ImuLimits& limits = ImuLimits());
+
+// The InputError of a timestamp t at `where` that does not increase
+// strictly after t_prev at `where_prev` (names both records and times).
+InputError TimeOrderError(const std::string& file, const std::string& where, double t,
+                          const std::string& where_prev, double t_prev);
+
+// Logs (glog WARNING) the gap that ends at record `where`, unless
+// `gaps_so_far` (this one included) exceeds the per-file limit of listed
+// gaps; LogGapTotal logs the total when it does.
+void LogGap(const std::string& file, const std::string& where, const ImuGap& gap,
+            double max_gap, std::size_t gaps_so_far);
+void LogGapTotal(const std::string& file, std::size_t gaps, double max_gap);
 
 // Throws InputError if a timestamp does not increase strictly (names both
 // records and times). `times[i]` belongs to record where(i).

@@ -26,6 +26,7 @@
 #include "wheelins/core/config.h"
 #include "wheelins/core/geodesy.h"
 #include "wheelins/core/imu_checks.h"
+#include "wheelins/core/output_file.h"
 #include "wheelins/core/types.h"
 
 namespace wheelins {
@@ -137,10 +138,11 @@ Trajectory ReadTrajectory(const std::string& path, TrajectoryFormat format);
 void WriteTrajectory(const std::string& path, const Trajectory& trajectory,
                      TrajectoryFormat format);
 
-// Streaming writer for estimators (epoch by epoch). Formats each row with a
-// fixed-point formatter into a large buffer (no iostreams): t with 9
-// decimals, position/velocity with 6, angles [deg] and quaternions with 9.
-// Rows are flushed when the buffer fills and on Close() / destruction.
+// Streaming writer for estimators (epoch by epoch). Formats each row with
+// AppendFixed (output_file.h) into a BufferedOutputFile (no iostreams): t
+// with 9 decimals, position/velocity with 6, angles [deg] and quaternions
+// with 9. Rows are flushed when the buffer fills and on Close() /
+// destruction; every write is checked (InputError naming the file).
 class TrajectoryWriter {
  public:
   // Opens (truncates) `path`; throws InputError if it cannot. `header` adds a
@@ -154,23 +156,12 @@ class TrajectoryWriter {
   void Write(const NavState& state);  // the IMU (frame b) in n
   void Close();                       // flush and close; throws on write error
   std::size_t rows() const { return rows_; }
-  const std::string& path() const { return path_; }
+  const std::string& path() const;
 
  private:
-  void Flush();
-  std::string path_;
   TrajectoryFormat format_;
-  std::FILE* file_ = nullptr;
-  std::vector<char> buffer_;
-  std::size_t used_ = 0;
+  std::unique_ptr<BufferedOutputFile> file_;
   std::size_t rows_ = 0;
 };
-
-// Appends x with `decimals` digits after the point, as "%.<decimals>f" does
-// (a fixed-point fast path while |x| 10^decimals < 2^53, which may differ
-// from printf by one unit in the last digit at exact rounding ties; printf
-// beyond), returns the new end. Non-finite values print as
-// "nan", "inf", "-inf". `out` must have room for 64 characters.
-char* AppendFixed(char* out, double x, int decimals);
 
 }  // namespace wheelins
