@@ -190,7 +190,7 @@ void Marginalizer::SetFirstEstimate(const double* block, const Eigen::VectorXd& 
 }
 
 void Marginalizer::AddFromProblem(const ceres::Problem& problem, const std::vector<double*>& leaving,
-                                  const std::map<const ceres::CostFunction*, std::string>* labels) {
+                                  const Labeler& labels) {
   std::map<ceres::ResidualBlockId, bool> seen;
   for (double* block : leaving) {
     Marginalize(block);
@@ -203,11 +203,7 @@ void Marginalizer::AddFromProblem(const ceres::Problem& problem, const std::vect
       std::vector<double*> blocks;
       problem.GetParameterBlocksForResidualBlock(id, &blocks);
       const ceres::CostFunction* cost = problem.GetCostFunctionForResidualBlock(id);
-      std::string label = "residual block";
-      if (labels != nullptr) {
-        const auto it = labels->find(cost);
-        if (it != labels->end()) label = it->second;
-      }
+      const std::string label = labels ? labels(cost) : std::string("residual block");
       AddResidualBlock(cost, problem.GetLossFunctionForResidualBlock(id), blocks, label);
       for (double* b : blocks) {
         SetManifold(b, problem.GetManifold(b));
@@ -218,10 +214,20 @@ void Marginalizer::AddFromProblem(const ceres::Problem& problem, const std::vect
 }
 
 MarginalPrior Marginalizer::Compute(const MarginalizationOptions& options) const {
+  return Reduce(options, true);
+}
+
+MarginalPrior Marginalizer::Linearize(const MarginalizationOptions& options) const {
+  return Reduce(options, false);
+}
+
+MarginalPrior Marginalizer::Reduce(const MarginalizationOptions& options, bool need_leaving) const {
   if (residuals_.empty()) {
     throw MarginalizationError("marginalization: no residual block touches the leaving blocks");
   }
-  if (leaving_.empty()) throw MarginalizationError("marginalization: no block to marginalise");
+  if (need_leaving && leaving_.empty()) {
+    throw MarginalizationError("marginalization: no block to marginalise");
+  }
   if (!(options.eigenvalue_floor >= 0.0 && options.eigenvalue_floor < 1.0)) {
     throw MarginalizationError("marginalization: eigenvalue_floor must be in [0, 1)");
   }
@@ -393,16 +399,20 @@ MarginalPrior Marginalizer::Compute(const MarginalizationOptions& options) const
 
   MarginalPrior prior;
   // Schur complement with the scaled pseudo-inverse of H_mm.
-  const ScaledEigen em = DecomposeScaled(H.topLeftCorner(m, m), options.eigenvalue_floor);
-  prior.dropped_leaving = em.dropped;
-  // H_mm^+ = D V L^-1 V^T D, applied as W = L^-1/2 V^T D.
-  const Eigen::MatrixXd W =
-      em.lambda.cwiseSqrt().cwiseInverse().asDiagonal() * em.V.transpose() * em.d.asDiagonal();
-  const Eigen::MatrixXd WHmk = W * H.topRightCorner(m, k);
-  const Eigen::VectorXd Wgm = W * g.head(m);
-  Eigen::MatrixXd Hs = H.bottomRightCorner(k, k) - WHmk.transpose() * WHmk;
-  Hs = 0.5 * (Hs + Hs.transpose());
-  const Eigen::VectorXd gs = g.tail(k) - WHmk.transpose() * Wgm;
+  Eigen::MatrixXd Hs = H.bottomRightCorner(k, k);
+  Eigen::VectorXd gs = g.tail(k);
+  if (m > 0) {
+    const ScaledEigen em = DecomposeScaled(H.topLeftCorner(m, m), options.eigenvalue_floor);
+    prior.dropped_leaving = em.dropped;
+    // H_mm^+ = D V L^-1 V^T D, applied as W = L^-1/2 V^T D.
+    const Eigen::MatrixXd W =
+        em.lambda.cwiseSqrt().cwiseInverse().asDiagonal() * em.V.transpose() * em.d.asDiagonal();
+    const Eigen::MatrixXd WHmk = W * H.topRightCorner(m, k);
+    const Eigen::VectorXd Wgm = W * g.head(m);
+    Hs -= WHmk.transpose() * WHmk;
+    Hs = 0.5 * (Hs + Hs.transpose());
+    gs -= WHmk.transpose() * Wgm;
+  }
   if (k == 0) return prior;
   if (!Hs.allFinite() || !gs.allFinite()) {
     throw MarginalizationError("marginalization: the Schur complement is not finite");

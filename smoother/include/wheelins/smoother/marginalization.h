@@ -74,6 +74,7 @@
 #include <ceres/manifold.h>
 
 #include <Eigen/Core>
+#include <functional>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -172,14 +173,20 @@ class Marginalizer {
 
   // Adds every residual block of `problem` that touches a block in
   // `leaving`, with the problem's manifolds and constant blocks, and marks
-  // `leaving` as marginalised. `labels` (may be null) names residual blocks.
+  // `leaving` as marginalised. `labels` (may be empty) names residual blocks.
+  using Labeler = std::function<std::string(const ceres::CostFunction*)>;
   void AddFromProblem(const ceres::Problem& problem, const std::vector<double*>& leaving,
-                      const std::map<const ceres::CostFunction*, std::string>* labels = nullptr);
+                      const Labeler& labels = nullptr);
 
   // Linearises at the blocks' current values and returns the prior on the
   // kept blocks (order: first appearance in the residual blocks). Throws
   // MarginalizationError (header).
   MarginalPrior Compute(const MarginalizationOptions& options = MarginalizationOptions()) const;
+  // The whole linearised system in the same square-root form, nothing
+  // marginalised (a marginal information: the sliding window's covariance
+  // of its newest node). Throws as Compute, except that no block needs to
+  // leave.
+  MarginalPrior Linearize(const MarginalizationOptions& options = MarginalizationOptions()) const;
 
   std::size_t num_residual_blocks() const { return residuals_.size(); }
 
@@ -190,6 +197,7 @@ class Marginalizer {
     std::vector<double*> blocks;
     std::string label;
   };
+  MarginalPrior Reduce(const MarginalizationOptions& options, bool need_leaving) const;
   std::vector<Residual> residuals_;
   std::map<const double*, const ceres::Manifold*> manifolds_;
   std::map<const double*, bool> constant_;

@@ -1,0 +1,221 @@
+// The sliding-window smoother (docs/smoother.md, "Sliding-window smoother";
+// `wheelins_run --estimator smoother`).
+//
+// Streaming, causal: the EKF runs as the front end over the same samples
+// (as the batch smoother's, batch_smoother.h), and at every EKF update epoch
+// a node joins the window, with the same factors as the batch: the IMU
+// factor (preintegration.h, imu_factor.h; weighted across an IMU gap as the
+// batch does) and the Gauss-Markov factors (imu_error_factor.h) to the
+// previous node, and the EKF's measurement models of that epoch
+// (factors::ModelCost of ShiftedModel, node_factors.h). The first node gets
+// the EKF's initialisation as its prior (NodePrior). A new node's initial
+// guess is the EKF's state at its epoch.
+//
+// Window: the nodes of the last WindowOptions::window seconds (at least the
+// newest one). Ceres solves it every `solve_every` new nodes (and at the
+// end); then every node older than newest - window leaves, oldest first:
+//   marginalization on: it is marginalised into a prior on the nodes it
+//     is linked to (marginalization.h; the previous prior is part of what
+//     is marginalised, so the prior always carries all the past);
+//   marginalization off: it is dropped, and the oldest kept node is held
+//     constant at its current estimate (the window's gauge: without it
+//     position and heading float freely). Documented, not recommended.
+//
+// Outputs (sinks, all at the IMU rate, ekf::OutputEpoch):
+//   causal:   each epoch as the window estimated it when the epoch was
+//             newest: the newest node just after its solve, then the
+//             mechanization from that node (with its IMU errors) for the
+//             samples until the next node. Comparable with the EKF (same
+//             information). std: the newest node's marginal std (the
+//             window's marginal covariance, WindowOptions::covariance),
+//             held until the next node.
+//   smoothed: each node's state as it left the window (its last estimate,
+//             with all the data of the window after it), and the
+//             mechanization from it until the next node; std as its causal
+//             one.
+//
+// Failures: a solve that Ceres reports as failed, a non-finite node, a
+// factor that is not finite after the solve, or a marginalization that
+// fails (MarginalizationError) is logged (glog WARNING) with the time, the
+// factor and the cause, counted in WindowStats::failures, and the window
+// restarts: every node is dropped, and the newest node starts a new window
+// with the EKF front end's state and covariance at that epoch as its prior
+// (the front end never depends on the window, so that state is always
+// good). The run goes on. An IMU gap longer than the window leaves a
+// window of the one node after it, with the prior marginalised across the
+// gap-weighted IMU factor.
+//
+// Memory: the window holds its nodes, their factors and the raw samples of
+// their intervals only (bounded by the window length); the per-solve
+// timings kept for the statistics are 2 doubles per solve.
+//
+// Frames, signs, units: wheelins/core/conventions.h.
+#pragma once
+
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "wheelins/core/config.h"
+#include "wheelins/core/imu_checks.h"
+#include "wheelins/core/mechanization.h"
+#include "wheelins/ekf/ekf_options.h"
+#include "wheelins/ekf/outputs.h"
+#include "wheelins/ekf/wheel_ins_filter.h"
+#include "wheelins/smoother/batch_smoother.h"
+#include "wheelins/smoother/marginalization.h"
+#include "wheelins/smoother/preintegration.h"
+#include "wheelins/smoother/smoother_options.h"
+
+namespace ceres {
+class Problem;
+class CostFunction;
+class EigenQuaternionManifold;
+}  // namespace ceres
+
+namespace wheelins {
+namespace smoother {
+
+// The sliding-window keys of the `smoother:` section (docs/config.md).
+struct WindowOptions {
+  double window = 5.0;        // [s] nodes of the last `window` seconds
+  int solve_every = 1;        // solve at every k-th new node
+  bool marginalization = true;
+  // First-estimate Jacobians in the marginalization (marginalization.h).
+  bool first_estimates = false;
+  // The newest node's marginal covariance (std.txt and the NEES); false
+  // writes zeros and is faster.
+  bool covariance = true;
+};
+
+// Reads the window keys of the `smoother` section (the batch keys are read
+// by ReadSmootherOptions from the same section).
+WindowOptions ReadWindowOptions(const ConfigReader& section);
+
+// Error-state covariance of a node (factors/error_state.h order, SI; phi =
+// 2 x the quaternion tangent; zero rows/cols for constant blocks).
+using NodeCovariance = Eigen::Matrix<double, factors::kFull, factors::kFull>;
+
+struct WindowStats {
+  std::size_t nodes = 0;
+  std::size_t solves = 0;
+  std::size_t iterations = 0;
+  std::size_t no_convergence = 0;  // solves ended at max_iterations (used)
+  std::size_t marginalizations = 0;
+  std::size_t dropped_nodes = 0;   // left without marginalization
+  std::size_t restarts = 0;
+  std::size_t gaps = 0;
+  std::vector<std::string> failures;  // one line each (time, factor, cause)
+  std::vector<double> solve_seconds;  // per solve (Ceres time)
+  std::vector<double> marginalization_seconds;  // per leaving node
+  std::vector<double> covariance_seconds;       // per newest-node covariance
+  std::size_t max_window_nodes = 0;
+};
+
+class SlidingWindowSmoother {
+ public:
+  using EpochSink = std::function<void(const ekf::OutputEpoch&)>;
+  // After each node's solve: the newest node and its marginal covariance
+  // (zero when WindowOptions::covariance is false).
+  using NodeSink = std::function<void(const Node&, const NodeCovariance&)>;
+
+  SlidingWindowSmoother(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+                        const SmootherOptions& options, const WindowOptions& window);
+  ~SlidingWindowSmoother();
+
+  void SetCausalSink(EpochSink sink) { causal_sink_ = std::move(sink); }
+  void SetSmoothedSink(EpochSink sink) { smoothed_sink_ = std::move(sink); }
+  void SetNodeSink(NodeSink sink) { node_sink_ = std::move(sink); }
+  // ODO/INS mode.
+  void SetOdometer(const OdoSeries& odo);
+
+  // One raw sample, in time order.
+  void AddImu(const ImuSample& raw, bool after_gap = false);
+  // Final solve; every node left leaves (smoothed sink). Throws InputError
+  // if the data ended before the front end could initialise.
+  void Finish();
+
+  const WindowStats& stats() const { return stats_; }
+  const ekf::FilterStats& ekf_stats() const;
+  ekf::Mode mode() const { return ekf_options_.mode; }
+  const RunConfig& run() const { return run_; }
+
+ private:
+  struct WNode;
+  void OnEpoch(const ekf::WheelInsFilter& f);
+  void Consume(const ImuSample& raw, bool after_gap);
+  void EmitCausal(const ImuSample& raw, bool after_gap);
+  void StartWindow(const ekf::WheelInsFilter& f);
+  void AddMeasurements(WNode* n);
+  void AddNode(const ekf::WheelInsFilter& f);
+  bool Solve(std::string* failure);
+  void LeaveOldNodes();
+  void Leave(bool marginalize);
+  void Restart(const ekf::WheelInsFilter& f, const std::string& failure);
+  NodeCovariance NewestCovariance();
+  void EmitSmoothed(const WNode& n);
+  void SeedMechanization(const WNode& n, Mechanization* mech) const;
+  std::string FindBadFactor() const;
+  void AddNodeBlocks(WNode* n);
+  std::vector<double*> Blocks(WNode* n) const;
+
+  RunConfig run_;
+  ekf::EkfOptions ekf_options_;
+  SmootherOptions options_;
+  WindowOptions window_;
+  factors::ErrorStateLayout layout_;
+  std::unique_ptr<ekf::WheelInsFilter> filter_;
+  std::unique_ptr<ceres::EigenQuaternionManifold> quaternion_manifold_;
+  std::unique_ptr<ceres::Problem> problem_;
+  std::deque<std::unique_ptr<WNode>> nodes_;
+  std::unordered_map<const ceres::CostFunction*, std::string> labels_;
+  std::vector<ekf::UpdateRecord> pending_;
+  // The interval after the newest node: its preintegration (made at the
+  // first sample after the node) and raw samples.
+  std::shared_ptr<Preintegration> preint_;
+  std::vector<ImuSample> interval_samples_;
+  std::vector<bool> interval_after_gap_;
+  bool started_ = false;
+  double interval_gap_ = 0.0;
+  ImuHistory history_;  // the last two raw samples (cut at gaps)
+  std::deque<std::pair<ImuSample, bool>> buffer_;  // raw samples not yet at an epoch
+  int since_solve_ = 0;
+  // The current prior (marginalization on).
+  const ceres::CostFunction* prior_cost_ = nullptr;
+  std::unordered_map<const double*, Eigen::VectorXd> prior_x0_;
+  // Causal propagation between nodes.
+  std::unique_ptr<Mechanization> causal_mech_;
+  NavState causal_nav_;
+  ImuErrors causal_errors_;
+  std::array<double, factors::kFull> causal_std_{};
+  bool have_causal_ = false;
+  EpochSink causal_sink_, smoothed_sink_;
+  NodeSink node_sink_;
+  WindowStats stats_;
+};
+
+// wheelins_run --estimator smoother: reads the config (sections `ekf` and
+// `smoother`), runs the window over the data, writes the causal outputs
+// (ekf/outputs.h files) and traj_smoothed.txt / vehicle_smoothed.txt into
+// `out_dir`, and returns the summary and both vehicle trajectories.
+struct WindowRunResult {
+  std::string summary;
+  Trajectory vehicle;           // causal
+  Trajectory vehicle_smoothed;  // as the nodes left the window
+  std::string label;            // "smoother wheel_imu"
+  ekf::Mode mode = ekf::Mode::kWheelImu;
+};
+WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
+                          const std::string& out_dir);
+
+// Mean, 99th percentile and maximum of a list of timings (0s when empty).
+struct TimingSummary {
+  double mean = 0.0, p99 = 0.0, max = 0.0;
+};
+TimingSummary SummarizeTimings(std::vector<double> seconds);
+
+}  // namespace smoother
+}  // namespace wheelins

@@ -1,0 +1,717 @@
+// The sliding-window smoother; the design is in sliding_window.h.
+#include "wheelins/smoother/sliding_window.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <unordered_set>
+#include <variant>
+
+#include "wheelins/core/error.h"
+#include "wheelins/core/io.h"
+#include "wheelins/core/mechanization.h"
+#include "wheelins/smoother/graph_factors.h"
+#include "wheelins/smoother/node_factors.h"
+#include "wheelins/smoother/preintegration.h"
+
+namespace wheelins {
+namespace smoother {
+namespace {
+
+constexpr double kMaxWindow = 1e9;      // [s] ("as long as the data")
+constexpr int kMaxSolveEvery = 100000;
+constexpr double kWindowTimeTolerance = 1e-9;  // [s]
+// As the batch smoother (batch_smoother.cc): a configured std of 0 would give
+// an infinite prior information.
+constexpr double kPriorVarianceFloor = 1e-18;
+constexpr double kPhiPerQuatTangent = 2.0;  // ceres::EigenQuaternionManifold tangent = phi / 2
+constexpr int kBlock = 3;  // a 3-vector block
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+WindowOptions ReadWindowOptions(const ConfigReader& s) {
+  WindowOptions o;
+  o.window = s.Number("window", o.window, 0.0, kMaxWindow);
+  o.solve_every = s.Integer("solve_every", o.solve_every, 1, kMaxSolveEvery);
+  o.marginalization = s.Bool("marginalization", o.marginalization);
+  o.first_estimates = s.Bool("first_estimates", o.first_estimates);
+  o.covariance = s.Bool("window_covariance", o.covariance);
+  return o;
+}
+
+TimingSummary SummarizeTimings(std::vector<double> v) {
+  TimingSummary t;
+  if (v.empty()) return t;
+  std::sort(v.begin(), v.end());
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  t.mean = sum / static_cast<double>(v.size());
+  const std::size_t i99 = std::min(v.size() - 1, static_cast<std::size_t>(0.99 * v.size()));
+  t.p99 = v[i99];
+  t.max = v.back();
+  return t;
+}
+
+struct SlidingWindowSmoother::WNode {
+  Node node;
+  ImuHistory seed;                 // raw samples at and before the node (coning memory)
+  std::vector<ImuSample> samples;  // raw samples (t_node, t_next] (to the end if last)
+  std::vector<bool> after_gap;     // per sample
+  bool closed = false;             // samples end at the next node's sample
+  std::vector<ekf::UpdateRecord> records;  // this epoch's measurements
+  std::vector<const ceres::CostFunction*> costs;  // labelled costs removed with this node
+  bool held_constant = false;
+};
+
+SlidingWindowSmoother::SlidingWindowSmoother(const RunConfig& run,
+                                             const ekf::EkfOptions& ekf_options,
+                                             const SmootherOptions& options,
+                                             const WindowOptions& window)
+    : run_(run),
+      ekf_options_(ekf_options),
+      options_(options),
+      window_(window),
+      layout_(factors::ErrorStateLayout::FromDim(ekf_options.state_dim)) {
+  ekf_options_.mode = ekf::ResolveMode(ekf_options, run);
+  ekf_options_.mode_auto = false;
+  ekf::EkfOptions front = ekf_options_;
+  front.output_interval = 0.0;  // an epoch callback after every sample
+  filter_ = std::make_unique<ekf::WheelInsFilter>(run_, front);
+  filter_->SetUpdateCallback([this](const ekf::UpdateRecord& r) { pending_.push_back(r); });
+  filter_->SetEpochCallback([this](const ekf::WheelInsFilter& f) { OnEpoch(f); });
+  quaternion_manifold_ = std::make_unique<ceres::EigenQuaternionManifold>();
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.enable_fast_removal = true;
+  problem_ = std::make_unique<ceres::Problem>(po);
+}
+
+SlidingWindowSmoother::~SlidingWindowSmoother() = default;
+
+void SlidingWindowSmoother::SetOdometer(const OdoSeries& odo) { filter_->SetOdometer(odo); }
+
+const ekf::FilterStats& SlidingWindowSmoother::ekf_stats() const { return filter_->stats(); }
+
+std::vector<double*> SlidingWindowSmoother::Blocks(WNode* n) const {
+  Node& x = n->node;
+  return {x.p_n, x.q_n_b, x.v_n, x.bg, x.ba, x.sg, x.sa};
+}
+
+void SlidingWindowSmoother::AddNodeBlocks(WNode* n) {
+  smoother::AddNodeBlocks(problem_.get(), &n->node, layout_, quaternion_manifold_.get());
+}
+
+void SlidingWindowSmoother::AddImu(const ImuSample& raw_in, bool after_gap) {
+  ImuSample raw = raw_in;
+  raw.gyro += ekf_options_.raw_gyro_offset;
+  // Buffered until the front end's epoch of its time (the front end may
+  // call back several epochs in one AddImu: its static period is replayed).
+  buffer_.push_back({raw, after_gap});
+  filter_->AddImu(raw_in, after_gap);
+}
+
+void SlidingWindowSmoother::Consume(const ImuSample& raw, bool after_gap) {
+  if (!nodes_.empty()) {
+    if (!preint_) {
+      PreintegrationParams params;
+      params.mechanization = run_.mechanization;
+      params.noise = run_.imu_noise;
+      params.estimate_scale = layout_.has_scale;
+      const WNode& newest = *nodes_.back();
+      // The coning history of the node, cut when the interval starts with a gap.
+      preint_ = std::make_shared<Preintegration>(params, newest.node.t, newest.node.Errors(),
+                                                 after_gap ? ImuHistory() : history_);
+      interval_gap_ = 0.0;
+    }
+    preint_->Add(raw);
+    if (after_gap) interval_gap_ += raw.dt;
+    interval_samples_.push_back(raw);
+    interval_after_gap_.push_back(after_gap);
+  }
+  if (after_gap) history_ = ImuHistory();
+  history_.Push(raw);
+}
+
+void SlidingWindowSmoother::EmitCausal(const ImuSample& raw, bool after_gap) {
+  if (!have_causal_ || !causal_sink_) return;
+  if (after_gap) causal_mech_->Reset();
+  const ImuSample corrected = causal_errors_.Correct(raw);
+  causal_mech_->Propagate(corrected, &causal_nav_);
+  ekf::OutputEpoch e;
+  e.nav = causal_nav_;
+  e.errors = causal_errors_;
+  e.std = causal_std_;
+  e.vehicle = ekf::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, ekf_options_.mode);
+  causal_sink_(e);
+}
+
+void SlidingWindowSmoother::OnEpoch(const ekf::WheelInsFilter& f) {
+  const double t = f.ekf().nav().t;
+  const bool node_epoch = !started_ || !pending_.empty();
+  // Every buffered sample up to this epoch joins the interval after the
+  // newest node; all but a node's own sample are causal epochs.
+  while (!buffer_.empty() && buffer_.front().first.t <= t + kWindowTimeTolerance) {
+    const auto [raw, after_gap] = buffer_.front();
+    buffer_.pop_front();
+    Consume(raw, after_gap);
+    if (!(node_epoch && std::abs(raw.t - t) <= kWindowTimeTolerance)) EmitCausal(raw, after_gap);
+  }
+  if (!node_epoch) return;
+  if (!started_) {
+    started_ = true;
+    StartWindow(f);
+  } else {
+    AddNode(f);
+  }
+  // The newest node's causal epoch, and the propagation from it.
+  WNode& n = *nodes_.back();
+  NodeCovariance P = NodeCovariance::Zero();
+  if (window_.covariance) {
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      P = NewestCovariance();
+    } catch (const MarginalizationError& e) {
+      LOG(WARNING) << "sliding window: " << GraphTimeString(n.node.t)
+                   << ": marginal covariance not available: " << e.what();
+    }
+    stats_.covariance_seconds.push_back(Seconds(t0));
+  }
+  for (int k = 0; k < factors::kFull; ++k) {
+    n.node.std[static_cast<std::size_t>(k)] = std::sqrt(std::max(0.0, P(k, k)));
+  }
+  if (node_sink_) node_sink_(n.node, P);
+  causal_nav_ = n.node.Nav();
+  causal_errors_ = n.node.Errors();
+  causal_std_ = n.node.std;
+  causal_mech_ = std::make_unique<Mechanization>(run_.mechanization);
+  SeedMechanization(n, causal_mech_.get());
+  have_causal_ = true;
+  if (causal_sink_ && history_.size > 0) {
+    const ImuSample corrected = causal_errors_.Correct(history_.prev);
+    ekf::OutputEpoch e;
+    e.nav = causal_nav_;
+    e.errors = causal_errors_;
+    e.std = causal_std_;
+    e.vehicle = ekf::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, ekf_options_.mode);
+    causal_sink_(e);
+  }
+}
+
+void SlidingWindowSmoother::SeedMechanization(const WNode& n, Mechanization* mech) const {
+  // The coning memory from the node's sample and the one before (a scratch
+  // propagation, discarded), as the batch smoother's Epochs().
+  const ImuErrors errors = n.node.Errors();
+  NavState scratch = n.node.Nav();
+  const auto push = [&](const ImuSample& s) {
+    scratch.t = s.t - s.dt;
+    mech->Propagate(errors.Correct(s), &scratch);
+  };
+  if (n.seed.size >= 2) push(n.seed.prev2);
+  if (n.seed.size >= 1) push(n.seed.prev);
+}
+
+void SlidingWindowSmoother::StartWindow(const ekf::WheelInsFilter& f) {
+  auto owned = std::make_unique<WNode>();
+  WNode* n = owned.get();
+  const ekf::ErrorStateEkf& e = f.ekf();
+  n->node.Set(e.nav(), e.errors());
+  n->seed = history_;
+  n->records = std::move(pending_);
+  pending_.clear();
+  AddNodeBlocks(n);
+  Eigen::Matrix<double, factors::kFull, factors::kFull> P0 = 0.5 * (e.P() + e.P().transpose());
+  for (int k = 0; k < layout_.dim; ++k) P0(k, k) = std::max(P0(k, k), kPriorVarianceFloor);
+  NodePrior::SqrtInfo S;
+  if (!NodePrior::SqrtInformationFromCovariance(P0, layout_.dim, &S)) {
+    throw InputError(run_.config_path, GraphTimeString(n->node.t),
+                     "sliding window: the EKF's covariance is not positive definite (window "
+                     "prior)");
+  }
+  Node& x = n->node;
+  ceres::CostFunction* prior = NodePrior::Create(e.nav(), e.errors(), S);
+  problem_->AddResidualBlock(prior, nullptr, x.p_n, x.q_n_b, x.v_n, x.bg, x.ba, x.sg, x.sa);
+  labels_[prior] = "window prior (EKF state and covariance) at " + GraphTimeString(x.t);
+  n->costs.push_back(prior);
+  prior_cost_ = nullptr;
+  prior_x0_.clear();
+  AddMeasurements(n);
+  nodes_.push_back(std::move(owned));
+  ++stats_.nodes;
+  preint_.reset();
+  interval_samples_.clear();
+  interval_after_gap_.clear();
+  since_solve_ = 0;
+}
+
+void SlidingWindowSmoother::AddMeasurements(WNode* n) {
+  Node& x = n->node;
+  for (const ekf::UpdateRecord& r : n->records) {
+    if (!r.accepted && !options_.use_rejected_updates) continue;
+    ceres::CostFunction* cost = NewMeasurementCost(r, run_);
+    problem_->AddResidualBlock(cost, NewMeasurementLoss(options_), x.p_n, x.q_n_b, x.v_n, x.bg, x.sg);
+    labels_[cost] = UpdateModelName(r.model) + " factor at " + GraphTimeString(x.t);
+    n->costs.push_back(cost);
+  }
+}
+
+void SlidingWindowSmoother::AddNode(const ekf::WheelInsFilter& f) {
+  WNode& a = *nodes_.back();
+  if (!preint_ || preint_->num_samples() == 0) {
+    throw InputError(run_.config_path, GraphTimeString(a.node.t),
+                     "sliding window: degenerate interval (no IMU sample before the next node)");
+  }
+  a.samples = std::move(interval_samples_);
+  a.after_gap = std::move(interval_after_gap_);
+  a.closed = true;
+  interval_samples_.clear();
+  interval_after_gap_.clear();
+
+  auto owned = std::make_unique<WNode>();
+  WNode* b = owned.get();
+  const ekf::ErrorStateEkf& e = f.ekf();
+  b->node.Set(e.nav(), e.errors());
+  b->seed = history_;
+  b->records = std::move(pending_);
+  pending_.clear();
+  AddNodeBlocks(b);
+  Node& x = a.node;
+  Node& y = b->node;
+  if (interval_gap_ > 0.0) ++stats_.gaps;
+  AddIntervalFactors(problem_.get(), &x, &y, preint_, interval_gap_, run_, layout_,
+                     [&](const ceres::CostFunction* c, const std::string& name) {
+                       labels_[c] = name;
+                       a.costs.push_back(c);
+                     });
+  AddMeasurements(b);
+  nodes_.push_back(std::move(owned));
+  ++stats_.nodes;
+  stats_.max_window_nodes = std::max(stats_.max_window_nodes, nodes_.size());
+  preint_.reset();
+  interval_gap_ = 0.0;
+
+  if (++since_solve_ < window_.solve_every) return;
+  since_solve_ = 0;
+  std::string failure;
+  if (!Solve(&failure)) {
+    Restart(f, failure);
+    return;
+  }
+  try {
+    LeaveOldNodes();
+  } catch (const MarginalizationError& err) {
+    Restart(f, GraphTimeString(y.t) + ": " + err.what());
+  }
+}
+
+bool SlidingWindowSmoother::Solve(std::string* failure) {
+  // Values before the solve: a failed solve is undone.
+  std::vector<Node> backup;
+  backup.reserve(nodes_.size());
+  for (const auto& n : nodes_) backup.push_back(n->node);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type =
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
+                                                                            : ceres::EIGEN_SPARSE;
+  so.max_num_iterations = options_.max_iterations;
+  so.num_threads = options_.threads;
+  so.function_tolerance = options_.function_tolerance;
+  so.gradient_tolerance = options_.gradient_tolerance;
+  so.parameter_tolerance = options_.parameter_tolerance;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem_.get(), &summary);
+  ++stats_.solves;
+  stats_.iterations += summary.iterations.empty() ? 0 : summary.iterations.size() - 1;
+  stats_.solve_seconds.push_back(summary.total_time_in_seconds);
+  if (summary.termination_type == ceres::NO_CONVERGENCE) ++stats_.no_convergence;
+  const double t = nodes_.back()->node.t;
+  std::string cause;
+  if (summary.termination_type == ceres::FAILURE || !summary.IsSolutionUsable()) {
+    cause = "the window solve failed (" +
+            std::string(ceres::TerminationTypeToString(summary.termination_type)) +
+            "): " + summary.message;
+  } else if (!std::isfinite(summary.final_cost)) {
+    cause = "the window cost is not finite after the solve";
+  }
+  if (cause.empty()) {
+    for (const auto& n : nodes_) {
+      const Node& x = n->node;
+      bool finite = true;
+      for (const double* b : {x.p_n, x.v_n, x.bg, x.ba, x.sg, x.sa}) {
+        finite = finite && std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]);
+      }
+      for (int k = 0; k < 4; ++k) finite = finite && std::isfinite(x.q_n_b[k]);
+      if (!finite) {
+        cause = "the node at " + GraphTimeString(x.t) + " is not finite after the solve";
+        break;
+      }
+    }
+  }
+  if (cause.empty()) return true;
+  const std::string bad = FindBadFactor();
+  for (std::size_t i = 0; i < nodes_.size(); ++i) nodes_[i]->node = backup[i];
+  *failure = GraphTimeString(t) + ": " + cause + (bad.empty() ? "" : "; " + bad);
+  return false;
+}
+
+std::string SlidingWindowSmoother::FindBadFactor() const {
+  std::vector<ceres::ResidualBlockId> ids;
+  problem_->GetResidualBlocks(&ids);
+  std::vector<double> r;
+  for (ceres::ResidualBlockId id : ids) {
+    const ceres::CostFunction* c = problem_->GetCostFunctionForResidualBlock(id);
+    r.assign(static_cast<std::size_t>(c->num_residuals()), 0.0);
+    double cost = 0.0;
+    const auto it = labels_.find(c);
+    const std::string name = it == labels_.end() ? "a factor" : it->second;
+    if (!problem_->EvaluateResidualBlock(id, false, &cost, r.data(), nullptr)) {
+      return name + " cannot be evaluated";
+    }
+    if (!std::isfinite(cost)) return name + " has a non-finite (NaN/Inf) residual";
+  }
+  return "";
+}
+
+void SlidingWindowSmoother::Restart(const ekf::WheelInsFilter& f, const std::string& failure) {
+  LOG(WARNING) << "sliding window: " << failure
+               << "; the window restarts from the EKF front end's state and covariance";
+  stats_.failures.push_back(failure);
+  ++stats_.restarts;
+  // Every node leaves (as it is: restored to its last good values); the
+  // newest one's measurements start the new window.
+  std::vector<ekf::UpdateRecord> records = std::move(nodes_.back()->records);
+  while (!nodes_.empty()) {
+    WNode& n = *nodes_.front();
+    if (nodes_.size() > 1) EmitSmoothed(n);
+    for (double* b : Blocks(&n)) {
+      if (problem_->HasParameterBlock(b)) problem_->RemoveParameterBlock(b);
+    }
+    for (const ceres::CostFunction* c : n.costs) labels_.erase(c);
+    nodes_.pop_front();
+  }
+  if (prior_cost_ != nullptr) labels_.erase(prior_cost_);
+  prior_cost_ = nullptr;
+  pending_ = std::move(records);
+  StartWindow(f);
+}
+
+void SlidingWindowSmoother::LeaveOldNodes() {
+  const double t_new = nodes_.back()->node.t;
+  while (nodes_.size() > 1 &&
+         nodes_.front()->node.t < t_new - window_.window - kWindowTimeTolerance) {
+    Leave(window_.marginalization);
+  }
+}
+
+void SlidingWindowSmoother::Leave(bool marginalize) {
+  WNode& old = *nodes_.front();
+  EmitSmoothed(old);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<double*> blocks = Blocks(&old);
+  if (marginalize) {
+    Marginalizer mz;
+    mz.AddFromProblem(*problem_, blocks, [this](const ceres::CostFunction* c) {
+      const auto it = labels_.find(c);
+      return it == labels_.end() ? std::string("a factor") : it->second;
+    });
+    if (window_.first_estimates) {
+      for (const auto& fe : prior_x0_) mz.SetFirstEstimate(fe.first, fe.second);
+    }
+    MarginalizationOptions mo;
+    mo.first_estimates = window_.first_estimates;
+    const MarginalPrior mp = mz.Compute(mo);
+    for (double* b : blocks) problem_->RemoveParameterBlock(b);
+    if (prior_cost_ != nullptr) labels_.erase(prior_cost_);
+    prior_cost_ = nullptr;
+    prior_x0_.clear();
+    if (!mp.empty()) {
+      auto* cost = new MarginalPriorCost(mp);
+      problem_->AddResidualBlock(cost, nullptr, mp.ParameterBlocks());
+      labels_[cost] = "marginalization prior (from the node at " + GraphTimeString(old.node.t) + ")";
+      prior_cost_ = cost;
+      for (const MarginalPrior::Block& b : mp.blocks) prior_x0_[b.values] = b.x0;
+    }
+    ++stats_.marginalizations;
+    stats_.marginalization_seconds.push_back(Seconds(t0));
+  } else {
+    for (double* b : blocks) problem_->RemoveParameterBlock(b);
+    ++stats_.dropped_nodes;
+    // Gauge of the window: the new oldest node is held at its estimate.
+    WNode& next = *nodes_[1];
+    for (double* b : Blocks(&next)) problem_->SetParameterBlockConstant(b);
+    next.held_constant = true;
+  }
+  for (const ceres::CostFunction* c : old.costs) labels_.erase(c);
+  nodes_.pop_front();
+}
+
+NodeCovariance SlidingWindowSmoother::NewestCovariance() {
+  const std::size_t N = nodes_.size();
+  std::unordered_map<const double*, std::size_t> owner;
+  for (std::size_t i = 0; i < N; ++i) {
+    for (double* b : Blocks(nodes_[i].get())) owner[b] = i;
+  }
+  const auto label = [this](const ceres::CostFunction* c) {
+    const auto it = labels_.find(c);
+    return it == labels_.end() ? std::string("a factor") : it->second;
+  };
+  // Forward elimination along the chain: node i's factors that touch no
+  // older node, with the running prior, are marginalised onto node i + 1.
+  std::unique_ptr<MarginalPriorCost> running;
+  MarginalPrior last;
+  for (std::size_t i = 0; i < N; ++i) {
+    Marginalizer mz;
+    if (running) {
+      mz.AddResidualBlock(running.get(), nullptr, running->prior().ParameterBlocks(),
+                          "running marginal");
+      for (const MarginalPrior::Block& b : running->prior().blocks) {
+        if (b.geometry == BlockGeometry::kEigenQuaternion) {
+          mz.SetManifold(b.values, quaternion_manifold_.get());
+        }
+      }
+    }
+    std::unordered_set<ceres::ResidualBlockId> seen;
+    std::vector<double*> blocks = Blocks(nodes_[i].get());
+    for (double* b : blocks) {
+      if (problem_->IsParameterBlockConstant(b)) mz.SetConstant(b);
+      std::vector<ceres::ResidualBlockId> ids;
+      problem_->GetResidualBlocksForParameterBlock(b, &ids);
+      for (ceres::ResidualBlockId id : ids) {
+        if (!seen.insert(id).second) continue;
+        std::vector<double*> pbs;
+        problem_->GetParameterBlocksForResidualBlock(id, &pbs);
+        bool older = false;
+        for (double* p : pbs) {
+          const auto it = owner.find(p);
+          if (it != owner.end() && it->second < i) older = true;
+        }
+        if (older) continue;
+        const ceres::CostFunction* cost = problem_->GetCostFunctionForResidualBlock(id);
+        mz.AddResidualBlock(cost, problem_->GetLossFunctionForResidualBlock(id), pbs, label(cost));
+        for (double* p : pbs) {
+          mz.SetManifold(p, problem_->GetManifold(p));
+          if (problem_->IsParameterBlockConstant(p)) mz.SetConstant(p);
+        }
+      }
+    }
+    if (i + 1 == N) {
+      if (mz.num_residual_blocks() == 0) break;
+      last = mz.Linearize();
+      break;
+    }
+    for (double* b : blocks) mz.Marginalize(b);
+    if (mz.num_residual_blocks() == 0) {
+      running.reset();
+      continue;
+    }
+    MarginalPrior mp = mz.Compute();
+    if (mp.empty()) {
+      running.reset();
+    } else {
+      running = std::make_unique<MarginalPriorCost>(std::move(mp));
+    }
+  }
+  NodeCovariance P = NodeCovariance::Zero();
+  if (last.empty()) return P;
+  const Eigen::MatrixXd H = last.Information();
+  const Eigen::MatrixXd T = H.completeOrthogonalDecomposition().pseudoInverse();
+  Node& x = nodes_.back()->node;
+  struct Entry {
+    const double* block;
+    int index;
+    double unit;
+  };
+  const Entry entries[] = {{x.p_n, factors::kPos, 1.0},       {x.v_n, factors::kVel, 1.0},
+                           {x.q_n_b, factors::kAtt, kPhiPerQuatTangent},
+                           {x.bg, factors::kBg, 1.0},         {x.ba, factors::kBa, 1.0},
+                           {x.sg, factors::kSg, 1.0},         {x.sa, factors::kSa, 1.0}};
+  const auto find = [&](const double* b, int* index, double* unit) {
+    for (const Entry& e : entries) {
+      if (e.block == b) {
+        *index = e.index;
+        *unit = e.unit;
+        return true;
+      }
+    }
+    return false;
+  };
+  for (const MarginalPrior::Block& a : last.blocks) {
+    int ia = 0;
+    double ua = 1.0;
+    if (!find(a.values, &ia, &ua)) continue;
+    for (const MarginalPrior::Block& b : last.blocks) {
+      int ib = 0;
+      double ub = 1.0;
+      if (!find(b.values, &ib, &ub)) continue;
+      P.block<kBlock, kBlock>(ia, ib) =
+          ua * ub * T.block(a.tangent_offset, b.tangent_offset, kBlock, kBlock);
+    }
+  }
+  return P;
+}
+
+void SlidingWindowSmoother::EmitSmoothed(const WNode& n) {
+  if (!smoothed_sink_) return;
+  const ImuErrors errors = n.node.Errors();
+  NavState nav = n.node.Nav();
+  Mechanization mech(run_.mechanization);
+  SeedMechanization(n, &mech);
+  ekf::OutputEpoch e;
+  e.errors = errors;
+  e.std = n.node.std;
+  if (n.seed.size >= 1) {
+    e.nav = nav;
+    e.vehicle = ekf::VehiclePoint(nav, errors, errors.Correct(n.seed.prev), run_, ekf_options_.mode);
+    smoothed_sink_(e);
+  }
+  const std::size_t end = n.closed && !n.samples.empty() ? n.samples.size() - 1 : n.samples.size();
+  for (std::size_t k = 0; k < end; ++k) {
+    if (n.after_gap[k]) mech.Reset();
+    const ImuSample corrected = errors.Correct(n.samples[k]);
+    mech.Propagate(corrected, &nav);
+    e.nav = nav;
+    e.vehicle = ekf::VehiclePoint(nav, errors, corrected, run_, ekf_options_.mode);
+    smoothed_sink_(e);
+  }
+}
+
+void SlidingWindowSmoother::Finish() {
+  filter_->Finish();
+  while (!buffer_.empty()) {  // samples after the front end's last epoch
+    const auto [raw, after_gap] = buffer_.front();
+    buffer_.pop_front();
+    Consume(raw, after_gap);
+    EmitCausal(raw, after_gap);
+  }
+  if (nodes_.empty()) return;
+  WNode& last = *nodes_.back();
+  last.samples = std::move(interval_samples_);
+  last.after_gap = std::move(interval_after_gap_);
+  last.closed = false;
+  if (since_solve_ > 0) {
+    std::string failure;
+    if (!Solve(&failure)) {
+      LOG(WARNING) << "sliding window: final solve: " << failure
+                   << "; the nodes leave at their last good values";
+      stats_.failures.push_back(failure);
+    }
+    since_solve_ = 0;
+  }
+  while (!nodes_.empty()) {
+    EmitSmoothed(*nodes_.front());
+    nodes_.pop_front();
+  }
+}
+
+namespace {
+
+std::string Timing(const std::vector<double>& v) {
+  const TimingSummary t = SummarizeTimings(v);
+  std::ostringstream os;
+  os.precision(3);
+  os << std::fixed << "mean " << t.mean * 1e3 << " ms, p99 " << t.p99 * 1e3 << " ms, max "
+     << t.max * 1e3 << " ms (" << v.size() << ")";
+  return os.str();
+}
+
+std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions& o,
+                          const WindowOptions& w, double seconds, std::size_t epochs,
+                          std::size_t smoothed) {
+  std::ostringstream os;
+  const auto line = [&os](const char* key, const std::string& value) {
+    os << "  " << key << ": " << value << "\n";
+  };
+  const RunConfig& run = s.run();
+  const WindowStats& st = s.stats();
+  const ekf::FilterStats& fs = s.ekf_stats();
+  os << "wheelins_run summary\n";
+  line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
+  line("estimator", "sliding-window smoother, mode " + ekf::ModeName(s.mode()) +
+                        ", front end and initial guesses: the EKF's run");
+  line("imu samples", std::to_string(fs.imu_samples));
+  line("time span [s]", std::to_string(fs.first_time) + " .. " + std::to_string(fs.last_time));
+  std::ostringstream win;
+  win << w.window << " s, solved every " << w.solve_every << " node(s), marginalization "
+      << (w.marginalization ? "on" : "off (oldest kept node held constant)")
+      << (w.first_estimates ? ", first-estimate Jacobians" : "") << ", at most "
+      << st.max_window_nodes << " nodes";
+  line("window", win.str());
+  line("nodes", std::to_string(st.nodes) + " (" + std::to_string(st.gaps) +
+                    " IMU intervals with a gap)");
+  line("robust loss", RobustLossName(o.loss));
+  line("solves", std::to_string(st.solves) + ", " + std::to_string(st.iterations) +
+                     " iterations, " + std::to_string(st.no_convergence) +
+                     " ended at smoother.max_iterations");
+  line("solve time", Timing(st.solve_seconds));
+  line("marginalization time", Timing(st.marginalization_seconds));
+  line("covariance time", w.covariance ? Timing(st.covariance_seconds)
+                                       : std::string("not computed (zeros in std.txt)"));
+  line("marginalizations", std::to_string(st.marginalizations) + ", " +
+                               std::to_string(st.dropped_nodes) + " nodes dropped");
+  line("failures", std::to_string(st.failures.size()) + " (" + std::to_string(st.restarts) +
+                       " window restarts)");
+  for (const std::string& f : st.failures) line("failure", f);
+  line("epochs written", std::to_string(epochs) + " causal (traj.txt ...), " +
+                             std::to_string(smoothed) + " smoothed (traj_smoothed.txt)");
+  line("run time", std::to_string(seconds) + " s (EKF front end, window and I/O)");
+  return os.str();
+}
+
+}  // namespace
+
+WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
+                          const std::string& out_dir) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const ekf::EkfOptions ekf_options = ekf::ReadEkfOptions(root.Child("ekf"));
+  const SmootherOptions options = ReadSmootherOptions(root.Child("smoother"));
+  const WindowOptions window = ReadWindowOptions(root.Child("smoother"));
+  root.CheckNoUnknownKeys();
+  const ImuData imu = ReadImu(run.imu);
+  SlidingWindowSmoother smoother(run, ekf_options, options, window);
+  if (smoother.mode() == ekf::Mode::kOdoIns) {
+    if (run.odometer_path.empty()) {
+      throw InputError(run.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");
+    }
+    smoother.SetOdometer(ReadOdometer(run.odometer_path));
+  }
+  WindowRunResult result;
+  ekf::RunOutputs outputs(out_dir);
+  TrajectoryWriter smoothed(out_dir + "/traj_smoothed.txt", TrajectoryFormat::kWheelInsTraj);
+  TrajectoryWriter smoothed_vehicle(out_dir + "/vehicle_smoothed.txt",
+                                    TrajectoryFormat::kWheelInsTraj);
+  result.vehicle.reserve(imu.samples.size());
+  result.vehicle_smoothed.reserve(imu.samples.size());
+  smoother.SetCausalSink([&](const ekf::OutputEpoch& e) {
+    outputs.Write(e);
+    result.vehicle.push_back(e.vehicle);
+  });
+  smoother.SetSmoothedSink([&](const ekf::OutputEpoch& e) {
+    ekf::CheckPlausibleEpoch(e);
+    smoothed.Write(e.nav);
+    smoothed_vehicle.Write(e.vehicle);
+    result.vehicle_smoothed.push_back(e.vehicle);
+  });
+  for (std::size_t i = 0; i < imu.samples.size(); ++i) smoother.AddImu(imu.samples[i], imu.AfterGap(i));
+  smoother.Finish();
+  outputs.Close();
+  smoothed.Close();
+  smoothed_vehicle.Close();
+  const double seconds = Seconds(t_start);
+  result.summary =
+      WindowSummary(smoother, options, window, seconds, outputs.epochs(), smoothed.rows());
+  result.label = "smoother " + ekf::ModeName(smoother.mode());
+  result.mode = smoother.mode();
+  return result;
+}
+
+}  // namespace smoother
+}  // namespace wheelins
