@@ -179,7 +179,8 @@ std::string Summary(const DotRecording& rec) {
   os << rec.path << ": " << rec.rows_read << " rows, " << rec.samples.size() << " kept, "
      << rec.drops.Total() << " dropped (malformed " << rec.drops.malformed << ", non_finite "
      << rec.drops.non_finite << ", bad_status " << rec.drops.bad_status << ", dummy_zero "
-     << rec.drops.dummy_zero << ", time_order " << rec.drops.time_order << ")";
+     << rec.drops.dummy_zero << ", time_order " << rec.drops.time_order << ", impossible "
+     << rec.drops.impossible << ")";
   if (rec.wraps > 0) os << ", clock wrapped " << rec.wraps << "x";
   return os.str();
 }
