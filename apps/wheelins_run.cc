@@ -31,9 +31,11 @@
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 #include "wheelins/evaluation/score.h"
+#include "wheelins/smoother/batch_smoother.h"
 
 DEFINE_string(config, "", "run configuration (native or original Wheel-INS YAML)");
-DEFINE_string(estimator, "ekf", "estimator: ekf");
+DEFINE_string(estimator, "ekf",
+              "estimator: ekf, or batch (the full-batch smoother, smoother/batch_smoother.h)");
 DEFINE_string(output, "", "output folder (default: the config's output folder)");
 
 namespace {
@@ -75,20 +77,42 @@ std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::M
   return os.str();
 }
 
+// With a truth file: scores of the vehicle trajectory, written to
+// scores.json, and their table for the summary (else empty).
+std::string ScoresText(const RunConfig& run, const Trajectory& vehicle, const std::string& label,
+                       ekf::Mode mode, const std::string& out_dir) {
+  if (run.truth_path.empty()) return "";
+  const TruthSeries truth = ReadTruth(run.truth_path);
+  // The defaults of wheelins_score too (evaluation::DefaultScoreOptions).
+  const evaluation::ScoreOptions score_options = evaluation::DefaultScoreOptions(run.truth_path);
+  const evaluation::Scores scores = evaluation::Score(vehicle, truth, score_options);
+  std::string summary = evaluation::FormatTable(scores, label);
+  summary += "  (vehicle point of vehicle.txt: " +
+             std::string(mode == ekf::Mode::kWheelImu ? "wheel centre" : "odometer point") +
+             ", compared with the truth's " + ReadTruthDescription(run.truth_path).point +
+             "; the same figures: wheelins_score --estimate " + out_dir +
+             "/vehicle.txt --estimate_frame vehicle --truth " + run.truth_path + ")\n";
+  WriteTextFile(out_dir + "/scores.json", evaluation::ToJson(scores, label) + "\n");
+  return summary;
+}
+
 int Run() {
   if (FLAGS_config.empty()) {
     std::cerr << "wheelins_run: --config FILE is required\n";
     return 2;
   }
-  if (FLAGS_estimator != "ekf") {
+  if (FLAGS_estimator != "ekf" && FLAGS_estimator != "batch") {
     std::cerr << "wheelins_run: unknown --estimator '" << FLAGS_estimator
-              << "' (available: ekf)\n";
+              << "' (available: ekf, batch)\n";
     return 2;
   }
   const auto t_start = std::chrono::steady_clock::now();
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
-  const RunConfig run = LoadRunConfig(root, {"ekf"});
+  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother"});
   const ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
+  // Read (and so checked) for either estimator.
+  const smoother::SmootherOptions smoother_options =
+      smoother::ReadSmootherOptions(root.Child("smoother"));
   root.CheckNoUnknownKeys();
   const ekf::Mode mode = ekf::ResolveMode(options, run);
   ekf::EkfOptions resolved = options;
@@ -101,6 +125,15 @@ int Run() {
   }
   // One run at a time per output folder (output_file.h); held to the end.
   const OutputFolderLock lock(out_dir);
+  if (FLAGS_estimator == "batch") {
+    const smoother::BatchRunResult batch =
+        smoother::RunBatch(run, options, smoother_options, out_dir);
+    const std::string summary = batch.summary + ScoresText(run, batch.vehicle, batch.label,
+                                                           batch.mode, out_dir);
+    std::cout << summary;
+    WriteTextFile(out_dir + "/summary.txt", summary);
+    return 0;
+  }
   // The IMU is streamed (imu_stream.h): memory does not grow with the
   // recording's length.
   ImuStream imu(run.imu);
@@ -128,20 +161,7 @@ int Run() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   std::string summary = Summary(run, resolved, mode, filter.stats(), seconds, outputs.epochs());
-  if (!run.truth_path.empty()) {
-    const TruthSeries truth = ReadTruth(run.truth_path);
-    // The defaults of wheelins_score too (evaluation::DefaultScoreOptions).
-    const evaluation::ScoreOptions score_options = evaluation::DefaultScoreOptions(run.truth_path);
-    const evaluation::Scores scores = evaluation::Score(vehicle, truth, score_options);
-    summary += evaluation::FormatTable(scores, "ekf " + ekf::ModeName(mode));
-    summary += "  (vehicle point of vehicle.txt: " +
-               std::string(mode == ekf::Mode::kWheelImu ? "wheel centre" : "odometer point") +
-               ", compared with the truth's " + ReadTruthDescription(run.truth_path).point +
-               "; the same figures: wheelins_score --estimate " + out_dir +
-               "/vehicle.txt --estimate_frame vehicle --truth " + run.truth_path + ")\n";
-    WriteTextFile(out_dir + "/scores.json",
-                  evaluation::ToJson(scores, "ekf " + ekf::ModeName(mode)) + "\n");
-  }
+  summary += ScoresText(run, vehicle, "ekf " + ekf::ModeName(mode), mode, out_dir);
   std::cout << summary;
   WriteTextFile(out_dir + "/summary.txt", summary);
   return 0;

@@ -10,6 +10,7 @@
 #include "wheelins/factors/error_state.h"
 #include "wheelins/factors/model_util.h"
 #include "wheelins/factors/odo_nhc.h"
+#include "wheelins/factors/wheel_measurement.h"
 #include "wheelins/factors/wheel_nhc.h"
 #include "wheelins/factors/zihr.h"
 #include "wheelins/factors/zupt.h"
@@ -322,6 +323,14 @@ bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts,
   }
   const UpdateResult res =
       ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), force ? 0.0 : gate_[kM]);
+  if (update_callback_) {
+    UpdateRecord record;
+    record.t = ekf_->nav().t;
+    record.model = model;
+    if (residual_shift != nullptr) record.residual_shift = *residual_shift;
+    record.accepted = res.accepted;
+    update_callback_(record);
+  }
   if (res.accepted) {
     ++counts->accepted;
     counts->nis_sum += res.nis;
@@ -334,15 +343,8 @@ bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts,
 }
 
 void WheelInsFilter::WheelUpdate(double /*t*/) {
-  factors::WheelNhcModel m;
-  m.gyro_raw_b = speed_window_.Mean();
-  m.omega_ie_n = config_.mechanization.omega_ie_n();
-  m.sigma_speed = config_.wheel_speed_std.x();
-  m.sigma_lateral = config_.wheel_speed_std.y();
-  m.sigma_vertical = config_.wheel_speed_std.z();
-  m.gyro_compensation = config_.wheel_speed_gyro_compensation;
-  m.road_slope_std = options_.road_slope_std;
-  m.speed_for_noise = config_.installation.WheelSpeed(m.gyro_raw_b);
+  const factors::WheelNhcModel m =
+      factors::WheelMeasurement(speed_window_.Mean(), config_, options_.road_slope_std);
   if (!options_.speed_lag_compensation || !velocity_window_.Full()) {
     ApplyModel(m, &stats_.wheel);
     return;

@@ -46,9 +46,13 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <variant>
 
 #include "wheelins/core/config.h"
+#include "wheelins/factors/odo_nhc.h"
+#include "wheelins/factors/wheel_nhc.h"
 #include "wheelins/factors/zihr.h"
+#include "wheelins/factors/zupt.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/error_state_ekf.h"
 #include "wheelins/ekf/initialization.h"
@@ -83,6 +87,21 @@ struct FilterStats {
   AlignmentResult alignment;
 };
 
+// One measurement update as the filter made it: the model with its
+// measurement and noise, the speed-lag shift subtracted from its first
+// residual rows (zero when none), and the gate's verdict. The batch smoother
+// builds its factors from these records (smoother/batch_smoother.h), so both
+// estimators use the same measurements at the same epochs. Updates whose
+// model reported a degenerate geometry are not recorded.
+struct UpdateRecord {
+  using Model = std::variant<factors::WheelNhcModel, factors::OdoNhcModel, factors::ZuptModel,
+                             factors::ZihrRateModel>;
+  double t = 0.0;  // [s] the update epoch (time of the IMU sample it follows)
+  Model model;
+  Vec3 residual_shift = Vec3::Zero();
+  bool accepted = false;
+};
+
 // The vehicle-side point of the estimate (the wheel centre for a Wheel-IMU,
 // the odometer point for a body IMU) and the vehicle attitude C_n_v.
 TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& errors,
@@ -99,6 +118,9 @@ class WheelInsFilter {
   // The odometer record (ODO/INS mode). Throws InputError when it is empty.
   void SetOdometer(const OdoSeries& odo);
   void SetEpochCallback(EpochCallback cb) { callback_ = std::move(cb); }
+  // Called at every update, before its epoch callback (UpdateRecord).
+  using UpdateCallback = std::function<void(const UpdateRecord&)>;
+  void SetUpdateCallback(UpdateCallback cb) { update_callback_ = std::move(cb); }
 
   // Feeds one raw IMU sample (in time order). The first samples are
   // buffered until the static period is covered (or, with a configured
@@ -149,6 +171,7 @@ class WheelInsFilter {
   double next_output_ = 0.0;
   Vec3 last_vehicle_p_ = Vec3::Zero();
   EpochCallback callback_;
+  UpdateCallback update_callback_;
   FilterStats stats_;
 };
 

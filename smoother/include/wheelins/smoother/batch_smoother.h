@@ -1,0 +1,182 @@
+// The full-batch smoother: every node of a run optimised at once with Ceres
+// (docs/smoother.md, "Full-batch smoother").
+//
+// Front end = the EKF's run over the same data (ekf::WheelInsFilter with an
+// update callback, ekf::UpdateRecord):
+//   - a node at every update epoch of the EKF (every updates.interval
+//     seconds: wheel-speed/NHC or odometer/NHC, or ZUPT/ZIHR when its
+//     stationary detector fires), plus the first node at the initialisation
+//     epoch t0;
+//   - each node's measurement factors are the EKF's models of that epoch,
+//     with the same window-averaged gyro, noise and speed-lag shift
+//     (factors::ModelCost of the model, ShiftedModel for the shift); the
+//     updates the EKF's gate rejected are kept (smoother.use_rejected_updates);
+//   - the prior on the first node is the EKF's initialisation: the static
+//     alignment's state and the EKF's initial covariance P0 (NodePrior);
+//   - the initial guess of every node is the EKF's (filtered) state after
+//     that epoch's update.
+// Between consecutive nodes: the IMU factor (preintegration.h, imu_factor.h)
+// over the raw samples (t_i, t_j] and the Gauss-Markov factors of the IMU
+// errors (imu_error_factor.h).
+//
+// Node blocks (factors/cost.h storage): p_n[3], q_n_b[4], v_n[3], bg[3],
+// ba[3], sg[3], sa[3]. ekf.state_dim chooses the estimated ones as it chooses
+// the EKF's error states: 21 all; 15 holds sg, sa constant at the EKF's
+// initial estimate; 9 holds bg, ba, sg, sa constant (there, the static
+// alignment's gyro bias).
+//
+// Outputs at the IMU rate (Epochs): each node's optimised state, and between
+// nodes the mechanization (wheelins/core/mechanization.h) integrated from the
+// node with the node's IMU errors. The std of an epoch is the marginal std of
+// its node (the inverse of the Gauss-Newton information at the solution, the
+// numbers ceres::Covariance gives, computed by a block-tridiagonal recursion
+// since the graph is a chain; held until the next node).
+//
+// Errors (wheelins::InputError naming the time and the factor): a factor
+// that is not finite or cannot be evaluated at the initial guess, a
+// degenerate window (no node after t0, an IMU interval of zero length), a
+// solve that fails or ends without converging, a covariance that cannot be
+// computed.
+//
+// Frames, signs, units: wheelins/core/conventions.h.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wheelins/core/config.h"
+#include "wheelins/core/imu_checks.h"
+#include "wheelins/ekf/ekf_options.h"
+#include "wheelins/ekf/outputs.h"
+#include "wheelins/ekf/wheel_ins_filter.h"
+#include "wheelins/smoother/smoother_options.h"
+
+namespace ceres {
+class Manifold;
+class Problem;
+}
+
+namespace wheelins {
+namespace smoother {
+
+class ImuFactor;
+class Preintegration;
+
+// Parameter blocks of one node.
+struct Node {
+  double t = 0.0;           // [s]
+  std::size_t sample = 0;   // index of the IMU sample at t
+  double p_n[3] = {0, 0, 0};
+  double q_n_b[4] = {0, 0, 0, 1};  // Eigen (x, y, z, w)
+  double v_n[3] = {0, 0, 0};
+  double bg[3] = {0, 0, 0};
+  double ba[3] = {0, 0, 0};
+  double sg[3] = {0, 0, 0};
+  double sa[3] = {0, 0, 0};
+  std::array<double, factors::kFull> std{};  // marginal std (error-state order, SI)
+
+  NavState Nav() const;
+  ImuErrors Errors() const;
+  void Set(const NavState& nav, const ImuErrors& errors);
+};
+
+struct GraphCounts {
+  std::size_t nodes = 0;
+  std::size_t imu = 0;
+  std::size_t imu_error = 0;
+  std::size_t wheel = 0;     // wheel-speed/NHC (or odometer/NHC)
+  std::size_t zupt = 0;
+  std::size_t zihr = 0;
+  std::size_t rejected_by_ekf = 0;  // of the above, rejected by the EKF's gate
+  std::size_t dropped_rejected = 0; // rejected ones left out (use_rejected_updates false)
+  std::size_t gaps = 0;             // IMU intervals with a gap
+};
+
+struct SolveReport {
+  int passes = 0;          // solves (1 + passes after IMU re-integrations)
+  int reintegrations = 0;  // automatic IMU-factor re-integrations, all passes
+  int iterations = 0;      // summed over the passes
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  double solve_seconds = 0.0;   // Ceres time summed over the passes
+  double evaluation_seconds = 0.0;     // of which residuals and Jacobians
+  double linear_solver_seconds = 0.0;  // of which the linear solver
+  double covariance_seconds = 0.0;
+  std::string termination;      // of the last pass
+  std::string linear_solver;
+  std::string brief;            // Ceres' BriefReport of the last pass
+};
+
+class BatchSmoother {
+ public:
+  BatchSmoother(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+                const SmootherOptions& options);
+  ~BatchSmoother();
+
+  // Runs the EKF front end over `imu` and builds the graph. `odometer` is
+  // needed in ODO/INS mode. Throws InputError (degenerate window, ...).
+  void Build(const ImuData& imu, const OdoSeries* odometer = nullptr);
+  // Checks every factor at the current node values, optimises, re-integrates
+  // and computes the marginal std. Throws InputError on failure.
+  const SolveReport& Solve();
+  // The output epochs at the IMU rate, t0 to the end of the data.
+  void Epochs(const std::function<void(const ekf::OutputEpoch&)>& sink) const;
+
+  const std::vector<Node>& nodes() const { return nodes_; }
+  // Node values before Solve (tests perturb the initial guess).
+  std::vector<Node>& mutable_nodes() { return nodes_; }
+  const GraphCounts& counts() const { return counts_; }
+  const SolveReport& report() const { return report_; }
+  const ekf::FilterStats& ekf_stats() const { return ekf_stats_; }
+  ekf::Mode mode() const { return ekf_options_.mode; }
+  const RunConfig& run() const { return run_; }
+
+ private:
+  struct Measurement;
+  struct FactorInfo;
+  void RunFrontEnd(const OdoSeries* odometer);
+  void AddFactors();
+  void CheckFactors(const char* when) const;
+  void ComputeStd();
+  std::size_t SampleAt(double t) const;
+  ImuSample Raw(std::size_t k) const;  // raw sample + ekf.raw_gyro_offset
+
+  RunConfig run_;
+  ekf::EkfOptions ekf_options_;
+  SmootherOptions options_;
+  factors::ErrorStateLayout layout_;
+  const ImuData* imu_ = nullptr;
+  std::vector<Node> nodes_;
+  std::vector<Measurement> measurements_;
+  std::vector<std::shared_ptr<Preintegration>> preint_;  // preint_[i]: node i -> i + 1
+  std::vector<double> gap_seconds_;                       // IMU gap time within interval i
+  std::vector<const ImuFactor*> imu_factors_;             // owned by problem_
+  std::vector<FactorInfo> factors_;
+  std::unique_ptr<ceres::Manifold> quaternion_manifold_;
+  std::unique_ptr<ceres::Problem> problem_;
+  Eigen::Matrix<double, factors::kFull, factors::kFull> P0_;
+  NavState nav0_;
+  ImuErrors errors0_;
+  GraphCounts counts_;
+  SolveReport report_;
+  ekf::FilterStats ekf_stats_;
+};
+
+// wheelins_run --estimator batch: with the run config (native or original
+// layout) and the `ekf` and `smoother` sections read, reads the IMU data
+// (and the odometer in ODO/INS mode), runs the batch smoother, writes the
+// outputs (ekf/outputs.h) into `out_dir` and returns the summary (the
+// solver report included) and the vehicle trajectory for scoring.
+struct BatchRunResult {
+  std::string summary;
+  Trajectory vehicle;
+  std::string label;  // "batch wheel_imu"
+  ekf::Mode mode = ekf::Mode::kWheelImu;
+};
+BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+                        const SmootherOptions& options, const std::string& out_dir);
+
+}  // namespace smoother
+}  // namespace wheelins

@@ -1,0 +1,55 @@
+// Options of the full-batch smoother, read from the `smoother:` section of a
+// native configuration (docs/config.md, "Smoother"); an original Wheel-INS
+// config has no such section and gets the defaults below. The smoother also
+// reads the `ekf:` section: its front end is the EKF's run (node epochs,
+// measurements, stationary detector, initial guess, prior), and
+// `ekf.state_dim` (21 / 15 / 9) chooses the estimated node blocks the same
+// way it chooses the EKF's error states (batch_smoother.h).
+//
+// Frames, signs, units: wheelins/core/conventions.h.
+#pragma once
+
+#include <string>
+
+#include "wheelins/core/config.h"
+
+namespace wheelins {
+namespace smoother {
+
+enum class RobustLoss { kNone, kHuber, kCauchy };
+
+struct SmootherOptions {
+  // Robust loss on the measurement factors (wheel/NHC, odometer/NHC, ZUPT,
+  // ZIHR); never on the IMU, bias-process and prior factors. The scale is in
+  // whitened units (sigmas of the factor's noise).
+  RobustLoss loss = RobustLoss::kNone;
+  double loss_scale = 3.0;  // [-]
+  // Also use the updates that the EKF's chi-square gate rejected (the
+  // smoother sees every epoch; false keeps only the accepted ones).
+  bool use_rejected_updates = true;
+  // Ceres: Levenberg-Marquardt, sparse normal Cholesky (SuiteSparse when
+  // Ceres has it, else Eigen's sparse Cholesky).
+  int max_iterations = 100;
+  int threads = 1;
+  double function_tolerance = 1e-8;   // relative cost decrease that ends the solve
+  double gradient_tolerance = 1e-10;
+  double parameter_tolerance = 1e-8;
+  // Re-integrate every IMU factor at the node biases after each solve and
+  // solve again, at most this many times (0: never); a pass whose
+  // linearisation point moved less than the preintegration's threshold
+  // stops the loop.
+  int max_reintegrations = 3;
+  // std.txt: "covariance" = marginal std of every node (the inverse of the
+  // information at the solution, batch_smoother.h; held between nodes);
+  // "none" = zeros.
+  bool covariance = true;
+};
+
+// Reads the `smoother` section (may be an absent Child: defaults). Unknown
+// keys are reported by the root's CheckNoUnknownKeys().
+SmootherOptions ReadSmootherOptions(const ConfigReader& section);
+
+std::string RobustLossName(RobustLoss loss);
+
+}  // namespace smoother
+}  // namespace wheelins

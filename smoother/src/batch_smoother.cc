@@ -1,0 +1,675 @@
+// The full-batch smoother; the design is in batch_smoother.h.
+#include "wheelins/smoother/batch_smoother.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <variant>
+
+#include "wheelins/core/error.h"
+#include "wheelins/core/io.h"
+#include "wheelins/core/mechanization.h"
+#include "wheelins/factors/cost.h"
+#include "wheelins/smoother/imu_error_factor.h"
+#include "wheelins/smoother/imu_factor.h"
+#include "wheelins/smoother/node_factors.h"
+#include "wheelins/smoother/preintegration.h"
+
+namespace wheelins {
+namespace smoother {
+namespace {
+
+using factors::kAtt;
+using factors::kBa;
+using factors::kBg;
+using factors::kPos;
+using factors::kSa;
+using factors::kSg;
+using factors::kVel;
+
+// Node times are the EKF's epoch times, copied from the IMU timestamps.
+constexpr double kSampleTimeTolerance = 1e-9;  // [s]
+// Floor of the prior's variances: a configured std of 0 ("known exactly")
+// would give an infinite information.
+constexpr double kPriorVarianceFloor = 1e-18;
+// The quaternion tangent of ceres::EigenQuaternionManifold is phi / 2.
+constexpr double kPhiPerQuatTangent = 2.0;
+constexpr int kBlock = 3;
+
+std::string TimeString(double t) {
+  std::ostringstream os;
+  os.precision(6);
+  os << std::fixed << "t = " << t << " s";
+  return os.str();
+}
+
+std::string ModelName(const ekf::UpdateRecord::Model& m) {
+  struct Namer {
+    std::string operator()(const factors::WheelNhcModel&) const { return "wheel-speed/NHC"; }
+    std::string operator()(const factors::OdoNhcModel&) const { return "odometer/NHC"; }
+    std::string operator()(const factors::ZuptModel&) const { return "ZUPT"; }
+    std::string operator()(const factors::ZihrRateModel&) const { return "ZIHR"; }
+  };
+  return std::visit(Namer{}, m);
+}
+
+ceres::LossFunction* MakeLoss(const SmootherOptions& o) {
+  switch (o.loss) {
+    case RobustLoss::kHuber:
+      return new ceres::HuberLoss(o.loss_scale);
+    case RobustLoss::kCauchy:
+      return new ceres::CauchyLoss(o.loss_scale);
+    case RobustLoss::kNone:
+      break;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+struct BatchSmoother::Measurement {
+  std::size_t node = 0;
+  ekf::UpdateRecord record;
+};
+
+struct BatchSmoother::FactorInfo {
+  ceres::ResidualBlockId id = nullptr;
+  std::string kind;
+  double t = 0.0;       // node time (IMU factors: the interval's start)
+  double t_end = -1.0;  // IMU factors: the interval's end
+  int residuals = 0;
+};
+
+NavState Node::Nav() const {
+  NavState s;
+  s.t = t;
+  s.p_n = Eigen::Map<const Vec3>(p_n);
+  s.v_n = Eigen::Map<const Vec3>(v_n);
+  s.q_n_b = Eigen::Map<const Quat>(q_n_b).normalized();
+  return s;
+}
+
+ImuErrors Node::Errors() const {
+  ImuErrors e;
+  e.bg = Eigen::Map<const Vec3>(bg);
+  e.ba = Eigen::Map<const Vec3>(ba);
+  e.sg = Eigen::Map<const Vec3>(sg);
+  e.sa = Eigen::Map<const Vec3>(sa);
+  return e;
+}
+
+void Node::Set(const NavState& nav, const ImuErrors& e) {
+  t = nav.t;
+  const auto put = [](const Vec3& x, double* block) { Eigen::Map<Vec3>{block} = x; };
+  put(nav.p_n, p_n);
+  put(nav.v_n, v_n);
+  Eigen::Map<Eigen::Vector4d>{q_n_b} = nav.q_n_b.normalized().coeffs();
+  put(e.bg, bg);
+  put(e.ba, ba);
+  put(e.sg, sg);
+  put(e.sa, sa);
+}
+
+BatchSmoother::BatchSmoother(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+                             const SmootherOptions& options)
+    : run_(run),
+      ekf_options_(ekf_options),
+      options_(options),
+      layout_(factors::ErrorStateLayout::FromDim(ekf_options.state_dim)) {
+  ekf_options_.mode = ekf::ResolveMode(ekf_options, run);
+  ekf_options_.mode_auto = false;
+  P0_.setZero();
+}
+
+BatchSmoother::~BatchSmoother() = default;
+
+ImuSample BatchSmoother::Raw(std::size_t k) const {
+  ImuSample s = imu_->samples[k];
+  s.gyro += ekf_options_.raw_gyro_offset;
+  return s;
+}
+
+std::size_t BatchSmoother::SampleAt(double t) const {
+  const ImuSeries& s = imu_->samples;
+  auto it = std::lower_bound(s.begin(), s.end(), t - kSampleTimeTolerance,
+                             [](const ImuSample& a, double x) { return a.t < x; });
+  if (it == s.end() || std::abs(it->t - t) > kSampleTimeTolerance) {
+    throw InputError(imu_->file, TimeString(t),
+                     "internal: the EKF epoch has no IMU sample at its time");
+  }
+  return static_cast<std::size_t>(it - s.begin());
+}
+
+void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
+  ekf::EkfOptions front = ekf_options_;
+  front.output_interval = 0.0;  // an epoch callback after every sample
+  ekf::WheelInsFilter filter(run_, front);
+  if (ekf_options_.mode == ekf::Mode::kOdoIns) {
+    if (odometer == nullptr) {
+      throw InputError(run_.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");
+    }
+    filter.SetOdometer(*odometer);
+  }
+  std::vector<ekf::UpdateRecord> pending;
+  filter.SetUpdateCallback([&pending](const ekf::UpdateRecord& r) { pending.push_back(r); });
+  filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
+    const ekf::ErrorStateEkf& e = f.ekf();
+    if (nodes_.empty()) {  // the initial epoch: the prior's state and P0
+      P0_ = e.P();
+      nav0_ = e.nav();
+      errors0_ = e.errors();
+    } else if (pending.empty()) {
+      return;
+    }
+    Node n;
+    n.Set(e.nav(), e.errors());
+    nodes_.push_back(n);
+    for (const ekf::UpdateRecord& r : pending) {
+      if (!r.accepted && !options_.use_rejected_updates) {
+        ++counts_.dropped_rejected;
+        continue;
+      }
+      if (!r.accepted) ++counts_.rejected_by_ekf;
+      measurements_.push_back({nodes_.size() - 1, r});
+    }
+    pending.clear();
+  });
+  for (std::size_t i = 0; i < imu_->samples.size(); ++i) {
+    filter.AddImu(imu_->samples[i], imu_->AfterGap(i));
+  }
+  filter.Finish();
+  ekf_stats_ = filter.stats();
+  for (Node& n : nodes_) n.sample = SampleAt(n.t);
+}
+
+void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
+  imu_ = &imu;
+  nodes_.clear();
+  measurements_.clear();
+  preint_.clear();
+  factors_.clear();
+  counts_ = GraphCounts();
+  RunFrontEnd(odometer);
+  if (nodes_.size() < 2) {
+    throw InputError(run_.config_path, TimeString(nodes_.empty() ? 0.0 : nodes_.front().t),
+                     "degenerate window: no update epoch after the initialisation (the data "
+                     "ends within updates.interval = " +
+                         std::to_string(run_.update_interval) +
+                         " s of it), nothing for the smoother to optimise");
+  }
+  counts_.nodes = nodes_.size();
+
+  // Preintegration of every interval, linearised at the EKF's IMU errors of
+  // its first node.
+  PreintegrationParams params;
+  params.mechanization = run_.mechanization;
+  params.noise = run_.imu_noise;
+  params.estimate_scale = layout_.has_scale;
+  gap_seconds_.clear();
+  for (std::size_t i = 0; i + 1 < nodes_.size(); ++i) {
+    const std::size_t k0 = nodes_[i].sample, k1 = nodes_[i + 1].sample;
+    if (k1 <= k0) {
+      throw InputError(imu.file, TimeString(nodes_[i].t),
+                       "degenerate window: the IMU interval to the next node has no sample");
+    }
+    // The coning history: the node's sample and the one before, cut at a
+    // gap as the mechanization's Reset() (none if the interval starts with
+    // a gap).
+    ImuHistory history;
+    for (std::size_t h = (k0 >= 1 ? k0 - 1 : 0); h <= k0; ++h) {
+      if (imu.AfterGap(h)) history = ImuHistory();
+      history.Push(Raw(h));
+    }
+    if (imu.AfterGap(k0 + 1)) history = ImuHistory();
+    auto pre =
+        std::make_shared<Preintegration>(params, nodes_[i].t, nodes_[i].Errors(), history);
+    double gap = 0.0;
+    for (std::size_t k = k0 + 1; k <= k1; ++k) {
+      if (imu.AfterGap(k)) gap += imu.samples[k].dt;
+      pre->Add(Raw(k));
+    }
+    gap_seconds_.push_back(gap);
+    if (gap > 0.0) ++counts_.gaps;
+    if (!(pre->dt() > 0.0)) {
+      throw InputError(imu.file, TimeString(nodes_[i].t),
+                       "degenerate window: the IMU interval to the next node has zero length");
+    }
+    preint_.push_back(pre);
+  }
+  AddFactors();
+}
+
+void BatchSmoother::AddFactors() {
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_ = std::make_unique<ceres::Problem>(po);
+  quaternion_manifold_ = std::make_unique<ceres::EigenQuaternionManifold>();
+  imu_factors_.clear();
+  ceres::Problem& P = *problem_;
+  for (Node& n : nodes_) {
+    P.AddParameterBlock(n.p_n, 3);
+    P.AddParameterBlock(n.q_n_b, 4, quaternion_manifold_.get());
+    P.AddParameterBlock(n.v_n, 3);
+    for (double* b : {n.bg, n.ba, n.sg, n.sa}) P.AddParameterBlock(b, 3);
+    if (!layout_.has_bias) {
+      P.SetParameterBlockConstant(n.bg);
+      P.SetParameterBlockConstant(n.ba);
+    }
+    if (!layout_.has_scale) {
+      P.SetParameterBlockConstant(n.sg);
+      P.SetParameterBlockConstant(n.sa);
+    }
+  }
+  // Prior on the first node.
+  {
+    Eigen::Matrix<double, factors::kFull, factors::kFull> P0 = 0.5 * (P0_ + P0_.transpose());
+    for (int k = 0; k < layout_.dim; ++k) P0(k, k) = std::max(P0(k, k), kPriorVarianceFloor);
+    NodePrior::SqrtInfo S;
+    if (!NodePrior::SqrtInformationFromCovariance(P0, layout_.dim, &S)) {
+      throw InputError(run_.config_path, TimeString(nodes_[0].t),
+                       "prior: the EKF's initial covariance is not positive definite");
+    }
+    Node& n = nodes_[0];
+    FactorInfo f;
+    f.id = P.AddResidualBlock(NodePrior::Create(nav0_, errors0_, S), nullptr, n.p_n, n.q_n_b,
+                              n.v_n, n.bg, n.ba, n.sg, n.sa);
+    f.kind = "prior";
+    f.t = n.t;
+    f.residuals = NodePrior::kResidualDim;
+    factors_.push_back(f);
+  }
+  // IMU and IMU-error factors between consecutive nodes.
+  for (std::size_t i = 0; i + 1 < nodes_.size(); ++i) {
+    Node& a = nodes_[i];
+    Node& b = nodes_[i + 1];
+    FactorInfo f;
+    ceres::CostFunction* imu_cost = ImuFactor::Create(preint_[i]);
+    imu_factors_.push_back(static_cast<const ImuFactor*>(imu_cost));
+    // Across a gap the one sample after it stands for the whole interval
+    // (as in the EKF's prediction); the factor's covariance is inflated as
+    // the EKF inflates P_vv: by an unknown acceleration of std g over the
+    // gap, applied to the whole factor as a weight
+    //   w = s_v^2 / (s_v^2 + (g gap)^2),  s_v^2 = trace(Sigma_vv) / 3.
+    ceres::LossFunction* gap_weight = nullptr;
+    if (gap_seconds_[i] > 0.0) {
+      const double sv2 =
+          preint_[i]->covariance().block<kBlock, kBlock>(kPreintVel, kPreintVel).trace() / kBlock;
+      const double ga = run_.mechanization.gravity * gap_seconds_[i];
+      gap_weight = new ceres::ScaledLoss(nullptr, sv2 / (sv2 + ga * ga), ceres::TAKE_OWNERSHIP);
+    }
+    f.id = P.AddResidualBlock(imu_cost, gap_weight, a.p_n, a.q_n_b, a.v_n, a.bg, a.ba, a.sg, a.sa,
+                              b.p_n, b.q_n_b, b.v_n);
+    f.kind = "IMU";
+    f.t = a.t;
+    f.t_end = b.t;
+    f.residuals = kPreintDim;
+    factors_.push_back(f);
+    ++counts_.imu;
+    const ImuNoise& nz = run_.imu_noise;
+    struct Process {
+      bool estimated;
+      double* x_i;
+      double* x_j;
+      ImuErrorKind kind;
+      const char* name;
+    };
+    const Process processes[] = {
+        {layout_.has_bias, a.bg, b.bg, ImuErrorKind::kGyroBias, "gyro-bias process"},
+        {layout_.has_bias, a.ba, b.ba, ImuErrorKind::kAccelBias, "accel-bias process"},
+        {layout_.has_scale, a.sg, b.sg, ImuErrorKind::kGyroScale, "gyro-scale process"},
+        {layout_.has_scale, a.sa, b.sa, ImuErrorKind::kAccelScale, "accel-scale process"}};
+    for (const Process& pr : processes) {
+      if (!pr.estimated) continue;
+      FactorInfo g;
+      g.id = P.AddResidualBlock(
+          ImuErrorFactor::Create(a.t, b.t, nz.corr_time, GaussMarkovStd(nz, pr.kind)), nullptr,
+          pr.x_i, pr.x_j);
+      g.kind = pr.name;
+      g.t = a.t;
+      g.t_end = b.t;
+      g.residuals = kBlock;
+      factors_.push_back(g);
+      ++counts_.imu_error;
+    }
+  }
+  // Measurement factors: the EKF's models of each epoch.
+  for (const Measurement& m : measurements_) {
+    Node& n = nodes_[m.node];
+    const ekf::UpdateRecord& r = m.record;
+    ceres::CostFunction* cost = std::visit(
+        [&](const auto& model) -> ceres::CostFunction* {
+          using M = std::decay_t<decltype(model)>;
+          ShiftedModel<M> shifted;
+          shifted.model = model;
+          shifted.shift = r.residual_shift;
+          return factors::ModelCost<ShiftedModel<M>>::Create(shifted, run_.installation);
+        },
+        r.model);
+    FactorInfo f;
+    f.id = P.AddResidualBlock(cost, MakeLoss(options_), n.p_n, n.q_n_b, n.v_n, n.bg, n.sg);
+    f.kind = ModelName(r.model);
+    f.t = n.t;
+    f.residuals = cost->num_residuals();
+    factors_.push_back(f);
+    if (std::holds_alternative<factors::ZuptModel>(r.model)) {
+      ++counts_.zupt;
+    } else if (std::holds_alternative<factors::ZihrRateModel>(r.model)) {
+      ++counts_.zihr;
+    } else {
+      ++counts_.wheel;
+    }
+  }
+}
+
+void BatchSmoother::CheckFactors(const char* when) const {
+  std::vector<double> residuals;
+  for (const FactorInfo& f : factors_) {
+    residuals.assign(static_cast<std::size_t>(f.residuals), 0.0);
+    double cost = 0.0;
+    const std::string where =
+        TimeString(f.t) + (f.t_end >= 0.0 ? " .. " + std::to_string(f.t_end) + " s" : "");
+    if (!problem_->EvaluateResidualBlock(f.id, /*apply_loss_function=*/false, &cost,
+                                         residuals.data(), nullptr)) {
+      throw InputError(run_.config_path, where,
+                       f.kind + " factor cannot be evaluated " + when +
+                           " (a non-finite state or residual, or a degenerate geometry)");
+    }
+    if (!std::isfinite(cost) ||
+        !std::all_of(residuals.begin(), residuals.end(), [](double x) { return std::isfinite(x); })) {
+      throw InputError(run_.config_path, where,
+                       f.kind + " factor has a non-finite (NaN/Inf) residual " + when);
+    }
+  }
+  // The node states themselves (a block no factor reads would go unnoticed).
+  for (const Node& n : nodes_) {
+    const bool finite = n.Nav().p_n.allFinite() && n.Nav().v_n.allFinite() &&
+                        Eigen::Map<const Eigen::Vector4d>(n.q_n_b).allFinite() &&
+                        n.Errors().bg.allFinite() && n.Errors().ba.allFinite() &&
+                        n.Errors().sg.allFinite() && n.Errors().sa.allFinite();
+    if (!finite) {
+      throw InputError(run_.config_path, TimeString(n.t),
+                       std::string("node state is not finite ") + when);
+    }
+  }
+}
+
+const SolveReport& BatchSmoother::Solve() {
+  if (!problem_) throw std::logic_error("BatchSmoother::Solve before Build");
+  CheckFactors("at the initial guess");
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type =
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
+                                                                            : ceres::EIGEN_SPARSE;
+  so.max_num_iterations = options_.max_iterations;
+  so.num_threads = options_.threads;
+  so.function_tolerance = options_.function_tolerance;
+  so.gradient_tolerance = options_.gradient_tolerance;
+  so.parameter_tolerance = options_.parameter_tolerance;
+  so.minimizer_progress_to_stdout = false;
+  so.logging_type = ceres::SILENT;
+  report_ = SolveReport();
+  report_.linear_solver = std::string("SPARSE_NORMAL_CHOLESKY (") +
+                          ceres::SparseLinearAlgebraLibraryTypeToString(
+                              so.sparse_linear_algebra_library_type) +
+                          ")";
+  for (int pass = 0; pass <= options_.max_reintegrations; ++pass) {
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, problem_.get(), &summary);
+    ++report_.passes;
+    report_.iterations += static_cast<int>(summary.iterations.size()) - 1;
+    if (pass == 0) report_.initial_cost = summary.initial_cost;
+    report_.final_cost = summary.final_cost;
+    report_.solve_seconds += summary.total_time_in_seconds;
+    report_.evaluation_seconds +=
+        summary.residual_evaluation_time_in_seconds + summary.jacobian_evaluation_time_in_seconds;
+    report_.linear_solver_seconds += summary.linear_solver_time_in_seconds;
+    report_.termination = ceres::TerminationTypeToString(summary.termination_type);
+    report_.brief = summary.BriefReport();
+    if (summary.termination_type == ceres::NO_CONVERGENCE) {
+      throw InputError(run_.config_path, "key smoother.max_iterations",
+                       "the batch solve did not converge in " +
+                           std::to_string(options_.max_iterations) + " iterations (pass " +
+                           std::to_string(pass + 1) + "): " + summary.message);
+    }
+    if (summary.termination_type != ceres::CONVERGENCE || !summary.IsSolutionUsable()) {
+      throw InputError(run_.config_path, "",
+                       "the batch solve failed (" + report_.termination + "): " + summary.message);
+    }
+    CheckFactors("after the solve");
+    // The IMU factors re-integrate themselves inside Evaluate when node i's
+    // errors pass the preintegration's threshold (imu_factor.h): the cost
+    // then changed during the solve, so solve again until a pass makes no
+    // re-integration (at most smoother.max_reintegrations more passes).
+    int total = 0;
+    for (const ImuFactor* f : imu_factors_) total += f->num_reintegrations();
+    const int moved = total - report_.reintegrations;
+    report_.reintegrations = total;
+    if (moved == 0 || pass == options_.max_reintegrations) break;
+    VLOG(1) << "batch: " << moved << " IMU re-integrations in pass " << pass + 1;
+  }
+  if (options_.covariance) ComputeStd();
+  return report_;
+}
+
+void BatchSmoother::ComputeStd() {
+  const auto t0 = std::chrono::steady_clock::now();
+  // The graph is a chain: every factor touches one node or two consecutive
+  // ones, so the Gauss-Newton information H = J^T J at the solution (on the
+  // tangent spaces, robust losses applied as Ceres applies them) is block
+  // tridiagonal, with diagonal blocks A_i and off-diagonal blocks
+  // B_i = H_{i,i+1}. Its inverse's diagonal blocks, the node marginals, by
+  // the forward Schur recursion and the backward (RTS) pass:
+  //   S_0 = A_0,  S_{i+1} = A_{i+1} - B_i^T S_i^-1 B_i,
+  //   Sigma_N = S_N^-1,  Sigma_i = S_i^-1 + S_i^-1 B_i Sigma_{i+1} B_i^T S_i^-1.
+  // Exact (the same numbers as ceres::Covariance) in O(N d^3) instead of a
+  // sparse QR of the whole Jacobian.
+  struct Entry {
+    int index;    // error-state index
+    double unit;  // tangent -> error state
+    double* (*block)(Node&);
+  };
+  const Entry all[] = {
+      {kPos, 1.0, [](Node& n) { return n.p_n; }},
+      {kAtt, kPhiPerQuatTangent, [](Node& n) { return n.q_n_b; }},
+      {kVel, 1.0, [](Node& n) { return n.v_n; }},
+      {kBg, 1.0, [](Node& n) { return n.bg; }},
+      {kBa, 1.0, [](Node& n) { return n.ba; }},
+      {kSg, 1.0, [](Node& n) { return n.sg; }},
+      {kSa, 1.0, [](Node& n) { return n.sa; }},
+  };
+  std::vector<Entry> entries;
+  for (const Entry& e : all) {
+    if (!problem_->IsParameterBlockConstant(e.block(nodes_[0]))) entries.push_back(e);
+  }
+  const int d = kBlock * static_cast<int>(entries.size());
+  ceres::Problem::EvaluateOptions eo;
+  for (Node& n : nodes_) {
+    for (const Entry& e : entries) eo.parameter_blocks.push_back(e.block(n));
+  }
+  eo.apply_loss_function = true;
+  eo.num_threads = options_.threads;
+  ceres::CRSMatrix J;
+  if (!problem_->Evaluate(eo, nullptr, nullptr, nullptr, &J)) {
+    throw InputError(run_.config_path, "key smoother.std",
+                     "the Jacobian at the solution cannot be evaluated for the marginal std");
+  }
+  const std::size_t N = nodes_.size();
+  if (J.num_cols != static_cast<int>(N) * d) {
+    throw std::logic_error("BatchSmoother::ComputeStd: unexpected Jacobian columns");
+  }
+  using Block = Eigen::MatrixXd;
+  std::vector<Block> A(N, Block::Zero(d, d)), B(N, Block::Zero(d, d));
+  // H = sum over rows of J of j^T j; a row touches at most two nodes.
+  for (int r = 0; r < J.num_rows; ++r) {
+    const int b = J.rows[static_cast<std::size_t>(r)], e = J.rows[static_cast<std::size_t>(r) + 1];
+    for (int a = b; a < e; ++a) {
+      const int ca = J.cols[static_cast<std::size_t>(a)];
+      const double va = J.values[static_cast<std::size_t>(a)];
+      for (int c = b; c < e; ++c) {
+        const int cc = J.cols[static_cast<std::size_t>(c)];
+        const std::size_t na = static_cast<std::size_t>(ca / d), nc = static_cast<std::size_t>(cc / d);
+        const double v = va * J.values[static_cast<std::size_t>(c)];
+        if (na == nc) {
+          A[na](ca % d, cc % d) += v;
+        } else if (nc == na + 1) {
+          B[na](ca % d, cc % d) += v;
+        } else if (na > nc + 1) {
+          throw std::logic_error("BatchSmoother::ComputeStd: a factor spans non-adjacent nodes");
+        }
+      }
+    }
+  }
+  std::vector<Block> S_inv(N);
+  Block S = A[0];
+  for (std::size_t i = 0; i < N; ++i) {
+    if (i > 0) S = A[i] - B[i - 1].transpose() * S_inv[i - 1] * B[i - 1];
+    Eigen::LLT<Block> llt(0.5 * (S + S.transpose()));
+    if (llt.info() != Eigen::Success) {
+      throw InputError(run_.config_path, TimeString(nodes_[i].t),
+                       "marginal std: the information of this node is not positive definite "
+                       "(an unobservable state); set smoother.std: none to skip it");
+    }
+    S_inv[i] = llt.solve(Block::Identity(d, d));
+  }
+  Block Sigma = S_inv[N - 1];
+  for (std::size_t i = N; i-- > 0;) {
+    if (i + 1 < N) {
+      const Block G = S_inv[i] * B[i];
+      Sigma = S_inv[i] + G * Sigma * G.transpose();
+    }
+    Node& n = nodes_[i];
+    n.std.fill(0.0);
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+      for (int j = 0; j < kBlock; ++j) {
+        const int c = kBlock * static_cast<int>(k) + j;
+        n.std[static_cast<std::size_t>(entries[k].index + j)] =
+            entries[k].unit * std::sqrt(std::max(0.0, Sigma(c, c)));
+      }
+    }
+  }
+  report_.covariance_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void BatchSmoother::Epochs(const std::function<void(const ekf::OutputEpoch&)>& sink) const {
+  if (nodes_.empty()) return;
+  const std::size_t n_samples = imu_->samples.size();
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const Node& node = nodes_[i];
+    const ImuErrors errors = node.Errors();
+    const std::size_t k_end = i + 1 < nodes_.size() ? nodes_[i + 1].sample : n_samples;
+    NavState nav = node.Nav();
+    // The mechanization's coning memory is seeded with the node's sample
+    // and the one before (the propagation of a scratch state is discarded).
+    Mechanization mech(run_.mechanization);
+    {
+      NavState scratch = nav;
+      for (std::size_t h = (node.sample >= 1 ? node.sample - 1 : 0); h <= node.sample; ++h) {
+        if (imu_->AfterGap(h)) mech.Reset();
+        scratch.t = imu_->samples[h].t - imu_->samples[h].dt;
+        mech.Propagate(errors.Correct(Raw(h)), &scratch);
+      }
+    }
+    for (std::size_t k = node.sample; k < k_end; ++k) {
+      const ImuSample corrected = errors.Correct(Raw(k));
+      if (k > node.sample) {
+        if (imu_->AfterGap(k)) mech.Reset();
+        mech.Propagate(corrected, &nav);
+      }
+      ekf::OutputEpoch epoch;
+      epoch.nav = nav;
+      epoch.errors = errors;
+      epoch.std = node.std;
+      epoch.vehicle = ekf::VehiclePoint(nav, errors, corrected, run_, ekf_options_.mode);
+      sink(epoch);
+    }
+  }
+}
+
+namespace {
+
+std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, double seconds,
+                         std::size_t epochs) {
+  std::ostringstream os;
+  const auto line = [&os](const char* key, const std::string& value) {
+    os << "  " << key << ": " << value << "\n";
+  };
+  const RunConfig& run = s.run();
+  const GraphCounts& c = s.counts();
+  const SolveReport& r = s.report();
+  const ekf::FilterStats& st = s.ekf_stats();
+  os << "wheelins_run summary\n";
+  line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
+  line("estimator", "batch smoother, mode " + ekf::ModeName(s.mode()) + ", front end and initial "
+                    "guess: the EKF's run");
+  line("imu samples", std::to_string(st.imu_samples));
+  line("time span [s]", std::to_string(st.first_time) + " .. " + std::to_string(st.last_time));
+  line("initialisation", st.alignment.attitude_from_config ? "configured attitude"
+                                                           : "static alignment");
+  line("nodes", std::to_string(c.nodes));
+  std::ostringstream f;
+  f << c.imu << " IMU, " << c.imu_error << " IMU-error process, " << c.wheel
+    << (s.mode() == ekf::Mode::kWheelImu ? " wheel-speed/NHC, " : " odometer/NHC, ") << c.zupt
+    << " ZUPT, " << c.zihr << " ZIHR, 1 prior (" << c.rejected_by_ekf
+    << " measurements rejected by the EKF's gate are used, " << c.dropped_rejected
+    << " left out); " << c.gaps << " IMU intervals with a gap";
+  line("factors", f.str());
+  line("robust loss", RobustLossName(o.loss) +
+                          (o.loss == RobustLoss::kNone ? "" : " (scale " + std::to_string(o.loss_scale) + ")"));
+  line("linear solver", r.linear_solver);
+  line("solver passes", std::to_string(r.passes) + " (1 + IMU re-integrations)");
+  line("iterations", std::to_string(r.iterations));
+  std::ostringstream cost;
+  cost.precision(9);
+  cost << r.initial_cost << " -> " << r.final_cost;
+  line("cost (initial -> final)", cost.str());
+  line("termination", r.termination);
+  line("solver time [s]", std::to_string(r.solve_seconds) + " (factor evaluation " +
+                              std::to_string(r.evaluation_seconds) + ", linear solver " +
+                              std::to_string(r.linear_solver_seconds) + "); " +
+                              std::to_string(r.reintegrations) + " IMU re-integrations");
+  line("std", o.covariance ? "node marginals of the information at the solution (" +
+                                 std::to_string(r.covariance_seconds) + " s), held between nodes"
+                           : "not computed (smoother.std: none), zeros");
+  line("solver report", r.brief);
+  line("epochs written", std::to_string(epochs));
+  line("run time", std::to_string(seconds) + " s (EKF front end, solve and I/O)");
+  return os.str();
+}
+
+}  // namespace
+
+BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+                        const SmootherOptions& options, const std::string& out_dir) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const ImuData imu = ReadImu(run.imu);
+  BatchSmoother smoother(run, ekf_options, options);
+  OdoSeries odo;
+  if (smoother.mode() == ekf::Mode::kOdoIns && !run.odometer_path.empty()) {
+    odo = ReadOdometer(run.odometer_path);
+  }
+  smoother.Build(imu, odo.empty() ? nullptr : &odo);
+  smoother.Solve();
+  BatchRunResult result;
+  ekf::RunOutputs outputs(out_dir);
+  result.vehicle.reserve(imu.samples.size());
+  smoother.Epochs([&](const ekf::OutputEpoch& e) {
+    outputs.Write(e);
+    result.vehicle.push_back(e.vehicle);
+  });
+  outputs.Close();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  result.summary = BatchSummary(smoother, options, seconds, outputs.epochs());
+  result.label = "batch " + ekf::ModeName(smoother.mode());
+  result.mode = smoother.mode();
+  return result;
+}
+
+}  // namespace smoother
+}  // namespace wheelins

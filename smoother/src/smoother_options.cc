@@ -1,0 +1,45 @@
+// The `smoother:` configuration section; keys, units and defaults in
+// docs/config.md ("Smoother") and smoother_options.h.
+#include "wheelins/smoother/smoother_options.h"
+
+namespace wheelins {
+namespace smoother {
+namespace {
+constexpr double kMaxLossScale = 1e6;
+constexpr int kMaxIterations = 100000;
+constexpr int kMaxThreads = 256;
+constexpr int kMaxReintegrations = 100;
+}  // namespace
+
+std::string RobustLossName(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kHuber:
+      return "huber";
+    case RobustLoss::kCauchy:
+      return "cauchy";
+    case RobustLoss::kNone:
+      break;
+  }
+  return "none";
+}
+
+SmootherOptions ReadSmootherOptions(const ConfigReader& s) {
+  SmootherOptions o;
+  const std::string loss = s.Choice("loss", "none", {"none", "huber", "cauchy"});
+  o.loss = loss == "huber" ? RobustLoss::kHuber
+                           : (loss == "cauchy" ? RobustLoss::kCauchy : RobustLoss::kNone);
+  o.loss_scale = s.Number("loss_scale", o.loss_scale, 1e-6, kMaxLossScale);
+  o.use_rejected_updates = s.Bool("use_rejected_updates", o.use_rejected_updates);
+  o.max_iterations = s.Integer("max_iterations", o.max_iterations, 1, kMaxIterations);
+  o.threads = s.Integer("threads", o.threads, 1, kMaxThreads);
+  o.function_tolerance = s.Number("function_tolerance", o.function_tolerance, 0.0, 1.0);
+  o.gradient_tolerance = s.Number("gradient_tolerance", o.gradient_tolerance, 0.0, 1.0);
+  o.parameter_tolerance = s.Number("parameter_tolerance", o.parameter_tolerance, 0.0, 1.0);
+  o.max_reintegrations =
+      s.Integer("max_reintegrations", o.max_reintegrations, 0, kMaxReintegrations);
+  o.covariance = s.Choice("std", "covariance", {"covariance", "none"}) == "covariance";
+  return o;
+}
+
+}  // namespace smoother
+}  // namespace wheelins
