@@ -168,12 +168,16 @@ TEST(WidTrialImport, CleanTrialPassesEveryCheck) {
 }
 
 // The reference moves 11 m in steps of 4.9 m per 0.2 s while the wheel stands.
-TEST(WidTrialImport, ReferenceMovingWhileTheWheelStandsIsReported) {
+SyntheticTrialOptions JumpingReference() {
   SyntheticTrialOptions o;
   o.stop_begin = 30.0;
   o.jump_steps = {4.9, 4.9, 1.2};
+  return o;
+}
+
+TEST(WidTrialImport, ReferenceMovingWhileTheWheelStandsIsReported) {
   const std::string dir = TrialDir("jumps");
-  WriteSyntheticTrial(dir, kImu, o);
+  WriteSyntheticTrial(dir, kImu, JumpingReference());
   WarningLog log;
   const WidImuImport imp = ImportWidImu(dir, kImu);
   EXPECT_TRUE(log.Contains("reference_at_rest")) << log.All();
@@ -183,9 +187,7 @@ TEST(WidTrialImport, ReferenceMovingWhileTheWheelStandsIsReported) {
 }
 
 TEST(ImportChecks, ReferenceAtRestFigures) {
-  SyntheticTrialOptions o;
-  o.stop_begin = 30.0;
-  o.jump_steps = {4.9, 4.9, 1.2};
+  const SyntheticTrialOptions o = JumpingReference();
   const std::string dir = TrialDir("jumps_figures");
   WriteSyntheticTrial(dir, kImu, o);
   const WidImuImport imp = ImportWidImu(dir, kImu);
