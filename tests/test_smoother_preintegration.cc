@@ -545,5 +545,78 @@ TEST(Preintegration, BadInputNamesTheTime) {
   EXPECT_FALSE(f->Evaluate(blocks, r, nullptr));
 }
 
+
+// ---------------------------------------------------------------------------
+// The simulator's noise-free smoke route (Earth rotation sensed): every IMU
+// factor's residual at the truth states is zero to numerical precision.
+// ---------------------------------------------------------------------------
+TEST(ImuFactor, ZeroResidualOnNoiseFreeSimulatedData) {
+  simulator::SimulationConfig config = simulator::LoadSimulationConfig(
+      std::string(WHEELINS_SOURCE_DIR) + "/data/smoke/simulation.yaml");
+  config.DisableErrors();
+  config.earth_rotation = true;
+  config.latitude = 30.5 * kDegToRad;
+  const simulator::Dataset d = simulator::Simulate(config);
+  const simulator::VehicleMotion motion = simulator::BuildMotion(config);
+  PreintegrationParams params = Params(true);
+  params.mechanization.gravity = config.gravity;
+  params.mechanization.latitude = config.latitude;
+  const ImuSeries& samples = d.wheel.samples;
+  const int per_node = static_cast<int>(std::lround(config.imu_rate * 0.5));  // nodes every 0.5 s
+  double max_p = 0, max_v = 0, max_phi = 0, max_whitened = 0, max_mech_v = 0, max_mech_p = 0, max_dev = 0;
+  int factors = 0;
+  ImuHistory history;
+  for (std::size_t first = 1; first + per_node < samples.size(); first += per_node) {
+    const std::size_t last = first + per_node;
+    auto pre = std::make_shared<Preintegration>(params, samples[first].t, ImuErrors(), history);
+    for (std::size_t k = first + 1; k <= last; ++k) pre->Add(samples[k]);
+    history = pre->EndHistory();
+    std::unique_ptr<ImuFactor> factor(static_cast<ImuFactor*>(ImuFactor::Create(pre)));
+    const NavState xi = simulator::ExactImuState(motion, d.wheel.mount, samples[first].t, config.gravity);
+    const NavState xj = simulator::ExactImuState(motion, d.wheel.mount, samples[last].t, config.gravity);
+    double zero[3] = {0, 0, 0}, q_i[4], q_j[4];
+    Eigen::Map<Quat>{q_i} = xi.q_n_b;
+    Eigen::Map<Quat>{q_j} = xj.q_n_b;
+    const double* blocks[kImuNumBlocks] = {xi.p_n.data(), q_i, xi.v_n.data(), zero, zero, zero, zero,
+                                           xj.p_n.data(), q_j, xj.v_n.data()};
+    double r[kPreintDim], w[kPreintDim];
+    ASSERT_TRUE(factor->UnwhitenedResidual(blocks, r));
+    ASSERT_TRUE(factor->Evaluate(blocks, w, nullptr));
+    const Eigen::Map<const Eigen::Matrix<double, kPreintDim, 1>> rv(r), wv(w);
+    // The mechanization over the same samples from the same truth state.
+    Mechanization mech(params.mechanization);
+    NavState xm = xi;
+    for (std::size_t k = std::max<std::size_t>(first, 3) - 2; k <= first; ++k) {
+      NavState dummy;
+      dummy.t = samples[k].t - samples[k].dt;
+      mech.Propagate(samples[k], &dummy);  // the coning history only
+    }
+    for (std::size_t k = first + 1; k <= last; ++k) mech.Propagate(samples[k], &xm);
+    max_mech_v = std::max(max_mech_v, (xm.v_n - xj.v_n).norm());
+    max_mech_p = std::max(max_mech_p, (xm.p_n - xj.p_n).norm());
+    // The residual is exactly the mechanization's discretisation error.
+    const Mat3 R_i = xi.C_n_b();
+    max_dev = std::max(max_dev, (rv.segment<3>(kPreintPos) - R_i.transpose() * (xj.p_n - xm.p_n)).norm());
+    max_dev = std::max(max_dev, (rv.segment<3>(kPreintVel) - R_i.transpose() * (xj.v_n - xm.v_n)).norm());
+    max_p = std::max(max_p, rv.segment<3>(kPreintPos).norm());
+    max_v = std::max(max_v, rv.segment<3>(kPreintVel).norm());
+    max_phi = std::max(max_phi, rv.segment<3>(kPreintAtt).norm());
+    max_whitened = std::max(max_whitened, wv.norm());
+    ++factors;
+  }
+  std::printf("smoke route, noise-free, Earth rotation: %d IMU factors over %.0f s: max |r_p| %.2e m, "
+              "|r_v| %.2e m/s, |r_phi| %.2e rad, whitened |r| %.2e (sigmas)\n",
+              factors, samples.back().t - samples.front().t, max_p, max_v, max_phi, max_whitened);
+  std::printf("  the mechanization over the same intervals from the truth: max position error %.2e m, "
+              "velocity %.2e m/s\n", max_mech_p, max_mech_v);
+  std::printf("  residual minus the mechanization's error: max %.2e\n", max_dev);
+  EXPECT_GT(factors, 100);
+  EXPECT_LT(max_dev, 1e-7);       // the factor is the mechanization (Earth terms: first order)
+  EXPECT_LT(max_phi, 1e-7);       // [rad]
+  EXPECT_LT(max_p, 1e-3);         // [m]: the mechanization's own error over 0.5 s
+  EXPECT_LT(max_v, 1e-3);         // [m/s]
+  EXPECT_LT(max_whitened, 0.5);   // in sigmas of a tactical-grade IMU's white noise
+}
+
 }  // namespace
 }  // namespace wheelins::smoother
