@@ -18,7 +18,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -28,33 +27,22 @@
 #include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/output_file.h"
-#include "wheelins/core/progress.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 #include "wheelins/evaluation/score.h"
+#include "wheelins/smoother/sliding_window.h"
 #include "wheelins/smoother/batch_smoother.h"
 
 DEFINE_string(config, "", "run configuration (native or original Wheel-INS YAML)");
 DEFINE_string(estimator, "ekf",
-              "estimator: ekf, or batch (the full-batch smoother, smoother/batch_smoother.h)");
+              "estimator: ekf, or batch (the full-batch smoother, smoother/batch_smoother.h), or "
+              "smoother (the sliding window, smoother/sliding_window.h)");
 DEFINE_string(output, "", "output folder (default: the config's output folder)");
-DEFINE_string(progress, "auto", "progress on stderr (wheelins/core/progress.h): auto (a bar with ETA "
-                                "on a terminal, else a line every 10 %), bar, lines, off");
 
 namespace {
 
 using namespace wheelins;
-
-// Records of a binary IMU file, the total of the progress report (a text
-// file: 0, unknown, only the elapsed time is shown).
-double ImuRecordsInFile(const ImuSource& source) {
-  const bool binary = source.format == "wheelins_bin" ||
-                      (source.format == "auto" && std::filesystem::path(source.path).extension() == ".bin");
-  std::error_code error;
-  const std::uintmax_t bytes = std::filesystem::file_size(source.path, error);
-  return binary && !error ? static_cast<double>(bytes / kWheelInsImuRecordBytes) : 0.0;
-}
 
 std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::Mode mode,
                     const ekf::FilterStats& st, double seconds, std::size_t epochs) {
@@ -110,14 +98,42 @@ std::string ScoresText(const RunConfig& run, const Trajectory& vehicle, const st
   return summary;
 }
 
+// --estimator smoother (smoother/sliding_window.h): the causal outputs as
+// the EKF's, traj_smoothed.txt and vehicle_smoothed.txt; scores.json scores
+// the causal vehicle.txt, scores_smoothed.json the smoothed one.
+int RunSmoother() {
+  const ConfigReader root = ConfigReader::Load(FLAGS_config);
+  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother"});
+  const std::string out_dir = !FLAGS_output.empty() ? FLAGS_output : run.output_dir;
+  if (out_dir.empty()) {
+    throw InputError(run.config_path, "key output.dir", "no output folder: give --output DIR");
+  }
+  const OutputFolderLock lock(out_dir);
+  const smoother::WindowRunResult r = smoother::RunWindow(root, run, out_dir);
+  std::string summary =
+      r.summary + ScoresText(run, r.vehicle, r.label + " causal", r.mode, out_dir);
+  if (!run.truth_path.empty()) {
+    const evaluation::Scores scores = evaluation::Score(
+        r.vehicle_smoothed, ReadTruth(run.truth_path), evaluation::DefaultScoreOptions(run.truth_path));
+    summary += evaluation::FormatTable(scores, r.label + " smoothed") +
+               "  (smoothed: vehicle_smoothed.txt, scores_smoothed.json)\n";
+    WriteTextFile(out_dir + "/scores_smoothed.json",
+                  evaluation::ToJson(scores, r.label + " smoothed") + "\n");
+  }
+  std::cout << summary;
+  WriteTextFile(out_dir + "/summary.txt", summary);
+  return 0;
+}
+
 int Run() {
   if (FLAGS_config.empty()) {
     std::cerr << "wheelins_run: --config FILE is required\n";
     return 2;
   }
+  if (FLAGS_estimator == "smoother") return RunSmoother();
   if (FLAGS_estimator != "ekf" && FLAGS_estimator != "batch") {
     std::cerr << "wheelins_run: unknown --estimator '" << FLAGS_estimator
-              << "' (available: ekf, batch)\n";
+              << "' (available: ekf, batch, smoother)\n";
     return 2;
   }
   const auto t_start = std::chrono::steady_clock::now();
@@ -127,6 +143,7 @@ int Run() {
   // Read (and so checked) for either estimator.
   const smoother::SmootherOptions smoother_options =
       smoother::ReadSmootherOptions(root.Child("smoother"));
+  smoother::ReadWindowOptions(root.Child("smoother"));  // the window keys: checked here too
   root.CheckNoUnknownKeys();
   const ekf::Mode mode = ekf::ResolveMode(options, run);
   ekf::EkfOptions resolved = options;
@@ -168,13 +185,7 @@ int Run() {
   });
   ImuSample sample;
   bool after_gap = false;
-  ProgressReporter progress("wheelins_run " + FLAGS_estimator, ImuRecordsInFile(run.imu),
-                            ProgressReporter::ParseStyle(FLAGS_progress));
-  while (imu.Next(&sample, &after_gap)) {
-    filter.AddImu(sample, after_gap);
-    progress.Update(static_cast<double>(imu.samples() + imu.dropped()));
-  }
-  progress.Finish();
+  while (imu.Next(&sample, &after_gap)) filter.AddImu(sample, after_gap);
   filter.Finish();
   outputs.Close();
   const double seconds =
