@@ -18,6 +18,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -27,6 +28,7 @@
 #include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/output_file.h"
+#include "wheelins/core/progress.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
@@ -39,10 +41,22 @@ DEFINE_string(estimator, "ekf",
               "estimator: ekf, or batch (the full-batch smoother, smoother/batch_smoother.h), or "
               "smoother (the sliding window, smoother/sliding_window.h)");
 DEFINE_string(output, "", "output folder (default: the config's output folder)");
+DEFINE_string(progress, "auto", "progress on stderr (wheelins/core/progress.h): auto (a bar with ETA "
+                                "on a terminal, else a line every 10 %), bar, lines, off");
 
 namespace {
 
 using namespace wheelins;
+
+// Records of a binary IMU file, the total of the progress report (a text
+// file: 0, unknown, only the elapsed time is shown).
+double ImuRecordsInFile(const ImuSource& source) {
+  const bool binary = source.format == "wheelins_bin" ||
+                      (source.format == "auto" && std::filesystem::path(source.path).extension() == ".bin");
+  std::error_code error;
+  const std::uintmax_t bytes = std::filesystem::file_size(source.path, error);
+  return binary && !error ? static_cast<double>(bytes / kWheelInsImuRecordBytes) : 0.0;
+}
 
 std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::Mode mode,
                     const ekf::FilterStats& st, double seconds, std::size_t epochs) {
@@ -185,7 +199,13 @@ int Run() {
   });
   ImuSample sample;
   bool after_gap = false;
-  while (imu.Next(&sample, &after_gap)) filter.AddImu(sample, after_gap);
+  ProgressReporter progress("wheelins_run " + FLAGS_estimator, ImuRecordsInFile(run.imu),
+                            ProgressReporter::ParseStyle(FLAGS_progress));
+  while (imu.Next(&sample, &after_gap)) {
+    filter.AddImu(sample, after_gap);
+    progress.Update(static_cast<double>(imu.samples() + imu.dropped()));
+  }
+  progress.Finish();
   filter.Finish();
   outputs.Close();
   const double seconds =
