@@ -35,6 +35,7 @@
 #include <random>
 #include <vector>
 
+#include "support/nees.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/rotation.h"
 #include "wheelins/ekf/chi_square.h"
@@ -62,28 +63,9 @@ struct EpochNees {
   std::vector<double> time;
 };
 
-// Vehicle heading of the level vehicle frame and its Jacobian wrt phi.
-double AxleHeading(const Mat3& C_n_b, const RunConfig& c, Eigen::RowVector3d* J) {
-  const Vec3 a_n = C_n_b * c.installation.C_w_b().transpose() * Vec3::UnitX();
-  const double h2 = a_n.x() * a_n.x() + a_n.y() * a_n.y();
-  const Eigen::RowVector3d dpsi_da(-a_n.y() / h2, a_n.x() / h2, 0.0);
-  *J = -dpsi_da * Skew(a_n);
-  return std::atan2(a_n.y(), a_n.x()) - AxleYaw(c.installation.axle);
-}
-
-// The run config with initial errors drawn from its own P0 (header).
-RunConfig WithInitialErrors(const RunConfig& exact, std::mt19937* rng) {
-  std::normal_distribution<double> n01(0.0, 1.0);
-  RunConfig c = exact;
-  const Vec3 sp = exact.initial.position_std;
-  c.initial.position_n += Vec3(sp.x() * n01(*rng), sp.y() * n01(*rng), sp.z() * n01(*rng));
-  const Vec3& sa = exact.initial.attitude_std;  // roll, pitch, yaw
-  const double tilt = std::max(sa.x(), sa.y());
-  const Vec3 phi0(tilt * n01(*rng), tilt * n01(*rng), sa.z() * n01(*rng));
-  const Mat3 C_n_b = ExpSO3<double>(phi0) * EulerToMatrix<double>(*exact.initial.attitude_rpy);
-  c.initial.attitude_rpy = MatrixToEuler<double>(C_n_b);
-  return c;
-}
+// Vehicle heading and initial-error draws (tests/support/nees.h).
+using testsupport::AxleHeading;
+using testsupport::WithInitialErrors;
 
 void RunOne(const simulator::Dataset& d, const RunConfig& config, const EkfOptions& options,
             EpochNees* acc) {
