@@ -58,6 +58,10 @@ double ImuRecordsInFile(const ImuSource& source) {
   return binary && !error ? static_cast<double>(bytes / kWheelInsImuRecordBytes) : 0.0;
 }
 
+// Exit status of a run in which the divergence monitor fired (the outputs
+// are written; the summary lists the times).
+constexpr int kExitDiverged = 3;
+
 std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::Mode mode,
                     const ekf::FilterStats& st, double seconds, std::size_t epochs) {
   std::ostringstream os;
@@ -85,6 +89,20 @@ std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::M
   line("ZUPT", counts(st.zupt));
   line("ZIHR", counts(st.zihr));
   line("gaps", std::to_string(st.gaps) + " (" + std::to_string(st.gap_time) + " s)");
+  line("re-acquisitions", std::to_string(st.reacquisitions) +
+                              " (attitude about the axle from gravity, speed from the gyro)");
+  if (st.Diverged()) {
+    std::ostringstream d;
+    d << "DIVERGED " << st.divergences.size() << " time(s), recovered by re-initialisation; the "
+      << "trajectory is not trustworthy there:";
+    for (const ekf::DivergenceEvent& e : st.divergences) {
+      d << " t = " << e.t << " s (" << ekf::DivergenceReasonName(e.reason) << ", " << e.value
+        << ");";
+    }
+    line("divergence", d.str() + " exit status " + std::to_string(kExitDiverged));
+  } else {
+    line("divergence", "none detected");
+  }
   line("epochs written", std::to_string(epochs));
   std::ostringstream rate;
   rate << seconds << " s (" << static_cast<double>(st.imu_samples) / seconds

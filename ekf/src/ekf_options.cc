@@ -16,6 +16,7 @@ constexpr double kMaxStdConfig = 1e9;     // std in config units
 constexpr double kMinGateProbability = 0.5;
 constexpr double kMaxGateProbability = 1.0 - 1e-12;
 constexpr double kMaxSlopeDeg = 45.0;      // road slope std [deg]
+constexpr double kMinReacquisitionWindow = 0.02;  // [s] a few samples
 }  // namespace
 
 double EkfOptions::GateThreshold(int dof) const {
@@ -87,6 +88,15 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
       s.Number("road_slope_std", o.road_slope_std * kRadToDeg, 0.0, kMaxSlopeDeg) * kDegToRad;
 
   o.speed_lag_compensation = s.Bool("speed_lag_compensation", o.speed_lag_compensation);
+  o.gap_reacquisition = s.Bool("gap_reacquisition", o.gap_reacquisition);
+  o.reacquisition.window =
+      s.Number("reacquisition_window", o.reacquisition.window, kMinReacquisitionWindow, kMaxWindow);
+  const ConfigReader dv = s.Child("divergence");
+  o.divergence.enabled = dv.Bool("enabled", o.divergence.enabled);
+  o.divergence.rejection_streak =
+      dv.Integer("rejection_streak", o.divergence.rejection_streak, 0, 1000000);
+  o.divergence.speed_error = dv.Number("speed_error", o.divergence.speed_error, 0.0, kMaxSpeed);
+  o.divergence.max_speed = dv.Number("max_speed", o.divergence.max_speed, 0.0, kMaxSpeed);
   o.output_interval = s.Number("output_interval", o.output_interval, 0.0, kMaxWindow);
   return o;
 }

@@ -162,6 +162,33 @@ void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, cons
   }
 }
 
+void ErrorStateEkf::ResetNavigation(const NavState& nav, const Mat3& P_pp, const Mat3& P_vv,
+                                    const Mat3& P_att) {
+  nav_ = nav;
+  mech_.Reset();
+  corrected_.t = nav.t;
+  P_.middleRows(kPos, kAtt + kBlock - kPos).setZero();
+  P_.middleCols(kPos, kAtt + kBlock - kPos).setZero();
+  P_.block<kBlock, kBlock>(kPos, kPos) = 0.5 * (P_pp + P_pp.transpose());
+  P_.block<kBlock, kBlock>(kVel, kVel) = 0.5 * (P_vv + P_vv.transpose());
+  P_.block<kBlock, kBlock>(kAtt, kAtt) = 0.5 * (P_att + P_att.transpose());
+}
+
+void ErrorStateEkf::ResetImuErrors(const ImuErrors& errors, const InitialStd& std) {
+  errors_ = errors;
+  const int first = kBg;
+  P_.middleRows(first, kStateMax - first).setZero();
+  P_.middleCols(first, kStateMax - first).setZero();
+  auto set = [this](int index, const Vec3& sigma) {
+    P_.block<kBlock, kBlock>(index, index) = sigma.cwiseAbs2().asDiagonal();
+  };
+  set(kBg, std.gyro_bias);
+  set(kBa, std.accel_bias);
+  set(kSg, std.gyro_scale);
+  set(kSa, std.accel_scale);
+  ZeroOutsideLayout();
+}
+
 void ErrorStateEkf::AddVariance(int index, const Vec3& variance) {
   if (index + kBlock > layout_.dim) return;
   for (int i = 0; i < kBlock; ++i) P_(index + i, index + i) += variance(i);

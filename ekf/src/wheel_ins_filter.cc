@@ -27,6 +27,15 @@ constexpr double kStaticGyroBiasStdFloor = 1.0 * kDegPerHourToRadPerSec;
 // Std of the unknown acceleration across a gap: the whole of gravity can
 // point the wrong way for a spinning Wheel-IMU.
 constexpr double kGapAccelStd = kDefaultGravity;  // [m/s^2]
+// Re-acquisition after a gap or a divergence (FinishReacquisition): the
+// opened covariance.
+constexpr double kReacqAccelStd = 1.0;            // [m/s^2] unknown vehicle acceleration in the gap
+constexpr double kReacqYawRateStd = 0.05;         // [rad/s] unknown yaw-rate change in the gap
+constexpr double kReacqSpeedStd = 0.1;            // [m/s] speed of the fix
+constexpr double kReacqSpeedStdRelative = 0.02;   // [-] of the speed (scale, slip)
+constexpr double kReacqTiltStd = 2.0 * kDegToRad; // [rad] wheel angle and axle tilt of the fix
+constexpr double kDivergenceHeadingStd = 5.0 * kDegToRad;  // [rad] added after a divergence
+constexpr double kYawRateTimeConstant = 0.2;  // [s] smoothing of the yaw rate before a gap
 // Output epochs are due at multiples of output_interval on the data clock.
 constexpr double kOutputTimeTolerance = 1e-9;  // [s]
 
@@ -71,7 +80,8 @@ WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& option
         s.vrw = config.imu_noise.vrw;
         return s;
       }()),
-      scheduler_(config.update_interval) {
+      scheduler_(config.update_interval),
+      monitor_(options.divergence) {
   // Zero white noise leaves the covariance without process noise: it
   // collapses, every later innovation is rejected and the filter diverges.
   if (!(config_.imu_noise.arw > 0.0) || !(config_.imu_noise.vrw > 0.0)) {
@@ -106,12 +116,21 @@ void WheelInsFilter::AddImu(const ImuSample& raw_in, bool after_gap) {
   }
   init_buffer_.push_back(raw);
   init_buffer_gaps_.push_back(after_gap);
+  // The first sample of a record has no known interval (dt = 0: a config
+  // whose start time precedes the data). For the static alignment it still
+  // measures f and omega: give it the interval of the next sample, so that
+  // the alignment does not depend on whether a record precedes the start
+  // (issue 12: a static period cut to its first sample held "no interval").
+  if (init_buffer_.size() == 2 && !(init_buffer_.front().dt > 0.0) && !after_gap) {
+    init_buffer_.front().dt = raw.dt;
+  }
   const double t0 = init_buffer_.front().t;
   const double need = config_.initial.static_duration;
   if (raw.t >= t0 + need) Initialize();
 }
 
 void WheelInsFilter::Finish() {
+  while (reacq_.active) FinishReacquisition();
   if (!initialized_) {
     if (init_buffer_.empty()) {
       throw InputError(config_.imu.path, "", "no IMU samples");
@@ -125,7 +144,14 @@ void WheelInsFilter::Finish() {
             << stats_.wheel.accepted << " accepted / " << stats_.wheel.rejected
             << " rejected by the chi-square gate, ZUPT " << stats_.zupt.accepted << " / "
             << stats_.zupt.rejected << ", ZIHR " << stats_.zihr.accepted << " / "
-            << stats_.zihr.rejected << ", gaps " << stats_.gaps;
+            << stats_.zihr.rejected << ", gaps " << stats_.gaps << ", re-acquisitions "
+            << stats_.reacquisitions;
+  if (stats_.Diverged()) {
+    LOG(ERROR) << "EKF: the run DIVERGED " << stats_.divergences.size()
+               << " time(s), first at t = " << stats_.divergences.front().t << " s ("
+               << DivergenceReasonName(stats_.divergences.front().reason)
+               << "); each was recovered by re-initialisation";
+  }
 }
 
 void WheelInsFilter::Initialize() {
@@ -135,6 +161,19 @@ void WheelInsFilter::Initialize() {
   stats_.alignment = InitialAlignment(config_, mode, init_buffer_, check);
   ImuErrors errors = stats_.alignment.errors;
   if (!options_.init_gyro_bias) errors.bg.setZero();
+  // Data that start in motion (the stationary check cut the static period
+  // to less than one detector window: e.g. an original-layout config, whose
+  // one-second period is the program's convention): the mean rate of that
+  // stub is the wheel's spin, not a bias, and its specific force is not
+  // gravity. The gyro bias starts at zero with the class std, and the
+  // attitude and speed are re-acquired from the first window of data as
+  // after a gap (wheel_reacquisition.h).
+  const bool moving_start =
+      options_.mode == Mode::kWheelImu && options_.gap_reacquisition &&
+      stats_.alignment.from_static && !stats_.alignment.attitude_from_config &&
+      stats_.alignment.static_used + kOutputTimeTolerance <
+          std::min(config_.initial.static_duration, options_.stationary.window);
+  if (moving_start) errors.bg.setZero();
   const ImuNoise& n = config_.imu_noise;
   InitialStd sd;
   sd.position = config_.initial.position_std;
@@ -145,7 +184,7 @@ void WheelInsFilter::Initialize() {
   const double tilt_std = std::max(config_.initial.attitude_std.x(), config_.initial.attitude_std.y());
   sd.attitude = Vec3(tilt_std, tilt_std, config_.initial.attitude_std.z());
   sd.gyro_bias = Or(options_.init_gyro_bias_std, n.gb_std);
-  if (stats_.alignment.from_static && options_.init_gyro_bias &&
+  if (stats_.alignment.from_static && options_.init_gyro_bias && !moving_start &&
       options_.init_gyro_bias_std < 0.0) {
     const double static_std =
         n.arw / std::sqrt(std::max(stats_.alignment.static_used, 1e-3));
@@ -159,6 +198,8 @@ void WheelInsFilter::Initialize() {
   // static alignment period (stationary_detector.h).
   if (stats_.alignment.from_static)
     detector_.SetRestStatistics(stats_.alignment.rest_gyro_rms, stats_.alignment.rest_accel_std);
+  initial_errors_ = errors;
+  initial_std_ = sd;
   initialized_ = true;
   stats_.first_time = stats_.alignment.nav.t;
   stats_.last_time = stats_.first_time;
@@ -170,6 +211,16 @@ void WheelInsFilter::Initialize() {
             << ", rpy [deg] " << (EulerFromQuat(stats_.alignment.nav.q_n_b) * kRadToDeg).transpose()
             << ", gyro bias [deg/h] " << (errors.bg / kDegPerHourToRadPerSec).transpose() << ")";
   Emit();  // the initial epoch
+  if (moving_start) {
+    LOG(WARNING) << "the data start in motion (static period cut to "
+                 << stats_.alignment.static_used
+                 << " s): attitude about the axle and tilt from gravity, speed from the wheel "
+                    "gyro over the first "
+                 << options_.reacquisition.window << " s of data, gyro bias from zero";
+    BeginReacquisition(false);
+    reacq_.velocity_known = false;
+    reacq_.yaw_rate_before = 0.0;
+  }
   // Replay the buffered samples after the first (its interval lies before t0).
   ImuSeries buffer;
   buffer.swap(init_buffer_);
@@ -226,8 +277,30 @@ double WheelInsFilter::CurrentSpeed(double t) const {
 }
 
 void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
+  if (reacq_.active) {
+    if (!after_gap) {
+      reacq_.buffer.push_back(raw);
+      if (raw.t - reacq_.buffer.front().t >= options_.reacquisition.window - kOutputTimeTolerance) {
+        FinishReacquisition();
+      }
+      return;
+    }
+    while (reacq_.active) FinishReacquisition();  // a new gap ends the window early
+  }
+  if (after_gap && options_.mode == Mode::kWheelImu && options_.gap_reacquisition) {
+    ++stats_.gaps;
+    stats_.gap_time += raw.dt;
+    LOG(WARNING) << "IMU gap of " << raw.dt << " s before t = " << raw.t
+                 << " s: the wheel angle is lost; re-acquiring the attitude about the axle from "
+                    "gravity and the speed from the wheel gyro over the next "
+                 << options_.reacquisition.window << " s";
+    BeginReacquisition(false);
+    reacq_.buffer.push_back(raw);
+    return;
+  }
   const Vec3 v_prev = VehicleVelocity();
   ekf_->Predict(raw, after_gap);
+  if (!after_gap) odometer_ += config_.installation.WheelSpeed(ekf_->corrected().gyro) * raw.dt;
   ++stats_.imu_samples;
   stats_.last_time = raw.t;
   if (after_gap) {
@@ -275,21 +348,195 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
           OdometerUpdate(raw.t);
           scheduler_.Mark(raw.t);
         } else if (speed_window_.Full()) {
-          WheelUpdate(raw.t);
+          MonitoredWheelUpdate(raw.t, speed);
           scheduler_.Mark(raw.t);
         }
       }
     }
   }
+  if (!reacq_.active) {
+    double value = 0.0;
+    const DivergenceReason reason = monitor_.CheckState(ekf_->nav(), &value);
+    if (reason != DivergenceReason::kNone) ReportDivergence(raw.t, reason, value);
+  }
+  EndOfSample(raw.t);
+}
+
+void WheelInsFilter::EndOfSample(double t) {
+  if (reacq_.active) return;  // no epoch of a state being re-acquired
   const Vec3 p = VehiclePosition();
-  stats_.distance += (p - last_vehicle_p_).norm();
+  if (p.allFinite() && last_vehicle_p_.allFinite()) stats_.distance += (p - last_vehicle_p_).norm();
   last_vehicle_p_ = p;
+  if (p.allFinite() && ekf_->nav().q_n_b.coeffs().allFinite()) {
+    // The vehicle's yaw rate from the heading of the axle (not moved by the
+    // wheel's rotation; (C_n_b omega).z would take spin x axle tilt for yaw),
+    // smoothed over kYawRateTimeConstant: the heading across a gap.
+    const Vec3 a_n = ekf_->nav().C_n_b() * config_.installation.axle_b();
+    const double heading = std::atan2(a_n.y(), a_n.x());
+    const double dt = t - last_finite_t_;
+    if (have_axle_heading_ && dt > 0.0 && dt <= config_.imu.max_gap) {
+      const double rate = WrapPi(heading - last_axle_heading_) / dt;
+      const double w = std::min(1.0, dt / kYawRateTimeConstant);
+      axle_heading_rate_ += w * (rate - axle_heading_rate_);
+    }
+    last_axle_heading_ = heading;
+    have_axle_heading_ = true;
+    last_finite_t_ = t;
+    last_finite_p_wheel_ = p;
+    last_finite_C_n_b_ = ekf_->nav().C_n_b();
+  }
   if (options_.output_interval <= 0.0) {
     Emit();
-  } else if (raw.t >= next_output_ - kOutputTimeTolerance) {
+  } else if (t >= next_output_ - kOutputTimeTolerance) {
     Emit();
-    while (next_output_ <= raw.t + kOutputTimeTolerance) next_output_ += options_.output_interval;
+    while (next_output_ <= t + kOutputTimeTolerance) next_output_ += options_.output_interval;
   }
+}
+
+void WheelInsFilter::MonitoredWheelUpdate(double t, double measured_speed) {
+  Mat3 C_n_v;
+  if (factors::LevelVehicleFromAxle<double>(ekf_->nav().C_n_b(), config_.installation.C_w_b(),
+                                            config_.installation.axle, &C_n_v)) {
+    const double speed_error = (C_n_v.transpose() * VehicleVelocity()).x() - measured_speed;
+    if (monitor_.CheckSpeedError(speed_error) != DivergenceReason::kNone) {
+      ReportDivergence(t, DivergenceReason::kSpeedError, speed_error);
+      return;
+    }
+  }
+  const std::int64_t by_gate = stats_.wheel.accepted - stats_.wheel.forced;
+  WheelUpdate(t);
+  double value = 0.0;
+  const bool accepted_by_gate = stats_.wheel.accepted - stats_.wheel.forced > by_gate;
+  if (accepted_by_gate) {
+    // The last healthy state, from which a divergence is re-initialised.
+    healthy_.valid = true;
+    healthy_.p_wheel = VehiclePosition();
+    healthy_.C_n_b = ekf_->nav().C_n_b();
+    healthy_.odometer = odometer_;
+  }
+  const DivergenceReason reason = monitor_.AfterWheelUpdate(accepted_by_gate, &value);
+  if (reason != DivergenceReason::kNone) ReportDivergence(t, reason, value);
+}
+
+void WheelInsFilter::ReportDivergence(double t, DivergenceReason reason, double value) {
+  DivergenceEvent e;
+  e.t = t;
+  e.reason = reason;
+  e.value = value;
+  stats_.divergences.push_back(e);
+  LOG(ERROR) << "EKF DIVERGENCE at t = " << t << " s (" << DivergenceReasonName(reason) << ", "
+             << value << "): re-initialising from the wheel gyro speed and gravity over the next "
+             << options_.reacquisition.window << " s, IMU errors reset, P opened";
+  BeginReacquisition(true);
+}
+
+void WheelInsFilter::BeginReacquisition(bool divergence) {
+  reacq_.active = true;
+  reacq_.divergence = divergence;
+  reacq_.buffer.clear();
+  const NavState& nav = ekf_->nav();
+  reacq_.t_before = nav.t;
+  const Vec3 p = VehiclePosition();
+  const Vec3 v = VehicleVelocity();
+  const bool finite = p.allFinite() && v.allFinite() && nav.q_n_b.coeffs().allFinite();
+  reacq_.p_wheel_before = finite ? p : last_finite_p_wheel_;
+  reacq_.C_n_b_before = finite ? nav.C_n_b() : last_finite_C_n_b_;
+  if (divergence && healthy_.valid) {
+    // The state since the last gate-accepted wheel update is not trusted:
+    // dead-reckon from it with the wheel gyro's distance along its heading.
+    Mat3 C_n_v = Mat3::Identity();
+    factors::LevelVehicleFromAxle<double>(healthy_.C_n_b, config_.installation.C_w_b(),
+                                          config_.installation.axle, &C_n_v);
+    reacq_.p_wheel_before = healthy_.p_wheel + (odometer_ - healthy_.odometer) * C_n_v.col(0);
+    reacq_.C_n_b_before = healthy_.C_n_b;
+  }
+  reacq_.velocity_known = finite && !divergence;
+  reacq_.v_wheel_before = reacq_.velocity_known ? v : Vec3::Zero();
+  reacq_.yaw_rate_before =
+      reacq_.velocity_known && std::isfinite(axle_heading_rate_) ? axle_heading_rate_ : 0.0;
+  speed_window_.Clear();
+  velocity_window_.Clear();
+  rate_window_.Clear();
+  detector_.Clear();
+  stationary_ = false;
+}
+
+void WheelInsFilter::FinishReacquisition() {
+  ImuSeries buffer;
+  buffer.swap(reacq_.buffer);
+  reacq_.active = false;
+  if (buffer.empty()) return;
+  if (reacq_.divergence) ekf_->ResetImuErrors(initial_errors_, initial_std_);
+  ImuSeries corrected;
+  corrected.reserve(buffer.size());
+  for (const ImuSample& s : buffer) corrected.push_back(ekf_->errors().Correct(s));
+  const WheelInstallation& inst = config_.installation;
+  const Vec3 omega_ie_n = config_.mechanization.omega_ie_n();
+  const double gap = buffer.front().t - reacq_.t_before;
+  // The heading across the gap: the mean of the yaw rates before and after.
+  const auto predicted = [&](double yaw_rate_after) {
+    const double rate = reacq_.velocity_known ? 0.5 * (reacq_.yaw_rate_before + yaw_rate_after)
+                                              : yaw_rate_after;
+    return Mat3(Rz(rate * gap) * reacq_.C_n_b_before);
+  };
+  const double g = config_.mechanization.gravity;
+  WheelAttitudeFix fix = ReacquireWheelAttitude(corrected, inst, predicted(reacq_.yaw_rate_before),
+                                                omega_ie_n, g, options_.reacquisition);
+  if (fix.ok) {
+    fix = ReacquireWheelAttitude(corrected, inst, predicted(fix.yaw_rate), omega_ie_n, g,
+                                 options_.reacquisition);
+  }
+  const Mat3 C_n_b = fix.ok ? fix.C_n_b : predicted(reacq_.yaw_rate_before);
+  const double speed = fix.ok ? fix.speed : inst.WheelSpeed(corrected.front().gyro);
+  Mat3 C_n_v = Mat3::Identity();
+  factors::LevelVehicleFromAxle<double>(C_n_b, inst.C_w_b(), inst.axle, &C_n_v);
+  const Vec3 v_wheel = speed * C_n_v.col(0);
+  const Vec3 v_before = reacq_.velocity_known ? reacq_.v_wheel_before : v_wheel;
+  const Vec3 p_wheel = reacq_.p_wheel_before + 0.5 * (v_before + v_wheel) * gap;
+  NavState nav;
+  nav.t = buffer.front().t;
+  nav.q_n_b = Quat(C_n_b).normalized();
+  const Vec3 w_nb_b = corrected.front().gyro - C_n_b.transpose() * omega_ie_n;
+  nav.v_n = v_wheel - C_n_b * w_nb_b.cross(inst.lever_arm_b);
+  nav.p_n = p_wheel - C_n_b * inst.lever_arm_b;
+
+  // Open P (wheel_ins_filter.h, "gap"): position by an unknown vehicle
+  // acceleration and the heading uncertainty over the gap, velocity by the
+  // speed fit and the unseen road slope, attitude by the tilt of the fix and
+  // the yaw rate change over the gap.
+  const Covariance& P = ekf_->P();
+  const double distance = 0.5 * (v_before.norm() + v_wheel.norm()) * gap;
+  const double s_yaw = kReacqYawRateStd * gap;
+  const double s_pos = 0.5 * kReacqAccelStd * gap * gap + distance * s_yaw;
+  Mat3 P_pp = P.block<3, 3>(factors::kPos, factors::kPos);
+  P_pp.diagonal().array() += s_pos * s_pos;
+  const double s_h = kReacqSpeedStd + kReacqSpeedStdRelative * std::abs(speed);
+  const double s_v = kReacqSpeedStd + std::abs(speed) * std::sin(options_.road_slope_std);
+  const Vec3 var_v(s_h * s_h, s_h * s_h, s_v * s_v);
+  const double yaw_var = (std::isfinite(P(factors::kAtt + 2, factors::kAtt + 2))
+                              ? P(factors::kAtt + 2, factors::kAtt + 2) : 0.0) +
+                         s_yaw * s_yaw +
+                         (reacq_.divergence ? kDivergenceHeadingStd * kDivergenceHeadingStd : 0.0);
+  const Vec3 var_att(kReacqTiltStd * kReacqTiltStd, kReacqTiltStd * kReacqTiltStd, yaw_var);
+  if (!P_pp.allFinite()) P_pp = Mat3::Identity() * (s_pos * s_pos);
+  const Mat3 C_before_pred = predicted(fix.yaw_rate);
+  const double angle_change =
+      LogSO3(Mat3(C_before_pred.transpose() * C_n_b)).dot(inst.axle_b());
+  ekf_->ResetNavigation(nav, P_pp, var_v.asDiagonal(), var_att.asDiagonal());
+  ++stats_.reacquisitions;
+  LOG(WARNING) << "t = " << nav.t << " s: re-acquired over " << buffer.back().t - nav.t << " s ("
+               << buffer.size() << " samples" << (fix.ok ? "" : ", too few: predicted attitude")
+               << "): speed " << speed << " m/s, wheel angle moved by " << angle_change * kRadToDeg
+               << " deg against the prediction, specific-force fit rms " << fix.residual_rms
+               << " m/s^2, " << (reacq_.divergence ? "after a divergence" : "after a gap of ")
+               << (reacq_.divergence ? "" : std::to_string(gap) + " s");
+  monitor_.Reset();
+  stats_.wheel.consecutive_rejections = 0;
+  scheduler_.Mark(nav.t);
+  ++stats_.imu_samples;
+  stats_.last_time = nav.t;
+  EndOfSample(nav.t);
+  for (std::size_t i = 1; i < buffer.size(); ++i) Step(buffer[i], false);
 }
 
 template <class Model>

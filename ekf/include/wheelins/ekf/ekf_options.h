@@ -8,9 +8,11 @@
 #include <string>
 
 #include "wheelins/core/config.h"
+#include "wheelins/ekf/divergence_monitor.h"
 #include "wheelins/ekf/error_state_ekf.h"
 #include "wheelins/ekf/initialization.h"
 #include "wheelins/ekf/stationary_detector.h"
+#include "wheelins/ekf/wheel_reacquisition.h"
 
 namespace wheelins {
 namespace ekf {
@@ -67,6 +69,17 @@ struct EkfOptions {
   // predicted velocity (wheel_ins_filter.h); false = the original program's
   // comparison with the velocity at the update time.
   bool speed_lag_compensation = true;
+
+  // Wheel-IMU mode: after a gap in the data, re-acquire the attitude about
+  // the axle from gravity and the speed from the wheel gyro over
+  // `reacquisition.window` seconds (wheel_reacquisition.h) instead of
+  // predicting through the gap; false: predict through it (P inflated).
+  bool gap_reacquisition = true;
+  ReacquisitionOptions reacquisition;
+  // Divergence monitor (divergence_monitor.h); a divergence re-initialises
+  // the filter as after a gap (IMU-error states back to their initial
+  // values) and is reported in FilterStats::divergences.
+  DivergenceOptions divergence;
 
   // Output every `output_interval` seconds (0: every IMU sample).
   double output_interval = 0.0;

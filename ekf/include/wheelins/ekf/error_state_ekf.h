@@ -133,6 +133,17 @@ class ErrorStateEkf {
   // Replaces the nominal state (e.g. for tests); P is kept.
   void SetNav(const NavState& nav) { nav_ = nav; }
 
+  // Re-initialisation of the navigation state (after a gap or a divergence,
+  // wheel_ins_filter.h): nav replaces the nominal state, the mechanization's
+  // coning memory is cleared, and the position, velocity and attitude blocks
+  // of P become P_pp, P_vv, P_att, uncorrelated with each other and with the
+  // IMU-error states (whose blocks are kept).
+  void ResetNavigation(const NavState& nav, const Mat3& P_pp, const Mat3& P_vv, const Mat3& P_att);
+  // Re-initialisation of the IMU-error estimates (after a divergence): the
+  // estimates become `errors`, their blocks of P diag(std^2) of the
+  // IMU-error members of `std`, uncorrelated with every other state.
+  void ResetImuErrors(const ImuErrors& errors, const InitialStd& std);
+
  private:
   void PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, const Vec3& w_b, double dt);
   void ZeroOutsideLayout();

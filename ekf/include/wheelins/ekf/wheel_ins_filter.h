@@ -27,12 +27,31 @@
 //   v_wheel^n = v^n + C_n_b (omega_nb^b x l^b)  (not the IMU velocity, whose
 //   lever-arm part turns with the wheel within the window),
 // with C_v_n the models' level vehicle frame and H unchanged; the NHC rows
-// hold at every instant and are not shifted. The first sample after a gap (an interval longer than
-// ImuSource::max_gap) is a prediction only: the coning memory, the speed
-// window and the stationary window are cleared and no update is made in it;
-// a warning is logged. P_vv and P_pp are inflated by an unknown acceleration
-// of std g over the gap (g gap, g gap^2 / 2) and the first wheel update
-// after it is not gated.
+// hold at every instant and are not shifted.
+// Gaps (an interval longer than ImuSource::max_gap), Wheel-IMU mode with
+// EkfOptions::gap_reacquisition (default): the wheel's rotation angle is lost
+// across the gap (22 rad in 1.6 s at 14 rad/s), so the sample after it is NOT
+// predicted through. The next ReacquisitionOptions::window seconds are
+// buffered and the state at the first sample after the gap is re-initialised
+// (wheel_reacquisition.h): attitude about the axle and axle tilt from gravity
+// in the wheel plane, the axle heading advanced by the mean of the yaw rates
+// before (the axle heading's rate, smoothed over 0.2 s) and after the gap,
+// speed from the wheel gyro (straight-line fit over the window), position by
+// the mean of the wheel-centre velocities before and after it; P's
+// navigation blocks are opened (unknown vehicle acceleration 1 m/s^2 and
+// yaw-rate change 0.05 rad/s over the gap, speed 0.1 m/s + 2 %, tilt 2 deg,
+// uncorrelated with the IMU errors, which are kept), the coning memory and
+// the windows are cleared, and the buffered samples are then processed
+// normally. A warning gives the gap and the correction. ODO/INS mode, or
+// gap_reacquisition false: the previous prediction across the gap with
+// P_vv += (g gap)^2, P_pp += (g gap^2 / 2)^2 and the first update ungated.
+// Divergence (divergence_monitor.h: non-finite state, |v| > max_speed,
+// predicted speed off the wheel gyro's by speed_error, a streak of rejected
+// wheel updates): logged as an ERROR with its time, listed in
+// FilterStats::divergences, and recovered the same way, from the last wheel
+// update the gate accepted (position dead-reckoned from it with the wheel
+// gyro's distance, its axle heading), the IMU-error states reset to their
+// initial values and covariance; wheelins_run then exits with status 3.
 //
 // Sequence per IMU sample k (raw, after_gap):
 //   raw' = raw + raw_gyro_offset
@@ -46,6 +65,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 #include <variant>
 
 #include "wheelins/core/config.h"
@@ -53,6 +73,7 @@
 #include "wheelins/factors/wheel_nhc.h"
 #include "wheelins/factors/zihr.h"
 #include "wheelins/factors/zupt.h"
+#include "wheelins/ekf/divergence_monitor.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/error_state_ekf.h"
 #include "wheelins/ekf/initialization.h"
@@ -83,6 +104,9 @@ struct FilterStats {
   UpdateCounts zupt;
   UpdateCounts zihr;
   std::int64_t stationary_epochs = 0;  // update epochs found stationary
+  std::int64_t reacquisitions = 0;  // re-initialisations after a gap or a divergence
+  std::vector<DivergenceEvent> divergences;  // detected by the monitor (each recovered)
+  bool Diverged() const { return !divergences.empty(); }
   double distance = 0.0;            // travelled by the wheel centre / odometer point [m]
   AlignmentResult alignment;
 };
@@ -151,6 +175,15 @@ class WheelInsFilter {
   template <class Model>
   bool ApplyModel(const Model& model, UpdateCounts* counts, const Vec3* residual_shift = nullptr);
   void Emit();
+  // After each sample: distance and the epoch callback (none while re-acquiring).
+  void EndOfSample(double t);
+  // Wheel update under the divergence monitor (`measured_speed` from the gyro).
+  void MonitoredWheelUpdate(double t, double measured_speed);
+  void ReportDivergence(double t, DivergenceReason reason, double value);
+  // Gap / divergence: buffer ReacquisitionOptions::window seconds, then
+  // re-initialise from them (wheel_reacquisition.h) and replay the rest.
+  void BeginReacquisition(bool divergence);
+  void FinishReacquisition();
 
   RunConfig config_;
   EkfOptions options_;
@@ -161,6 +194,33 @@ class WheelInsFilter {
   WindowAverage rate_window_;      // raw gyro over the update interval (ZIHR)
   StationaryDetector detector_;
   UpdateScheduler scheduler_;
+  DivergenceMonitor monitor_;
+  struct Reacquisition {
+    bool active = false;
+    bool divergence = false;      // false: after a gap
+    bool velocity_known = false;  // the state before it is trusted (a gap, finite)
+    double t_before = 0.0;        // [s] time of the last state before it
+    Vec3 p_wheel_before = Vec3::Zero();
+    Vec3 v_wheel_before = Vec3::Zero();
+    Mat3 C_n_b_before = Mat3::Identity();
+    double yaw_rate_before = 0.0;  // [rad/s]
+    ImuSeries buffer;              // raw samples from the epoch of the fix
+  } reacq_;
+  ImuErrors initial_errors_;
+  InitialStd initial_std_;
+  Vec3 last_finite_p_wheel_ = Vec3::Zero();
+  Mat3 last_finite_C_n_b_ = Mat3::Identity();
+  double last_finite_t_ = 0.0;
+  double odometer_ = 0.0;  // [m] signed wheel-gyro distance since initialisation
+  struct Healthy {          // at the last wheel update accepted by the gate
+    bool valid = false;
+    Vec3 p_wheel = Vec3::Zero();
+    Mat3 C_n_b = Mat3::Identity();
+    double odometer = 0.0;
+  } healthy_;
+  bool have_axle_heading_ = false;
+  double last_axle_heading_ = 0.0;  // [rad] heading of the axle in n
+  double axle_heading_rate_ = 0.0;  // [rad/s] its smoothed rate (the vehicle's yaw rate)
   OdoSeries odo_;
   mutable std::size_t odo_cursor_ = 0;
   ImuSeries init_buffer_;
