@@ -22,8 +22,11 @@ import subprocess
 import sys
 
 
+REPORT_ONLY = False
+
+
 def run(build, config, estimator, out):
-    if os.path.exists(os.path.join(out, "summary.txt")):
+    if REPORT_ONLY or os.path.exists(os.path.join(out, "summary.txt")):
         return
     os.makedirs(out, exist_ok=True)
     cmd = [os.path.join(build, "apps", "wheelins_run"), "--config", config, "--estimator",
@@ -56,22 +59,11 @@ def metrics(path):
     return j
 
 
-def find(j, *keys):
-    for k in keys:
-        if isinstance(j, dict) and k in j:
-            j = j[k]
-        else:
-            return None
-    return j
-
-
 def drift_and_heading(j):
+    """(drift MEAN %, vehicle heading RMS deg) of a scores.json, NaN if absent."""
     if j is None:
         return (float("nan"), float("nan"))
-    drift = find(j, "drift_rate", "mean_percent")
-    head = find(j, "heading", "rms_deg")
-    return (drift if drift is not None else float("nan"),
-            head if head is not None else float("nan"))
+    return (j.get("drift_mean_pct", float("nan")), j.get("heading_rms_deg", float("nan")))
 
 
 def main():
@@ -84,7 +76,11 @@ def main():
     ap.add_argument("--windows", nargs="+", type=float, default=[5.0])
     ap.add_argument("--sweep", nargs="*", type=float, default=[])
     ap.add_argument("--fej", action="store_true", help="also run first_estimates: true")
+    ap.add_argument("--report_only", action="store_true",
+                    help="run nothing; report the runs already in --out")
     a = ap.parse_args()
+    global REPORT_ONLY
+    REPORT_ONLY = a.report_only
     rows = []
     for ds in a.datasets:
         for seed in a.seeds:
@@ -114,6 +110,7 @@ def main():
     for ds in a.datasets:
         for w in sorted(set(a.windows)):
             sel = [r for r in rows if r[0] == ds and r[2] == w and not r[3]]
+            sel = [r for r in sel if r[5][0] == r[5][0]]  # runs that finished
             if len(sel) < 2:
                 continue
             e = [r[4][0] for r in sel]
