@@ -8,12 +8,14 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <unordered_map>
 #include <variant>
 
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/mechanization.h"
 #include "wheelins/factors/cost.h"
+#include "wheelins/smoother/graph_factors.h"
 #include "wheelins/smoother/imu_error_factor.h"
 #include "wheelins/smoother/imu_factor.h"
 #include "wheelins/smoother/node_factors.h"
@@ -40,35 +42,6 @@ constexpr double kPriorVarianceFloor = 1e-18;
 constexpr double kPhiPerQuatTangent = 2.0;
 constexpr int kBlock = 3;
 
-std::string TimeString(double t) {
-  std::ostringstream os;
-  os.precision(6);
-  os << std::fixed << "t = " << t << " s";
-  return os.str();
-}
-
-std::string ModelName(const ekf::UpdateRecord::Model& m) {
-  struct Namer {
-    std::string operator()(const factors::WheelNhcModel&) const { return "wheel-speed/NHC"; }
-    std::string operator()(const factors::OdoNhcModel&) const { return "odometer/NHC"; }
-    std::string operator()(const factors::ZuptModel&) const { return "ZUPT"; }
-    std::string operator()(const factors::ZihrRateModel&) const { return "ZIHR"; }
-  };
-  return std::visit(Namer{}, m);
-}
-
-ceres::LossFunction* MakeLoss(const SmootherOptions& o) {
-  switch (o.loss) {
-    case RobustLoss::kHuber:
-      return new ceres::HuberLoss(o.loss_scale);
-    case RobustLoss::kCauchy:
-      return new ceres::CauchyLoss(o.loss_scale);
-    case RobustLoss::kNone:
-      break;
-  }
-  return nullptr;
-}
-
 }  // namespace
 
 struct BatchSmoother::Measurement {
@@ -78,6 +51,7 @@ struct BatchSmoother::Measurement {
 
 struct BatchSmoother::FactorInfo {
   ceres::ResidualBlockId id = nullptr;
+  const ceres::CostFunction* cost = nullptr;
   std::string kind;
   double t = 0.0;       // node time (IMU factors: the interval's start)
   double t_end = -1.0;  // IMU factors: the interval's end
@@ -138,7 +112,7 @@ std::size_t BatchSmoother::SampleAt(double t) const {
   auto it = std::lower_bound(s.begin(), s.end(), t - kSampleTimeTolerance,
                              [](const ImuSample& a, double x) { return a.t < x; });
   if (it == s.end() || std::abs(it->t - t) > kSampleTimeTolerance) {
-    throw InputError(imu_->file, TimeString(t),
+    throw InputError(imu_->file, GraphTimeString(t),
                      "internal: the EKF epoch has no IMU sample at its time");
   }
   return static_cast<std::size_t>(it - s.begin());
@@ -195,7 +169,7 @@ void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
   counts_ = GraphCounts();
   RunFrontEnd(odometer);
   if (nodes_.size() < 2) {
-    throw InputError(run_.config_path, TimeString(nodes_.empty() ? 0.0 : nodes_.front().t),
+    throw InputError(run_.config_path, GraphTimeString(nodes_.empty() ? 0.0 : nodes_.front().t),
                      "degenerate window: no update epoch after the initialisation (the data "
                      "ends within updates.interval = " +
                          std::to_string(run_.update_interval) +
@@ -213,7 +187,7 @@ void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
   for (std::size_t i = 0; i + 1 < nodes_.size(); ++i) {
     const std::size_t k0 = nodes_[i].sample, k1 = nodes_[i + 1].sample;
     if (k1 <= k0) {
-      throw InputError(imu.file, TimeString(nodes_[i].t),
+      throw InputError(imu.file, GraphTimeString(nodes_[i].t),
                        "degenerate window: the IMU interval to the next node has no sample");
     }
     // The coning history: the node's sample and the one before, cut at a
@@ -235,7 +209,7 @@ void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
     gap_seconds_.push_back(gap);
     if (gap > 0.0) ++counts_.gaps;
     if (!(pre->dt() > 0.0)) {
-      throw InputError(imu.file, TimeString(nodes_[i].t),
+      throw InputError(imu.file, GraphTimeString(nodes_[i].t),
                        "degenerate window: the IMU interval to the next node has zero length");
     }
     preint_.push_back(pre);
@@ -250,27 +224,14 @@ void BatchSmoother::AddFactors() {
   quaternion_manifold_ = std::make_unique<ceres::EigenQuaternionManifold>();
   imu_factors_.clear();
   ceres::Problem& P = *problem_;
-  for (Node& n : nodes_) {
-    P.AddParameterBlock(n.p_n, 3);
-    P.AddParameterBlock(n.q_n_b, 4, quaternion_manifold_.get());
-    P.AddParameterBlock(n.v_n, 3);
-    for (double* b : {n.bg, n.ba, n.sg, n.sa}) P.AddParameterBlock(b, 3);
-    if (!layout_.has_bias) {
-      P.SetParameterBlockConstant(n.bg);
-      P.SetParameterBlockConstant(n.ba);
-    }
-    if (!layout_.has_scale) {
-      P.SetParameterBlockConstant(n.sg);
-      P.SetParameterBlockConstant(n.sa);
-    }
-  }
+  for (Node& n : nodes_) AddNodeBlocks(&P, &n, layout_, quaternion_manifold_.get());
   // Prior on the first node.
   {
     Eigen::Matrix<double, factors::kFull, factors::kFull> P0 = 0.5 * (P0_ + P0_.transpose());
     for (int k = 0; k < layout_.dim; ++k) P0(k, k) = std::max(P0(k, k), kPriorVarianceFloor);
     NodePrior::SqrtInfo S;
     if (!NodePrior::SqrtInformationFromCovariance(P0, layout_.dim, &S)) {
-      throw InputError(run_.config_path, TimeString(nodes_[0].t),
+      throw InputError(run_.config_path, GraphTimeString(nodes_[0].t),
                        "prior: the EKF's initial covariance is not positive definite");
     }
     Node& n = nodes_[0];
@@ -282,76 +243,50 @@ void BatchSmoother::AddFactors() {
     f.residuals = NodePrior::kResidualDim;
     factors_.push_back(f);
   }
-  // IMU and IMU-error factors between consecutive nodes.
+  // IMU and IMU-error factors between consecutive nodes (graph_factors.h;
+  // an interval with an IMU gap is down-weighted as the EKF inflates P).
   for (std::size_t i = 0; i + 1 < nodes_.size(); ++i) {
     Node& a = nodes_[i];
     Node& b = nodes_[i + 1];
-    FactorInfo f;
-    ceres::CostFunction* imu_cost = ImuFactor::Create(preint_[i]);
-    imu_factors_.push_back(static_cast<const ImuFactor*>(imu_cost));
-    // Across a gap the one sample after it stands for the whole interval
-    // (as in the EKF's prediction); the factor's covariance is inflated as
-    // the EKF inflates P_vv: by an unknown acceleration of std g over the
-    // gap, applied to the whole factor as a weight
-    //   w = s_v^2 / (s_v^2 + (g gap)^2),  s_v^2 = trace(Sigma_vv) / 3.
-    ceres::LossFunction* gap_weight = nullptr;
-    if (gap_seconds_[i] > 0.0) {
-      const double sv2 =
-          preint_[i]->covariance().block<kBlock, kBlock>(kPreintVel, kPreintVel).trace() / kBlock;
-      const double ga = run_.mechanization.gravity * gap_seconds_[i];
-      gap_weight = new ceres::ScaledLoss(nullptr, sv2 / (sv2 + ga * ga), ceres::TAKE_OWNERSHIP);
+    std::vector<std::pair<const ceres::CostFunction*, std::string>> added;
+    AddIntervalFactors(&P, &a, &b, preint_[i], gap_seconds_[i], run_, layout_,
+                       [&added](const ceres::CostFunction* c, const std::string& name) {
+                         added.emplace_back(c, name);
+                       });
+    for (const auto& [cost, name] : added) {
+      FactorInfo f;
+      f.cost = cost;  // its residual block id is looked up below
+      f.kind = name.substr(0, name.find(" factor "));
+      f.t = a.t;
+      f.t_end = b.t;
+      f.residuals = cost->num_residuals();
+      factors_.push_back(f);
+      if (f.kind == "IMU") {
+        imu_factors_.push_back(static_cast<const ImuFactor*>(cost));
+        ++counts_.imu;
+      } else {
+        ++counts_.imu_error;
+      }
     }
-    f.id = P.AddResidualBlock(imu_cost, gap_weight, a.p_n, a.q_n_b, a.v_n, a.bg, a.ba, a.sg, a.sa,
-                              b.p_n, b.q_n_b, b.v_n);
-    f.kind = "IMU";
-    f.t = a.t;
-    f.t_end = b.t;
-    f.residuals = kPreintDim;
-    factors_.push_back(f);
-    ++counts_.imu;
-    const ImuNoise& nz = run_.imu_noise;
-    struct Process {
-      bool estimated;
-      double* x_i;
-      double* x_j;
-      ImuErrorKind kind;
-      const char* name;
-    };
-    const Process processes[] = {
-        {layout_.has_bias, a.bg, b.bg, ImuErrorKind::kGyroBias, "gyro-bias process"},
-        {layout_.has_bias, a.ba, b.ba, ImuErrorKind::kAccelBias, "accel-bias process"},
-        {layout_.has_scale, a.sg, b.sg, ImuErrorKind::kGyroScale, "gyro-scale process"},
-        {layout_.has_scale, a.sa, b.sa, ImuErrorKind::kAccelScale, "accel-scale process"}};
-    for (const Process& pr : processes) {
-      if (!pr.estimated) continue;
-      FactorInfo g;
-      g.id = P.AddResidualBlock(
-          ImuErrorFactor::Create(a.t, b.t, nz.corr_time, GaussMarkovStd(nz, pr.kind)), nullptr,
-          pr.x_i, pr.x_j);
-      g.kind = pr.name;
-      g.t = a.t;
-      g.t_end = b.t;
-      g.residuals = kBlock;
-      factors_.push_back(g);
-      ++counts_.imu_error;
+  }
+  // The residual block ids of the interval factors, by cost function.
+  {
+    std::unordered_map<const ceres::CostFunction*, ceres::ResidualBlockId> ids;
+    std::vector<ceres::ResidualBlockId> all;
+    P.GetResidualBlocks(&all);
+    for (ceres::ResidualBlockId id : all) ids[P.GetCostFunctionForResidualBlock(id)] = id;
+    for (FactorInfo& f : factors_) {
+      if (f.id == nullptr) f.id = ids.at(f.cost);
     }
   }
   // Measurement factors: the EKF's models of each epoch.
   for (const Measurement& m : measurements_) {
     Node& n = nodes_[m.node];
     const ekf::UpdateRecord& r = m.record;
-    ceres::CostFunction* cost = std::visit(
-        [&](const auto& model) -> ceres::CostFunction* {
-          using M = std::decay_t<decltype(model)>;
-          ShiftedModel<M> shifted;
-          shifted.model = model;
-          shifted.shift = r.residual_shift;
-          return factors::ModelCost<ShiftedModel<M>>::Create(shifted, run_.installation);
-        },
-        r.model);
+    ceres::CostFunction* cost = NewMeasurementCost(r, run_);
     FactorInfo f;
-    f.id = P.AddResidualBlock(cost, MakeLoss(options_), n.p_n, n.q_n_b, n.v_n, n.bg, n.sg);
-    f.kind = ModelName(r.model);
+    f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_), n.p_n, n.q_n_b, n.v_n, n.bg, n.sg);
+    f.kind = UpdateModelName(r.model);
     f.t = n.t;
     f.residuals = cost->num_residuals();
     factors_.push_back(f);
@@ -371,7 +306,7 @@ void BatchSmoother::CheckFactors(const char* when) const {
     residuals.assign(static_cast<std::size_t>(f.residuals), 0.0);
     double cost = 0.0;
     const std::string where =
-        TimeString(f.t) + (f.t_end >= 0.0 ? " .. " + std::to_string(f.t_end) + " s" : "");
+        GraphTimeString(f.t) + (f.t_end >= 0.0 ? " .. " + std::to_string(f.t_end) + " s" : "");
     if (!problem_->EvaluateResidualBlock(f.id, /*apply_loss_function=*/false, &cost,
                                          residuals.data(), nullptr)) {
       throw InputError(run_.config_path, where,
@@ -391,7 +326,7 @@ void BatchSmoother::CheckFactors(const char* when) const {
                         n.Errors().bg.allFinite() && n.Errors().ba.allFinite() &&
                         n.Errors().sg.allFinite() && n.Errors().sa.allFinite();
     if (!finite) {
-      throw InputError(run_.config_path, TimeString(n.t),
+      throw InputError(run_.config_path, GraphTimeString(n.t),
                        std::string("node state is not finite ") + when);
     }
   }
@@ -530,7 +465,7 @@ void BatchSmoother::ComputeStd() {
     if (i > 0) S = A[i] - B[i - 1].transpose() * S_inv[i - 1] * B[i - 1];
     Eigen::LLT<Block> llt(0.5 * (S + S.transpose()));
     if (llt.info() != Eigen::Success) {
-      throw InputError(run_.config_path, TimeString(nodes_[i].t),
+      throw InputError(run_.config_path, GraphTimeString(nodes_[i].t),
                        "marginal std: the information of this node is not positive definite "
                        "(an unobservable state); set smoother.std: none to skip it");
     }
