@@ -97,15 +97,18 @@ def one_run(apps, cfg, imu_path, out_dir, ekf_extra=None):
     path = os.path.join(out_dir, "config.yaml")
     with open(path, "w") as f:
         yaml.safe_dump(c, f, sort_keys=False)
+    # 3: the divergence monitor fired; 1 (previous behaviour only): stopped
+    # by the impossible-state check of the outputs (outputs.h).
     rc = run([os.path.join(apps, "wheelins_run"), "--config", path, "--estimator", "ekf",
-              "--output", out_dir], os.path.join(out_dir, "run.log"), ok=(0, 3))
-    res = {"diverged": rc == 3}
+              "--output", out_dir], os.path.join(out_dir, "run.log"), ok=(0, 1, 3))
+    res = {"diverged": rc == 3, "stopped": rc == 1}
     scores = os.path.join(out_dir, "scores.json")
     if os.path.exists(scores):
         with open(scores) as f:
             s = json.load(f)
         res["final_pct"] = s.get("horizontal_final_pct")
-    res["t_end"], res["p_end"] = final_position(out_dir)
+    if not res["stopped"]:
+        res["t_end"], res["p_end"] = final_position(out_dir)
     return res
 
 
@@ -137,8 +140,10 @@ def dataset(apps, name, cfg_path, out, gaps, min_speed, old):
             variants.append(("old", {"gap_reacquisition": False, "divergence": {"enabled": False}}))
         for label, extra in variants:
             r = one_run(apps, cfg, cut_path, os.path.join(gdir, label), extra)
-            row[label + "_extra"] = float(np.hypot(*(r["p_end"] - ref["p_end"])))
-            row[label + "_final_pct"] = r.get("final_pct")
+            row[label + "_extra"] = (None if r["stopped"] else
+                                     float(np.hypot(*(r["p_end"] - ref["p_end"]))))
+            row[label + "_final_pct"] = None if r["stopped"] else r.get("final_pct")
+            row[label + "_stopped"] = r["stopped"]
             row[label + "_diverged"] = r["diverged"]
         rows.append(row)
         print(fmt_row(row, old), flush=True)
@@ -155,7 +160,8 @@ def fmt_row(r, old):
         fmt(r["new_final_pct"]), fmt(r["new_extra"]), fmt(100.0 * r["new_extra"] / r["driven"], "%.1f %%"),
         "yes" if r["new_diverged"] else "no")
     if old:
-        s += " %s | %s |" % (fmt(r["old_extra"]), fmt(r["old_final_pct"]))
+        s += " %s | %s |" % ("stopped (impossible speed)" if r["old_stopped"] else fmt(r["old_extra"]),
+                             fmt(r["old_final_pct"]))
     return s
 
 
