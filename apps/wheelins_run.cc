@@ -233,6 +233,11 @@ int Run() {
   summary += ScoresText(run, vehicle, "ekf " + ekf::ModeName(mode), mode, out_dir);
   std::cout << summary;
   WriteTextFile(out_dir + "/summary.txt", summary);
+  if (filter.stats().Diverged()) {
+    std::cerr << "wheelins_run: the EKF DIVERGED " << filter.stats().divergences.size()
+              << " time(s) (see the summary); exit status " << kExitDiverged << "\n";
+    return kExitDiverged;
+  }
   return 0;
 }
 
