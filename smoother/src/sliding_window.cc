@@ -12,6 +12,7 @@
 #include <variant>
 
 #include "wheelins/core/error.h"
+#include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/mechanization.h"
 #include "wheelins/smoother/graph_factors.h"
@@ -675,7 +676,10 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
   const SmootherOptions options = ReadSmootherOptions(root.Child("smoother"));
   const WindowOptions window = ReadWindowOptions(root.Child("smoother"));
   root.CheckNoUnknownKeys();
-  const ImuData imu = ReadImu(run.imu);
+  // The IMU is streamed (wheelins/core/imu_stream.h): with the window's
+  // bounded state, memory does not grow with the recording (but for the
+  // vehicle trajectories kept for the scores when there is a truth file).
+  ImuStream imu(run.imu);
   SlidingWindowSmoother smoother(run, ekf_options, options, window);
   if (smoother.mode() == ekf::Mode::kOdoIns) {
     if (run.odometer_path.empty()) {
@@ -688,19 +692,20 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
   TrajectoryWriter smoothed(out_dir + "/traj_smoothed.txt", TrajectoryFormat::kWheelInsTraj);
   TrajectoryWriter smoothed_vehicle(out_dir + "/vehicle_smoothed.txt",
                                     TrajectoryFormat::kWheelInsTraj);
-  result.vehicle.reserve(imu.samples.size());
-  result.vehicle_smoothed.reserve(imu.samples.size());
+  const bool scored = !run.truth_path.empty();
   smoother.SetCausalSink([&](const ekf::OutputEpoch& e) {
     outputs.Write(e);
-    result.vehicle.push_back(e.vehicle);
+    if (scored) result.vehicle.push_back(e.vehicle);
   });
   smoother.SetSmoothedSink([&](const ekf::OutputEpoch& e) {
     ekf::CheckPlausibleEpoch(e);
     smoothed.Write(e.nav);
     smoothed_vehicle.Write(e.vehicle);
-    result.vehicle_smoothed.push_back(e.vehicle);
+    if (scored) result.vehicle_smoothed.push_back(e.vehicle);
   });
-  for (std::size_t i = 0; i < imu.samples.size(); ++i) smoother.AddImu(imu.samples[i], imu.AfterGap(i));
+  ImuSample sample;
+  bool after_gap = false;
+  while (imu.Next(&sample, &after_gap)) smoother.AddImu(sample, after_gap);
   smoother.Finish();
   outputs.Close();
   smoothed.Close();
