@@ -94,7 +94,8 @@ using ImuAutoDiff = ceres::AutoDiffCostFunction<ImuResidual, kPreintDim, 3, 4, 3
 }  // namespace
 
 ImuFactor::ImuFactor(std::shared_ptr<Preintegration> preintegration)
-    : preint_(std::move(preintegration)) {
+    : preint_(std::move(preintegration)),
+      autodiff_(new ImuAutoDiff(new ImuResidual{preint_.get(), &sqrt_information_})) {
   UpdateSqrtInformation();
 }
 
@@ -137,8 +138,7 @@ bool ImuFactor::Evaluate(double const* const* parameters, double* residuals,
                          double** jacobians) const {
   std::lock_guard<std::mutex> lock(mutex_);
   MaybeReintegrate(parameters);
-  ImuAutoDiff cost(new ImuResidual{preint_.get(), &sqrt_information_});
-  const bool ok = cost.Evaluate(parameters, residuals, jacobians);
+  const bool ok = autodiff_->Evaluate(parameters, residuals, jacobians);
   bool finite = ok;
   for (int i = 0; finite && i < kPreintDim; ++i) finite = std::isfinite(residuals[i]);
   if (!finite) {

@@ -208,24 +208,33 @@ void Preintegration::Integrate(const ImuSample& raw) {
   jac_.middleRows<3>(kPreintVel) += d_a;
   jac_.middleRows<3>(kPreintAtt) = exp_phi.transpose() * J_phi_old + jr_phi * d_phi;
 
-  // Covariance.
-  PreintCovariance A = PreintCovariance::Identity();
-  A.block<3, 3>(kPreintPos, kPreintVel) = dt * Mat3::Identity();
-  A.block<3, 3>(kPreintPos, kPreintAtt) = -0.5 * dt * dR_u_x;
-  A.block<3, 3>(kPreintVel, kPreintAtt) = -dR_u_x;
-  A.block<3, 3>(kPreintAtt, kPreintAtt) = exp_phi.transpose();
-  Eigen::Matrix<double, kPreintDim, 6> B = Eigen::Matrix<double, kPreintDim, 6>::Zero();
-  const Mat3 dv_dg = dR_ * d_jrinv_f;
-  const Mat3 dv_da = dR_ * (jr_inv + scull_dvel);
-  B.block<3, 3>(kPreintPos, 0) = 0.5 * dt * dv_dg;
-  B.block<3, 3>(kPreintPos, 3) = 0.5 * dt * dv_da;
-  B.block<3, 3>(kPreintVel, 0) = dv_dg;
-  B.block<3, 3>(kPreintVel, 3) = dv_da;
-  B.block<3, 3>(kPreintAtt, 0) = jr_phi;
-  const double qg = params_.noise.arw * params_.noise.arw * dt;
-  const double qa = params_.noise.vrw * params_.noise.vrw * dt;
-  const Eigen::Matrix<double, 6, 1> q = (Eigen::Matrix<double, 6, 1>() << qg, qg, qg, qa, qa, qa).finished();
-  cov_ = A * cov_ * A.transpose() + B * q.asDiagonal() * B.transpose();
+  // Covariance, block-wise (A is sparse; B Q B^T is two rank-3 terms):
+  // T = A Sigma (rows), Sigma = T A^T (columns).
+  {
+    using Rows = Eigen::Matrix<double, 3, kPreintDim>;
+    using Cols = Eigen::Matrix<double, kPreintDim, 3>;
+    const Rows S_p = cov_.middleRows<3>(kPreintPos), S_v = cov_.middleRows<3>(kPreintVel),
+               S_a = cov_.middleRows<3>(kPreintAtt);
+    const Rows M_Sa = dR_u_x.lazyProduct(S_a);
+    cov_.middleRows<3>(kPreintPos) = S_p + dt * S_v - (0.5 * dt) * M_Sa;
+    cov_.middleRows<3>(kPreintVel) = S_v - M_Sa;
+    cov_.middleRows<3>(kPreintAtt) = exp_phi.transpose().lazyProduct(S_a);
+    const Cols T_p = cov_.middleCols<3>(kPreintPos), T_v = cov_.middleCols<3>(kPreintVel),
+               T_a = cov_.middleCols<3>(kPreintAtt);
+    const Cols Ta_Mt = T_a.lazyProduct(dR_u_x.transpose());
+    cov_.middleCols<3>(kPreintPos) = T_p + dt * T_v - (0.5 * dt) * Ta_Mt;
+    cov_.middleCols<3>(kPreintVel) = T_v - Ta_Mt;
+    cov_.middleCols<3>(kPreintAtt) = T_a.lazyProduct(exp_phi);
+    Cols Bg, Ba;  // noise inputs of n_g and n_a (preintegration.h)
+    const Mat3 dv_dg = dR_ * d_jrinv_f;
+    const Mat3 dv_da = dR_ * (jr_inv + scull_dvel);
+    Bg << 0.5 * dt * dv_dg, dv_dg, jr_phi;
+    Ba << 0.5 * dt * dv_da, dv_da, Mat3::Zero();
+    const double qg = params_.noise.arw * params_.noise.arw * dt;
+    const double qa = params_.noise.vrw * params_.noise.vrw * dt;
+    cov_.noalias() += qg * Bg.lazyProduct(Bg.transpose());
+    cov_.noalias() += qa * Ba.lazyProduct(Ba.transpose());
+  }
   cov_.block<3, 3>(kPreintPos, kPreintPos).diagonal().array() +=
       params_.integration_std * params_.integration_std * dt;
   cov_ = 0.5 * (cov_ + cov_.transpose()).eval();

@@ -22,8 +22,9 @@
 //   residual = S [r_p; r_v; r_phi],  S^T S = Sigma^-1 (Sigma = the
 //   preintegrated covariance; S = L^-1 with Sigma = L L^T, Cholesky)
 // (w = omega_ie^n, zero when Earth rotation is off). Jacobians by automatic
-// differentiation (ceres::Jet) of this residual: about 4 us per Evaluate with
-// Jacobians, a few ns per sample of a 1 s interval (benchmarks/bench_smoother).
+// differentiation (ceres::Jet) of this residual: about 24 us per Evaluate with
+// Jacobians, 0.12 us per sample of a 1 s interval at 200 Hz
+// (benchmarks/bench_smoother, docs/smoother.md).
 //
 // Re-integration: before each Evaluate the factor compares node i's errors
 // with the Preintegration's linearisation point and re-integrates past the
@@ -85,6 +86,7 @@ class ImuFactor : public ceres::SizedCostFunction<kPreintDim, 3, 4, 3, 3, 3, 3, 
   void UpdateSqrtInformation() const;
 
   std::shared_ptr<Preintegration> preint_;
+  std::unique_ptr<ceres::CostFunction> autodiff_;  // the templated residual (imu_factor.cc)
   mutable std::mutex mutex_;
   mutable PreintCovariance sqrt_information_;
   mutable int num_reintegrations_ = 0;

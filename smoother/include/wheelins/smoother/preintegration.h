@@ -88,9 +88,12 @@
 // with J (9 x 12, rows kPreintPos/Vel/Att) propagated per sample as xi above,
 // driven by the exact derivatives of phi_k and u_k with respect to the errors
 // (d dtheta_j / d bg = -dt_j / (1 + sg), d dtheta_j / d sg = -dt_j omega_j /
-// (1 + sg) per axis, likewise for dvel, ba, sa), the coning and sculling terms
-// included through their dependence on dtheta_{k-2..k} (they matter at the
-// 1e-5 level on a turning wheel). Without estimate_scale the sg, sa columns
+// (1 + sg) per axis, likewise for dvel, ba, sa; d Jr^-1(x) f / dx in closed
+// form), the coning and sculling terms included through their dependence on
+// dtheta_{k-2..k} (they matter at the 1e-5 level on a turning wheel) by a
+// forward difference in the six gyro-error directions (step 1e-8 rad on the
+// increments: its error is ~1e-7 of terms that are themselves ~1e-5 of the
+// Jacobian; sculling is linear in dvel and is differentiated exactly). Without estimate_scale the sg, sa columns
 // are still computed (cheap) but the caller holds sg, sa constant.
 //
 // ---------------------------------------------------------------------------
