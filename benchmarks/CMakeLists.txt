@@ -7,7 +7,7 @@ target_compile_options(bench_ekf PRIVATE ${WHEELINS_WARNINGS})
 target_compile_definitions(bench_ekf PRIVATE WHEELINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # bench_smoother: IMU preintegration, IMU factor (and the batch solve) speed
 # (docs/smoother.md).
-add_executable(bench_smoother bench_smoother_preint.cc bench_smoother_batch.cc)
+add_executable(bench_smoother bench_smoother_preint.cc bench_smoother_window.cc bench_smoother_batch.cc)
 target_link_libraries(bench_smoother PRIVATE smoother wheelins_core benchmark::benchmark glog::glog)
 target_compile_options(bench_smoother PRIVATE ${WHEELINS_WARNINGS})
 target_compile_definitions(bench_smoother PRIVATE WHEELINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
