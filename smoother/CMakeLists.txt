@@ -12,3 +12,10 @@ wheelins_library(smoother
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_smoother.cc
   PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::ekf Ceres::ceres Eigen3::Eigen
   PRIVATE_DEPS glog::glog)
+
+# The installation calibration (calibration.h, docs/calibration.md, issue 10):
+# its own library, since it also needs the closed-form guesses of importers.
+wheelins_library(smoother_calibration
+  SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration.cc
+  PUBLIC_DEPS smoother
+  PRIVATE_DEPS importers yaml-cpp glog::glog)

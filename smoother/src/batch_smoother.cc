@@ -283,9 +283,18 @@ void BatchSmoother::AddFactors() {
   for (const Measurement& m : measurements_) {
     Node& n = nodes_[m.node];
     const ekf::UpdateRecord& r = m.record;
-    ceres::CostFunction* cost = NewMeasurementCost(r, run_);
     FactorInfo f;
-    f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_), n.p_n, n.q_n_b, n.v_n, n.bg, n.sg);
+    ceres::CostFunction* cost = nullptr;
+    if (installation_blocks_ != nullptr) {
+      InstallationBlocks& ib = *installation_blocks_;
+      cost = NewMeasurementCostWithInstallation(r, run_);
+      f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_), n.p_n, n.q_n_b, n.v_n, n.bg,
+                                n.sg, ib.lever_arm_b, ib.mount, ib.radius_scale);
+    } else {
+      cost = NewMeasurementCost(r, run_);
+      f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_), n.p_n, n.q_n_b, n.v_n, n.bg,
+                                n.sg);
+    }
     f.kind = UpdateModelName(r.model);
     f.t = n.t;
     f.residuals = cost->num_residuals();

@@ -47,16 +47,30 @@ ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& o) {
   return nullptr;
 }
 
-ceres::CostFunction* NewMeasurementCost(const ekf::UpdateRecord& r, const RunConfig& run) {
+namespace {
+// The measurement factor of an EKF update as Cost (factors::ModelCost or
+// factors::ModelCostWithInstallation) of the ShiftedModel.
+template <template <class> class Cost>
+ceres::CostFunction* MeasurementCost(const ekf::UpdateRecord& r, const RunConfig& run) {
   return std::visit(
       [&](const auto& model) -> ceres::CostFunction* {
         using M = std::decay_t<decltype(model)>;
         ShiftedModel<M> shifted;
         shifted.model = model;
         shifted.shift = r.residual_shift;
-        return factors::ModelCost<ShiftedModel<M>>::Create(shifted, run.installation);
+        return Cost<ShiftedModel<M>>::Create(shifted, run.installation);
       },
       r.model);
+}
+}  // namespace
+
+ceres::CostFunction* NewMeasurementCost(const ekf::UpdateRecord& r, const RunConfig& run) {
+  return MeasurementCost<factors::ModelCost>(r, run);
+}
+
+ceres::CostFunction* NewMeasurementCostWithInstallation(const ekf::UpdateRecord& r,
+                                                        const RunConfig& run) {
+  return MeasurementCost<factors::ModelCostWithInstallation>(r, run);
 }
 
 void AddNodeBlocks(ceres::Problem* P, Node* n, const factors::ErrorStateLayout& layout,

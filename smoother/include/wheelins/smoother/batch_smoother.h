@@ -82,6 +82,17 @@ struct Node {
   void Set(const NavState& nav, const ImuErrors& errors);
 };
 
+// The installation as free parameter blocks (factors/cost.h sizes), for the
+// calibration (calibration.h): with SetInstallationBlocks, the measurement
+// factors are factors::ModelCostWithInstallation over these blocks (nominal:
+// the run's installation) instead of factors::ModelCost with the run's
+// installation held constant.
+struct InstallationBlocks {
+  double lever_arm_b[3] = {0, 0, 0};  // [m]
+  double mount[2] = {0, 0};           // [mount_pitch, mount_heading] [rad]
+  double radius_scale[1] = {1.0};     // [-]
+};
+
 struct GraphCounts {
   std::size_t nodes = 0;
   std::size_t imu = 0;
@@ -132,6 +143,11 @@ class BatchSmoother {
   const ekf::FilterStats& ekf_stats() const { return ekf_stats_; }
   ekf::Mode mode() const { return ekf_options_.mode; }
   const RunConfig& run() const { return run_; }
+  // Calibration hook (calibration.h): set before Build; the blocks must
+  // outlive the smoother. problem() lets the caller add factors on the node
+  // and installation blocks after Build (nullptr before).
+  void SetInstallationBlocks(InstallationBlocks* blocks) { installation_blocks_ = blocks; }
+  ceres::Problem* problem() { return problem_.get(); }
 
  private:
   struct Measurement;
@@ -162,6 +178,7 @@ class BatchSmoother {
   GraphCounts counts_;
   SolveReport report_;
   ekf::FilterStats ekf_stats_;
+  InstallationBlocks* installation_blocks_ = nullptr;
 };
 
 // wheelins_run --estimator batch: with the run config (native or original

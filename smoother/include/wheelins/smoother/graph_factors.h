@@ -39,6 +39,11 @@ ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& options);
 // The measurement factor of an EKF update (factors::ModelCost of the
 // ShiftedModel with the record's speed-lag shift) over p, q, v, bg, sg.
 ceres::CostFunction* NewMeasurementCost(const ekf::UpdateRecord& record, const RunConfig& run);
+// The same with the installation free: factors::ModelCostWithInstallation
+// over p, q, v, bg, sg, lever_arm_b, mount, radius_scale (nominal: the run's
+// installation; the calibration, calibration.h).
+ceres::CostFunction* NewMeasurementCostWithInstallation(const ekf::UpdateRecord& record,
+                                                        const RunConfig& run);
 
 // Adds a node's blocks (q with `quaternion`), holding constant the blocks
 // the layout does not estimate.

@@ -1,0 +1,85 @@
+// wheelins_calibrate: offline calibration of the wheel IMU's installation
+// (mount pitch/heading, lever arm, wheel radius, optionally the reference's
+// time offset) with the full-batch smoother, smoother/calibration.h and
+// docs/calibration.md. Thin front end: reads the config (native or original
+// layout), the IMU data and the optional reference, writes
+// DIR/calibration.json and DIR/calibrated.yaml.
+// Frames, signs, units: wheelins/core/conventions.h.
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "app_flags.h"
+#include "wheelins/core/config.h"
+#include "wheelins/core/error.h"
+#include "wheelins/core/io.h"
+#include "wheelins/ekf/ekf_options.h"
+#include "wheelins/smoother/calibration.h"
+#include "wheelins/smoother/smoother_options.h"
+
+DEFINE_string(config, "", "run configuration (native or original Wheel-INS YAML)");
+DEFINE_string(reference, "",
+              "wheel-centre reference: TUM 't x y z qx qy qz qw' (local NED axes, any origin) or "
+              "the project's truth file (auto-detected by its '# wheelins-truth' line); empty: "
+              "self-calibration from the data alone");
+DEFINE_bool(estimate_time_offset, false,
+            "also estimate the reference clock's offset (reference time + t_d = IMU time)");
+DEFINE_double(reference_std, 0.02, "reference position noise per axis [m]");
+DEFINE_string(output, "", "output folder (calibration.json, calibrated.yaml)");
+
+namespace {
+
+int Run() {
+  if (FLAGS_config.empty() || FLAGS_output.empty()) {
+    std::cerr << "wheelins_calibrate: --config and --output are required\n";
+    return 2;
+  }
+  using namespace wheelins;
+  const ConfigReader root = ConfigReader::Load(FLAGS_config);
+  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother"});
+  const ekf::EkfOptions ekf_options = ekf::ReadEkfOptions(root.Child("ekf"));
+  const smoother::SmootherOptions smoother_options =
+      smoother::ReadSmootherOptions(root.Child("smoother"));
+  root.CheckNoUnknownKeys();
+  smoother::CalibrationOptions options;
+  options.estimate_time_offset = FLAGS_estimate_time_offset;
+  options.reference_sigma = FLAGS_reference_std;
+  if (!(options.reference_sigma > 0.0)) {
+    throw InputError("--reference_std", "", "must be > 0");
+  }
+  TruthSeries reference;
+  if (!FLAGS_reference.empty()) reference = smoother::ReadWheelCentreReference(FLAGS_reference);
+  const ImuData imu = ReadImu(run.imu);
+  const smoother::CalibrationResult result = smoother::Calibrate(
+      run, ekf_options, smoother_options, options, imu,
+      FLAGS_reference.empty() ? nullptr : &reference, FLAGS_reference);
+  std::filesystem::create_directories(FLAGS_output);
+  const std::string json_path = FLAGS_output + "/calibration.json";
+  std::ofstream json(json_path);
+  json << smoother::CalibrationJson(result);
+  if (!json) throw InputError(json_path, "", "write failed");
+  smoother::WriteCalibratedConfig(run, result, FLAGS_output + "/calibrated.yaml");
+  std::cout << smoother::CalibrationJson(result);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  wheelins::apps::ParseAppFlags(&argc, &argv,
+                                "wheelins_calibrate --config FILE [--reference FILE] --output DIR");
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_logtostderr = true;
+  try {
+    return Run();
+  } catch (const wheelins::InputError& e) {
+    std::cerr << "wheelins_calibrate: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "wheelins_calibrate: error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,119 @@
+// Offline calibration of the wheel IMU's installation (docs/calibration.md,
+// issue 10): the full-batch smoother (batch_smoother.h) with the
+// installation blocks free -- lever arm l^b (3), mount pitch and heading (2),
+// radius scale (1) -- through factors::ModelCostWithInstallation on every
+// wheel-speed/NHC factor, optionally with a reference trajectory of the
+// wheel centre (factors::ReferencePositionCost: its origin offset o^n and,
+// with estimate_time_offset, the reference clock's offset t_d).
+//
+// Steps:
+//  1. Closed-form initial guess (importers/wheel_geometry.h): the mount
+//     angles from the gyro's spin axis, the lever arm in the wheel plane from
+//     the centripetal acceleration; the radius is the config's.
+//  2. The batch graph with the guess as the run's installation (EKF front
+//     end, nodes, IMU factors) and the installation blocks free, each with a
+//     weak prior about the guess (CalibrationOptions: prior_*), so that a
+//     direction the data cannot see stays at the guess instead of making
+//     the problem singular.
+//  3. With a reference: the reference interpolated (linearly) at each node
+//     inside its span; the horizontal yaw between the initial run's wheel
+//     centre and the reference is fitted first and a misfit beyond
+//     max_yaw_misfit_deg is refused (axes not NED).
+//  4. Solve; ceres::Covariance of the calibration blocks (the navigation
+//     states marginalised: the covariance block of the full problem is the
+//     inverse of the Schur complement of the information).
+//  5. Observability: the marginal information I = Cov^-1 minus the priors'
+//     information is the data's information D; in prior-whitened units
+//     W = Sp^1/2 D Sp^1/2 (Sp the prior covariance), an eigenvalue
+//     lambda < unobservable_ratio means that the data tell less than
+//     unobservable_ratio times what the prior says in that direction; the
+//     parameters with a squared component > kUnobservableComponent in such
+//     an eigenvector are listed as unobservable.
+// Errors (InputError): a reference that does not overlap the IMU span, a
+// yaw misfit, a recording where the wheel never spins (nothing observable)
+// or where every calibration parameter comes out unobservable.
+//
+// Frames, signs, units: wheelins/core/conventions.h.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "wheelins/core/config.h"
+#include "wheelins/core/imu_checks.h"
+#include "wheelins/core/types.h"
+#include "wheelins/ekf/ekf_options.h"
+#include "wheelins/smoother/smoother_options.h"
+
+namespace wheelins {
+namespace smoother {
+
+struct CalibrationOptions {
+  bool estimate_time_offset = false;
+  double reference_sigma = 0.02;      // [m] per axis, the reference's position noise
+  double prior_lever_arm_std = 0.05;  // [m] per component, about the guess
+  double prior_mount_std_deg = 5.0;   // [deg] per angle, about the guess
+  double prior_radius_scale_std = 0.1;  // [-] about 1 (the config's radius)
+  double prior_time_offset_std = 1.0;   // [s] about 0
+  double max_yaw_misfit_deg = 10.0;     // [deg] reference axes vs the run's n
+  double unobservable_ratio = 10.0;     // [-] data / prior information (step 5)
+  int min_reference_nodes = 10;         // nodes inside the reference span
+  bool closed_form_guess = true;        // step 1 (false: the config's installation)
+};
+
+// Parameter indices of the calibration vector (CalibrationResult).
+constexpr int kCalMountPitch = 0;
+constexpr int kCalMountHeading = 1;
+constexpr int kCalLever = 2;  // 3 entries
+constexpr int kCalRadius = 5;
+constexpr int kCalTimeOffset = 6;  // only with estimate_time_offset
+constexpr int kCalInstallationSize = 6;
+// Squared eigenvector component that names a parameter unobservable.
+constexpr double kUnobservableComponent = 0.3;
+
+struct CalibrationResult {
+  WheelInstallation installation;  // the estimate (radius in wheel_radius)
+  WheelInstallation guess;         // step 1
+  double time_offset = 0.0;        // [s] t_d (reference + t_d = IMU)
+  Eigen::Vector3d origin_offset = Eigen::Vector3d::Zero();  // o^n [m]
+  // Names ("mount_pitch_deg", ..., "lever_arm_m[0]", "radius_m",
+  // "time_offset_s"), values and std in those units, correlation.
+  std::vector<std::string> names;
+  Eigen::VectorXd value, std;
+  Eigen::MatrixXd correlation;
+  Eigen::VectorXd information_eigenvalues;  // of W (step 5), ascending
+  std::vector<std::string> unobservable;
+  double initial_cost = 0.0, final_cost = 0.0;
+  double yaw_misfit_deg = 0.0;  // step 3 (0 without a reference)
+  int reference_nodes = 0;
+  bool with_reference = false;
+  std::string notes;  // what the data cannot see (self-calibration)
+  double solve_seconds = 0.0, covariance_seconds = 0.0;
+  std::size_t nodes = 0;
+};
+
+// The reference trajectory of the wheel centre: the project's truth file
+// (first line "# wheelins-truth"; p_wheel_n, v_wheel_n) or TUM
+// ("t x y z qx qy qz qw", velocity by central differences). InputError on a
+// bad file.
+TruthSeries ReadWheelCentreReference(const std::string& path);
+
+// Steps 1-5. `reference` may be null (self-calibration); `reference_file`
+// names it in messages.
+CalibrationResult Calibrate(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+                            const SmootherOptions& smoother_options,
+                            const CalibrationOptions& options, const ImuData& imu,
+                            const TruthSeries* reference, const std::string& reference_file);
+
+// DIR/calibration.json (docs/calibration.md).
+std::string CalibrationJson(const CalibrationResult& result);
+// The input config with the estimates written in, in its own layout (native
+// installation: or original MisalignAngle/WheelLA/Wheel_Radius), its paths
+// made absolute so that the file works from any folder.
+void WriteCalibratedConfig(const RunConfig& run, const CalibrationResult& result,
+                           const std::string& out_path);
+
+}  // namespace smoother
+}  // namespace wheelins

@@ -1,0 +1,462 @@
+// Offline installation calibration; the design is in calibration.h.
+#include "wheelins/smoother/calibration.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "wheelins/core/error.h"
+#include "wheelins/core/io.h"
+#include "wheelins/core/rotation.h"
+#include "wheelins/factors/cost.h"
+#include "wheelins/factors/wheel_centre_position.h"
+#include "wheelins/importers/wheel_geometry.h"
+#include "wheelins/smoother/batch_smoother.h"
+
+namespace wheelins {
+namespace smoother {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+constexpr double kDegToRad = M_PI / 180.0;
+// The yaw check needs a horizontal extent to mean anything.
+constexpr double kMinYawFitExtent = 2.0;  // [m] rms distance from the centroid
+constexpr char kTruthMagic[] = "# wheelins-truth";
+
+// Prior (x - x0) / sigma on an N-vector block.
+template <int N>
+struct BlockPrior {
+  Eigen::Matrix<double, N, 1> x0, sigma;
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    for (int i = 0; i < N; ++i) r[i] = (x[i] - T(x0[i])) / T(sigma[i]);
+    return true;
+  }
+  static ceres::CostFunction* Create(const Eigen::Matrix<double, N, 1>& x0,
+                                     const Eigen::Matrix<double, N, 1>& sigma) {
+    auto* p = new BlockPrior;
+    p->x0 = x0;
+    p->sigma = sigma;
+    return new ceres::AutoDiffCostFunction<BlockPrior, N, N>(p);
+  }
+};
+
+// Linear interpolation of the reference at t (false outside its span).
+bool Interpolate(const TruthSeries& ref, double t, Vec3* p, Vec3* v) {
+  if (ref.empty() || t < ref.front().t || t > ref.back().t) return false;
+  auto it = std::lower_bound(ref.begin(), ref.end(), t,
+                             [](const TruthRecord& a, double x) { return a.t < x; });
+  if (it == ref.begin()) {
+    *p = it->p_wheel_n;
+    *v = it->v_wheel_n;
+    return true;
+  }
+  const TruthRecord& b = *it;
+  const TruthRecord& a = *(it - 1);
+  const double w = (t - a.t) / (b.t - a.t);
+  *p = (1.0 - w) * a.p_wheel_n + w * b.p_wheel_n;
+  *v = (1.0 - w) * a.v_wheel_n + w * b.v_wheel_n;
+  return true;
+}
+
+std::string Span(double a, double b) {
+  std::ostringstream os;
+  os.precision(3);
+  os << std::fixed << "[" << a << ", " << b << "] s";
+  return os.str();
+}
+
+WheelInstallation ClosedFormGuess(const RunConfig& run, const ImuData& imu, std::string* notes) {
+  WheelInstallation g = run.installation;
+  importers::AxleEstimate axle;
+  axle.C_w0_b = g.C_w0_b;
+  axle.axle_b = g.C_w0_b.transpose() * Vec3::UnitX();
+  axle.direction = g.axle;
+  const importers::ImuStandstill still = importers::ImuStandstillAtStart(imu.samples);
+  const importers::MountEstimate mount =
+      importers::EstimateMountAngles(imu.samples, axle, still.found ? still.end : 0.0);
+  if (!mount.valid) {
+    throw InputError(imu.file, "",
+                     "nothing observable: the wheel spins faster than 5 rad/s in only " +
+                         std::to_string(mount.samples) + " samples (at least " +
+                         std::to_string(importers::kMinMountSamples) +
+                         " needed; a stand-still recording?), so neither the mounting angles, "
+                         "the lever arm nor the radius can be calibrated");
+  }
+  g.mount_pitch = mount.mount_pitch;
+  g.mount_heading = mount.mount_heading;
+  const importers::LeverArmEstimate lever = importers::EstimateLeverArm(imu.samples, g.axle_b());
+  if (lever.valid) {
+    // The centripetal fit sees the wheel plane only: keep the config's axle
+    // component.
+    const Vec3 a = g.axle_b();
+    g.lever_arm_b = lever.lever_arm_b + a * a.dot(run.installation.lever_arm_b);
+  } else {
+    *notes += "centripetal lever-arm fit not possible (too few fast samples): the config's "
+              "lever arm is the guess; ";
+  }
+  return g;
+}
+
+}  // namespace
+
+TruthSeries ReadWheelCentreReference(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open the reference file");
+  std::string first;
+  std::getline(in, first);
+  if (first.rfind(kTruthMagic, 0) == 0) return ReadTruth(path);
+  const Trajectory tum = ReadTrajectory(path, TrajectoryFormat::kTum);
+  if (tum.size() < 2) throw InputError(path, "", "the TUM reference has fewer than 2 rows");
+  TruthSeries out(tum.size());
+  for (std::size_t i = 0; i < tum.size(); ++i) {
+    out[i].t = tum[i].t;
+    out[i].p_wheel_n = tum[i].p_n;
+  }
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = std::min(i + 1, out.size() - 1);
+    out[i].v_wheel_n = (out[b].p_wheel_n - out[a].p_wheel_n) / (out[b].t - out[a].t);
+  }
+  return out;
+}
+
+CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_options,
+                            const SmootherOptions& smoother_options,
+                            const CalibrationOptions& opt, const ImuData& imu,
+                            const TruthSeries* reference, const std::string& reference_file) {
+  CalibrationResult res;
+  res.with_reference = reference != nullptr;
+  if (ekf::ResolveMode(ekf_options, run_in) != ekf::Mode::kWheelImu) {
+    throw InputError(run_in.config_path, "installation",
+                     "the calibration needs a wheel-IMU configuration (installation section)");
+  }
+  // Step 1.
+  RunConfig run = run_in;
+  res.guess = opt.closed_form_guess ? ClosedFormGuess(run_in, imu, &res.notes) : run_in.installation;
+  run.installation = res.guess;
+  const double nominal_radius = run.installation.wheel_radius;
+  // Reference overlap before the (long) front end.
+  if (reference != nullptr) {
+    const double r0 = reference->empty() ? 0.0 : reference->front().t;
+    const double r1 = reference->empty() ? 0.0 : reference->back().t;
+    const double i0 = imu.samples.front().t, i1 = imu.samples.back().t;
+    const double overlap = std::min(r1, i1) - std::max(r0, i0);
+    if (reference->size() < 2 || !(overlap > opt.min_reference_nodes * run.update_interval)) {
+      throw InputError(reference_file, "",
+                       "the reference spans " + Span(r0, r1) + " and does not overlap the IMU data " +
+                           Span(i0, i1) + " (its times must be on the IMU clock; overlap of at least " +
+                           std::to_string(opt.min_reference_nodes) + " update intervals needed)");
+    }
+  }
+  LOG(INFO) << "calibration: guess mount pitch " << res.guess.mount_pitch * kRadToDeg
+            << " deg, heading " << res.guess.mount_heading * kRadToDeg << " deg, lever arm "
+            << res.guess.lever_arm_b.transpose() << " m; building the batch graph";
+  // A config without an initial heading leaves the run's yaw arbitrary:
+  // take the vehicle heading from the reference's first metres. The yaw
+  // check below then cannot tell a rotated reference (noted).
+  if (reference != nullptr && !run.initial.attitude_rpy && !run.initial.vehicle_heading) {
+    const importers::HeadingEstimate h = importers::InitialHeading(*reference);
+    if (h.found) {
+      run.initial.vehicle_heading = h.heading;
+      res.notes += "the config has no initial heading: it was taken from the reference's first "
+                   "metres, so the NED check of the reference's axes is not possible; ";
+    }
+  }
+  // Step 2.
+  SmootherOptions so = smoother_options;
+  so.covariance = false;  // node marginals not needed
+  BatchSmoother smoother(run, ekf_options, so);
+  InstallationBlocks blocks;
+  Eigen::Map<Vec3>(blocks.lever_arm_b) = res.guess.lever_arm_b;
+  blocks.mount[factors::kMountPitch] = res.guess.mount_pitch;
+  blocks.mount[factors::kMountHeading] = res.guess.mount_heading;
+  blocks.radius_scale[0] = 1.0;
+  smoother.SetInstallationBlocks(&blocks);
+  smoother.Build(imu);
+  ceres::Problem& P = *smoother.problem();
+  std::vector<Node>& nodes = smoother.mutable_nodes();
+  res.nodes = nodes.size();
+  P.AddResidualBlock(BlockPrior<3>::Create(res.guess.lever_arm_b,
+                                           Vec3::Constant(opt.prior_lever_arm_std)),
+                     nullptr, blocks.lever_arm_b);
+  P.AddResidualBlock(
+      BlockPrior<2>::Create(Eigen::Vector2d(res.guess.mount_pitch, res.guess.mount_heading),
+                            Eigen::Vector2d::Constant(opt.prior_mount_std_deg * kDegToRad)),
+      nullptr, blocks.mount);
+  P.AddResidualBlock(BlockPrior<1>::Create(Eigen::Matrix<double, 1, 1>(1.0),
+                                           Eigen::Matrix<double, 1, 1>(opt.prior_radius_scale_std)),
+                     nullptr, blocks.radius_scale);
+  // Step 3.
+  double origin[3] = {0, 0, 0};
+  double time_offset[1] = {0.0};
+  if (reference != nullptr) {
+    std::vector<std::pair<std::size_t, factors::WheelCentrePositionModel>> matched;
+    Eigen::Vector3d sum_offset = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector2d> run_h, ref_h;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      factors::WheelCentrePositionModel m;
+      if (!Interpolate(*reference, nodes[i].t, &m.p_ref_n, &m.v_ref_n)) continue;
+      m.sigma = Vec3::Constant(opt.reference_sigma);
+      const NavState nav = nodes[i].Nav();
+      const Vec3 wheel = nav.p_n + nav.q_n_b.toRotationMatrix() * res.guess.lever_arm_b;
+      sum_offset += m.p_ref_n - wheel;
+      run_h.push_back(wheel.head<2>());
+      ref_h.push_back(m.p_ref_n.head<2>());
+      matched.emplace_back(i, m);
+    }
+    res.reference_nodes = static_cast<int>(matched.size());
+    if (res.reference_nodes < opt.min_reference_nodes) {
+      throw InputError(reference_file, "",
+                       "the reference covers only " + std::to_string(matched.size()) +
+                           " of the " + std::to_string(nodes.size()) + " nodes (at least " +
+                           std::to_string(opt.min_reference_nodes) + " needed): it does not overlap "
+                           "the IMU data " + Span(nodes.front().t, nodes.back().t));
+    }
+    // Yaw between the initial run and the reference (2-D Procrustes).
+    Eigen::Vector2d c_run = Eigen::Vector2d::Zero(), c_ref = Eigen::Vector2d::Zero();
+    for (std::size_t k = 0; k < run_h.size(); ++k) {
+      c_run += run_h[k];
+      c_ref += ref_h[k];
+    }
+    c_run /= static_cast<double>(run_h.size());
+    c_ref /= static_cast<double>(ref_h.size());
+    double s_dot = 0.0, s_cross = 0.0, spread = 0.0;
+    for (std::size_t k = 0; k < run_h.size(); ++k) {
+      const Eigen::Vector2d a = run_h[k] - c_run, b = ref_h[k] - c_ref;
+      s_dot += a.dot(b);
+      s_cross += a.x() * b.y() - a.y() * b.x();
+      spread += a.squaredNorm();
+    }
+    spread = std::sqrt(spread / static_cast<double>(run_h.size()));
+    if (spread >= kMinYawFitExtent) {
+      res.yaw_misfit_deg = std::atan2(s_cross, s_dot) * kRadToDeg;
+      if (std::abs(res.yaw_misfit_deg) > opt.max_yaw_misfit_deg) {
+        std::ostringstream os;
+        os.precision(2);
+        os << std::fixed << "the reference's horizontal axes are rotated by "
+           << res.yaw_misfit_deg << " deg against the run's (fit over " << matched.size()
+           << " nodes; more than " << opt.max_yaw_misfit_deg
+           << " deg): the reference must be in local NED axes (north, east, down)";
+        throw InputError(reference_file, "", os.str());
+      }
+    }
+    Eigen::Map<Vec3>{origin} = sum_offset / static_cast<double>(matched.size());
+    for (auto& [i, m] : matched) {
+      Node& n = nodes[i];
+      P.AddResidualBlock(factors::ReferencePositionCost::Create(m, run.installation), nullptr,
+                         n.p_n, n.q_n_b, n.v_n, n.bg, n.sg, blocks.lever_arm_b, blocks.mount,
+                         blocks.radius_scale, origin, time_offset);
+    }
+    if (opt.estimate_time_offset) {
+      P.AddResidualBlock(BlockPrior<1>::Create(Eigen::Matrix<double, 1, 1>(0.0),
+                                               Eigen::Matrix<double, 1, 1>(opt.prior_time_offset_std)),
+                         nullptr, time_offset);
+    } else {
+      P.SetParameterBlockConstant(time_offset);
+    }
+  }
+  // Step 4.
+  LOG(INFO) << "calibration: solving " << nodes.size() << " nodes ("
+            << res.reference_nodes << " with the reference)";
+  const SolveReport& report = smoother.Solve();
+  LOG(INFO) << "calibration: " << report.brief << "; covariance of the calibration blocks";
+  res.initial_cost = report.initial_cost;
+  res.final_cost = report.final_cost;
+  res.solve_seconds = report.solve_seconds;
+  const auto t_cov = std::chrono::steady_clock::now();
+  const bool with_td = reference != nullptr && opt.estimate_time_offset;
+  const int n = kCalInstallationSize + (with_td ? 1 : 0);
+  std::vector<const double*> cov_blocks = {blocks.mount, blocks.lever_arm_b, blocks.radius_scale};
+  if (with_td) cov_blocks.push_back(time_offset);
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::SPARSE_QR;
+  co.num_threads = smoother_options.threads;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (const double* a : cov_blocks) {
+    for (const double* b : cov_blocks) pairs.emplace_back(a, b);
+  }
+  if (!cov.Compute(pairs, &P)) {
+    throw InputError(run.config_path, "",
+                     "the covariance of the calibration blocks cannot be computed (the "
+                     "information is rank deficient at the solution)");
+  }
+  Eigen::MatrixXd C(n, n);
+  {
+    std::vector<double> full(static_cast<std::size_t>(n * n));
+    cov.GetCovarianceMatrix(cov_blocks, full.data());
+    C = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        full.data(), n, n);
+  }
+  res.covariance_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_cov).count();
+  // Units: rad -> deg, scale -> radius [m].
+  Eigen::VectorXd unit = Eigen::VectorXd::Ones(n);
+  unit[kCalMountPitch] = unit[kCalMountHeading] = kRadToDeg;
+  unit[kCalRadius] = nominal_radius;
+  res.names = {"mount_pitch_deg", "mount_heading_deg", "lever_arm_m[0]", "lever_arm_m[1]",
+               "lever_arm_m[2]", "radius_m"};
+  if (with_td) res.names.push_back("time_offset_s");
+  res.value.resize(n);
+  res.value << blocks.mount[0], blocks.mount[1], blocks.lever_arm_b[0], blocks.lever_arm_b[1],
+      blocks.lever_arm_b[2], blocks.radius_scale[0], Eigen::VectorXd::Constant(n - 6, time_offset[0]);
+  res.value = res.value.cwiseProduct(unit);
+  res.std = C.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseProduct(unit);
+  const Eigen::VectorXd sd = C.diagonal().cwiseMax(1e-300).cwiseSqrt();
+  res.correlation = sd.cwiseInverse().asDiagonal() * C * sd.cwiseInverse().asDiagonal();
+  res.installation = run.installation;
+  res.installation.lever_arm_b = Eigen::Map<const Vec3>(blocks.lever_arm_b);
+  res.installation.mount_pitch = blocks.mount[factors::kMountPitch];
+  res.installation.mount_heading = blocks.mount[factors::kMountHeading];
+  res.installation.wheel_radius = blocks.radius_scale[0] * nominal_radius;
+  res.time_offset = time_offset[0];
+  res.origin_offset = Eigen::Map<const Vec3>(origin);
+  // Step 5 (internal units).
+  Eigen::VectorXd prior_sd(n);
+  prior_sd << opt.prior_mount_std_deg * kDegToRad, opt.prior_mount_std_deg * kDegToRad,
+      Vec3::Constant(opt.prior_lever_arm_std), opt.prior_radius_scale_std,
+      Eigen::VectorXd::Constant(n - 6, opt.prior_time_offset_std);
+  const Eigen::MatrixXd I = (0.5 * (C + C.transpose())).inverse();
+  const Eigen::MatrixXd D = I - Eigen::MatrixXd(prior_sd.cwiseInverse().cwiseAbs2().asDiagonal());
+  const Eigen::MatrixXd W = prior_sd.asDiagonal() * D * prior_sd.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (W + W.transpose()));
+  res.information_eigenvalues = eig.eigenvalues();
+  std::vector<bool> flagged(static_cast<std::size_t>(n), false);
+  for (int k = 0; k < n; ++k) {
+    if (eig.eigenvalues()[k] >= opt.unobservable_ratio) continue;
+    for (int i = 0; i < n; ++i) {
+      if (eig.eigenvectors()(i, k) * eig.eigenvectors()(i, k) > kUnobservableComponent) {
+        flagged[static_cast<std::size_t>(i)] = true;
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    if (flagged[static_cast<std::size_t>(i)]) res.unobservable.push_back(res.names[static_cast<std::size_t>(i)]);
+  }
+  if (static_cast<int>(res.unobservable.size()) >= kCalInstallationSize) {
+    throw InputError(run.config_path, "",
+                     "nothing observable: the data's information on every calibration parameter "
+                     "is below " + std::to_string(opt.unobservable_ratio) +
+                         " x the prior's (a stand-still or too short recording?)");
+  }
+  if (reference == nullptr) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "self-calibration (no reference): the radius is seen only through the "
+          "accelerometers' integrated velocity (weak: its std here is "
+       << 100.0 * res.std[kCalRadius] / res.value[kCalRadius]
+       << " %), calibrate it with a reference's distance; the lever-arm component along the "
+          "axle is not seen by a spin about the axle; ";
+    res.notes += os.str();
+  }
+  return res;
+}
+
+namespace {
+void JsonArray(std::ostringstream& os, const Eigen::VectorXd& v, int from, int count) {
+  os << "[";
+  for (int i = 0; i < count; ++i) os << (i ? ", " : "") << v[from + i];
+  os << "]";
+}
+}  // namespace
+
+std::string CalibrationJson(const CalibrationResult& r) {
+  std::ostringstream os;
+  os.precision(10);
+  const int n = static_cast<int>(r.names.size());
+  os << "{\n";
+  const auto scalar = [&](const char* name, int i) {
+    os << "  \"" << name << "\": " << r.value[i] << ",\n";
+    os << "  \"" << name << "_std\": " << r.std[i] << ",\n";
+  };
+  scalar("mount_pitch_deg", kCalMountPitch);
+  scalar("mount_heading_deg", kCalMountHeading);
+  os << "  \"lever_arm_m\": ";
+  JsonArray(os, r.value, kCalLever, 3);
+  os << ",\n  \"lever_arm_m_std\": ";
+  JsonArray(os, r.std, kCalLever, 3);
+  os << ",\n";
+  scalar("radius_m", kCalRadius);
+  if (n > kCalTimeOffset) scalar("time_offset_s", kCalTimeOffset);
+  os << "  \"parameters\": [";
+  for (int i = 0; i < n; ++i) os << (i ? ", " : "") << "\"" << r.names[static_cast<std::size_t>(i)] << "\"";
+  os << "],\n  \"correlation\": [";
+  for (int i = 0; i < n; ++i) {
+    os << (i ? ",\n    " : "\n    ");
+    JsonArray(os, r.correlation.row(i).transpose(), 0, n);
+  }
+  os << "],\n  \"information_eigenvalues\": ";
+  JsonArray(os, r.information_eigenvalues, 0, static_cast<int>(r.information_eigenvalues.size()));
+  os << ",\n  \"unobservable\": [";
+  for (std::size_t i = 0; i < r.unobservable.size(); ++i) {
+    os << (i ? ", " : "") << "\"" << r.unobservable[i] << "\"";
+  }
+  os << "],\n";
+  os << "  \"initial_cost\": " << r.initial_cost << ",\n";
+  os << "  \"final_cost\": " << r.final_cost << ",\n";
+  os << "  \"with_reference\": " << (r.with_reference ? "true" : "false") << ",\n";
+  os << "  \"reference_nodes\": " << r.reference_nodes << ",\n";
+  os << "  \"yaw_misfit_deg\": " << r.yaw_misfit_deg << ",\n";
+  os << "  \"origin_offset_m\": [" << r.origin_offset.x() << ", " << r.origin_offset.y() << ", "
+     << r.origin_offset.z() << "],\n";
+  os << "  \"guess\": {\"mount_pitch_deg\": " << r.guess.mount_pitch * kRadToDeg
+     << ", \"mount_heading_deg\": " << r.guess.mount_heading * kRadToDeg
+     << ", \"lever_arm_m\": [" << r.guess.lever_arm_b.x() << ", " << r.guess.lever_arm_b.y()
+     << ", " << r.guess.lever_arm_b.z() << "], \"radius_m\": " << r.guess.wheel_radius << "},\n";
+  os << "  \"nodes\": " << r.nodes << ",\n";
+  os << "  \"solve_seconds\": " << r.solve_seconds << ",\n";
+  os << "  \"covariance_seconds\": " << r.covariance_seconds << ",\n";
+  os << "  \"notes\": \"" << r.notes << "\"\n}\n";
+  return os.str();
+}
+
+void WriteCalibratedConfig(const RunConfig& run, const CalibrationResult& r,
+                           const std::string& out_path) {
+  YAML::Node root = YAML::LoadFile(run.config_path);
+  const WheelInstallation& w = r.installation;
+  const auto vec = [](const Vec3& v) {
+    YAML::Node n(YAML::NodeType::Sequence);
+    for (int i = 0; i < 3; ++i) n.push_back(v[i]);
+    n.SetStyle(YAML::EmitterStyle::Flow);
+    return n;
+  };
+  if (run.original_layout) {
+    Vec3 misalign(0.0, w.mount_pitch * kRadToDeg, w.mount_heading * kRadToDeg);
+    if (root["MisalignAngle"] && root["MisalignAngle"].size() == 3) {
+      misalign.x() = root["MisalignAngle"][0].as<double>();
+    }
+    root["MisalignAngle"] = vec(misalign);
+    root["WheelLA"] = vec(w.lever_arm_b);
+    root["Wheel_Radius"] = w.wheel_radius;
+    root["imupath"] = run.imu.path;
+    if (root["outputpath"]) root["outputpath"] = run.output_dir.empty() ? "./" : run.output_dir;
+  } else {
+    YAML::Node inst = root["installation"];
+    inst["mount_pitch"] = w.mount_pitch * kRadToDeg;
+    inst["mount_heading"] = w.mount_heading * kRadToDeg;
+    inst["lever_arm"] = vec(w.lever_arm_b);
+    inst["wheel_radius"] = w.wheel_radius;
+    root["imu"]["path"] = run.imu.path;
+    if (root["truth"] && root["truth"]["path"]) root["truth"]["path"] = run.truth_path;
+    if (root["odometer"] && root["odometer"]["path"]) root["odometer"]["path"] = run.odometer_path;
+    if (root["output"] && root["output"]["dir"]) root["output"]["dir"] = run.output_dir;
+  }
+  std::ofstream out(out_path);
+  if (!out) throw InputError(out_path, "", "cannot write the calibrated config");
+  out << "# " << run.config_path << " with the installation from wheelins_calibrate\n";
+  YAML::Emitter em;
+  em.SetDoublePrecision(12);
+  em << root;
+  out << em.c_str() << "\n";
+  if (!out) throw InputError(out_path, "", "write failed");
+}
+
+}  // namespace smoother
+}  // namespace wheelins
