@@ -245,7 +245,7 @@ int Run() {
 
 int main(int argc, char** argv) {
   wheelins::apps::ParseAppFlags(&argc, &argv,
-                                "wheelins_run --config FILE --estimator ekf --output DIR");
+                                "wheelins_run --config FILE --estimator ekf|smoother|batch --output DIR");
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;
   try {

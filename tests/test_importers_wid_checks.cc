@@ -65,7 +65,9 @@ TEST(WidChecks, RecordingsPassTheirChecks) {
       const bool low_fit = std::string(trial) == "trial04" && std::string(imu) == "CAR";
       // trial04's chassis mount fit correlates 0.50 (docs/wid.md).
       EXPECT_EQ(s.find("FAIL body_mount_fit") != std::string::npos, low_fit) << trial << imu << s;
-      if (!low_fit) EXPECT_EQ(s.find("FAIL"), std::string::npos) << trial << " " << imu << "\n" << s;
+      if (!low_fit) {
+        EXPECT_EQ(s.find("FAIL"), std::string::npos) << trial << " " << imu << "\n" << s;
+      }
       EXPECT_GT(imp.static_end_sensor - imp.imu.samples.front().t, 9.0) << trial << " " << imu;
     }
   }
