@@ -99,6 +99,38 @@ TEST(SmootherCalibration, SelfCalibrationSeesTheRadiusOnlyWeakly) {
   ExpectWithin(r, kCalMountHeading, f.run.installation.mount_heading * kRadToDeg);
 }
 
+// A TUM reference of the wheel centre with its own origin and a clock 50 ms
+// late: the origin offset and the time offset are estimated.
+TEST(SmootherCalibration, TumReferenceWithOriginAndTimeOffset) {
+  const Fixture f = Load();
+  const Vec3 origin(100.0, -50.0, 3.0);
+  constexpr double kClockLate = 0.05;  // [s] reference time = IMU time + 0.05
+  constexpr std::size_t kDecimation = 5;
+  Trajectory tum;
+  for (std::size_t i = 0; i < f.truth.size(); i += kDecimation) {
+    TrajectoryPoint p;
+    p.t = f.truth[i].t + kClockLate;
+    p.p_n = f.truth[i].p_wheel_n + origin;
+    tum.push_back(p);
+  }
+  const std::string path = ::testing::TempDir() + "/calib_reference_tum.txt";
+  WriteTrajectory(path, tum, TrajectoryFormat::kTum);
+  const TruthSeries ref = ReadWheelCentreReference(path);
+  ASSERT_EQ(ref.size(), tum.size());
+  CalibrationOptions o;
+  o.estimate_time_offset = true;
+  const CalibrationResult r =
+      Calibrate(f.wrong, ekf::EkfOptions(), SmootherOptions(), o, f.imu, &ref, path);
+  ASSERT_EQ(r.names.size(), static_cast<std::size_t>(kCalTimeOffset + 1));
+  ExpectWithin(r, kCalTimeOffset, -kClockLate);  // reference time + t_d = IMU time
+  ExpectWithin(r, kCalRadius, f.run.installation.wheel_radius);
+  ExpectWithin(r, kCalMountHeading, f.run.installation.mount_heading * kRadToDeg);
+  // The run starts at the config's initial position (the truth's within
+  // its 5 cm std): the origin offset is the reference's shift.
+  constexpr double kOriginTolerance = 0.1;  // [m]
+  EXPECT_LT((r.origin_offset - origin).norm(), kOriginTolerance);
+}
+
 TEST(SmootherCalibration, ReferenceWithoutOverlapIsRefused) {
   const Fixture f = Load();
   TruthSeries late = f.truth;
