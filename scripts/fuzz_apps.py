@@ -295,7 +295,7 @@ class RunTarget:
                     break
                 truth.append(line)
         self.truth = ''.join(truth)
-        self.exe = os.path.join(args.build, 'apps', 'wheelins_run')
+        self.exe = os.path.join(args.run_build or args.build, 'apps', 'wheelins_run')
 
     def prepare(self, work, rng):
         imu, config, truth = self.imu, self.config, self.truth
@@ -329,7 +329,7 @@ class ImportTarget:
         sample = os.path.join(REPO, 'tests', 'data', 'wid_sample')
         self.bases.append({'GNSS.csv': read_text(os.path.join(sample, 'GNSS.csv')),
                            'IMU2.csv': read_text(os.path.join(sample, 'IMU_bad.csv'))})
-        self.exe = os.path.join(args.build, 'apps', 'wheelins_import_wid')
+        self.exe = os.path.join(args.import_build or args.build, 'apps', 'wheelins_import_wid')
 
     def prepare(self, work, rng):
         base = self.bases[0] if len(self.bases) == 1 or rng.random() < 0.85 else self.bases[1]
@@ -368,6 +368,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--build', default=os.path.join(REPO, 'build', 'asan'),
                     help='build folder with apps/ (default build/asan, the sanitizer build)')
+    ap.add_argument('--run_build', default='',
+                    help='build folder of wheelins_run if not --build')
+    ap.add_argument('--import_build', default='',
+                    help='build folder of wheelins_import_wid if not --build')
     ap.add_argument('--minutes', type=float, default=10.0, help='how long to fuzz')
     ap.add_argument('--runs', type=int, default=0, help='stop after this many runs (0: no limit)')
     ap.add_argument('--timeout', type=float, default=60.0, help='a run longer than this is a hang [s]')
@@ -416,7 +420,8 @@ def main():
                 with open(os.path.join(case, 'stderr.txt'), 'wb') as f:
                     f.write(err)
     shutil.rmtree(work, ignore_errors=True)
-    summary = {'runs': n, 'minutes': args.minutes, 'seed': args.seed, 'build': args.build,
+    summary = {'runs': n, 'minutes': args.minutes, 'seed': args.seed,
+               'programs': [t.exe for t in targets.values()],
                'counts': counts}
     with open(os.path.join(args.out, 'summary.json'), 'w') as f:
         json.dump(summary, f, indent=1)
