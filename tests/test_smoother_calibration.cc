@@ -145,6 +145,20 @@ TEST(SmootherCalibration, ReferenceWithoutOverlapIsRefused) {
   }
 }
 
+TEST(SmootherCalibration, ReferenceOfAnotherPointIsRefused) {
+  const Fixture f = Load();
+  TruthDescription antenna;
+  antenna.point = "GNSS antenna";
+  const std::string path = ::testing::TempDir() + "/calib_reference_antenna.txt";
+  WriteTruth(path, f.truth, antenna);
+  try {
+    ReadWheelCentreReference(path);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("wheel centre"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SmootherCalibration, ReferenceNotInNedAxesIsRefused) {
   const Fixture f = Load();
   TruthSeries rotated = f.truth;

@@ -112,7 +112,16 @@ TruthSeries ReadWheelCentreReference(const std::string& path) {
   if (!in) throw InputError(path, "", "cannot open the reference file");
   std::string first;
   std::getline(in, first);
-  if (first.rfind(kTruthMagic, 0) == 0) return ReadTruth(path);
+  if (first.rfind(kTruthMagic, 0) == 0) {
+    const TruthDescription d = ReadTruthDescription(path);
+    if (d.point != TruthDescription().point) {
+      throw InputError(path, "line '# point: " + d.point + "'",
+                       "the reference must be the wheel centre's trajectory, this truth file holds "
+                       "the " + d.point + " (its offset from the wheel would be taken into the "
+                       "lever arm)");
+    }
+    return ReadTruth(path);
+  }
   const Trajectory tum = ReadTrajectory(path, TrajectoryFormat::kTum);
   if (tum.size() < 2) throw InputError(path, "", "the TUM reference has fewer than 2 rows");
   TruthSeries out(tum.size());
