@@ -1,3 +1,14 @@
 # Area "calibration": wheelins_calibrate's module (issue 10), on the smoke route.
+# The smoke dataset is generated into the build folder by a ctest fixture (the
+# same definition and seed as scripts/generate_datasets.sh, so the same
+# files), so that the tests run on a fresh clone.
+set(WHEELINS_CALIBRATION_SMOKE_DIR ${PROJECT_BINARY_DIR}/test_data/smoke)
+add_test(NAME calibration_smoke_dataset
+         COMMAND wheelins_simulate --config ${PROJECT_SOURCE_DIR}/data/smoke/simulation.yaml
+                 --output ${WHEELINS_CALIBRATION_SMOKE_DIR} --minloglevel=1)
+set_tests_properties(calibration_smoke_dataset PROPERTIES FIXTURES_SETUP calibration_smoke)
 wheelins_test(test_smoother_calibration SOURCES test_smoother_calibration.cc
-  DEPS smoother_calibration smoother wheelins_core)
+  DEPS smoother_calibration smoother wheelins_core
+  PROPERTIES FIXTURES_REQUIRED calibration_smoke)
+target_compile_definitions(test_smoother_calibration PRIVATE
+  WHEELINS_CALIBRATION_SMOKE_DIR="${WHEELINS_CALIBRATION_SMOKE_DIR}")
