@@ -344,18 +344,7 @@ void BatchSmoother::CheckFactors(const char* when) const {
 const SolveReport& BatchSmoother::Solve() {
   if (!problem_) throw std::logic_error("BatchSmoother::Solve before Build");
   CheckFactors("at the initial guess");
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.sparse_linear_algebra_library_type =
-      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
-                                                                            : ceres::EIGEN_SPARSE;
-  so.max_num_iterations = options_.max_iterations;
-  so.num_threads = options_.threads;
-  so.function_tolerance = options_.function_tolerance;
-  so.gradient_tolerance = options_.gradient_tolerance;
-  so.parameter_tolerance = options_.parameter_tolerance;
-  so.minimizer_progress_to_stdout = false;
-  so.logging_type = ceres::SILENT;
+  const ceres::Solver::Options so = SolverOptions(options_);
   report_ = SolveReport();
   report_.linear_solver = std::string("SPARSE_NORMAL_CHOLESKY (") +
                           ceres::SparseLinearAlgebraLibraryTypeToString(

@@ -317,17 +317,7 @@ bool SlidingWindowSmoother::Solve(std::string* failure) {
   std::vector<Node> backup;
   backup.reserve(nodes_.size());
   for (const auto& n : nodes_) backup.push_back(n->node);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.sparse_linear_algebra_library_type =
-      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
-                                                                            : ceres::EIGEN_SPARSE;
-  so.max_num_iterations = options_.max_iterations;
-  so.num_threads = options_.threads;
-  so.function_tolerance = options_.function_tolerance;
-  so.gradient_tolerance = options_.gradient_tolerance;
-  so.parameter_tolerance = options_.parameter_tolerance;
-  so.logging_type = ceres::SILENT;
+  const ceres::Solver::Options so = SolverOptions(options_);
   ceres::Solver::Summary summary;
   ceres::Solve(so, problem_.get(), &summary);
   ++stats_.solves;

@@ -41,5 +41,21 @@ SmootherOptions ReadSmootherOptions(const ConfigReader& s) {
   return o;
 }
 
+ceres::Solver::Options SolverOptions(const SmootherOptions& options) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type =
+      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
+                                                                            : ceres::EIGEN_SPARSE;
+  so.max_num_iterations = options.max_iterations;
+  so.num_threads = options.threads;
+  so.function_tolerance = options.function_tolerance;
+  so.gradient_tolerance = options.gradient_tolerance;
+  so.parameter_tolerance = options.parameter_tolerance;
+  so.minimizer_progress_to_stdout = false;
+  so.logging_type = ceres::SILENT;
+  return so;
+}
+
 }  // namespace smoother
 }  // namespace wheelins

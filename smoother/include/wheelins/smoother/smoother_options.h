@@ -9,6 +9,8 @@
 // Frames, signs, units: wheelins/core/conventions.h.
 #pragma once
 
+#include <ceres/solver.h>
+
 #include <string>
 
 #include "wheelins/core/config.h"
@@ -48,6 +50,12 @@ struct SmootherOptions {
 // Reads the `smoother` section (may be an absent Child: defaults). Unknown
 // keys are reported by the root's CheckNoUnknownKeys().
 SmootherOptions ReadSmootherOptions(const ConfigReader& section);
+
+// The Ceres solver options of every smoother solve (batch, window):
+// SPARSE_NORMAL_CHOLESKY on SuiteSparse when Ceres has it (else Eigen's
+// sparse Cholesky), the iteration limit, threads and tolerances of `options`,
+// silent.
+ceres::Solver::Options SolverOptions(const SmootherOptions& options);
 
 std::string RobustLossName(RobustLoss loss);
 
