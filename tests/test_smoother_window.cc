@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "wheelins/core/config.h"
+#include "support/smoke_dataset.h"
 #include "wheelins/simulator/dataset_writer.h"
 #include "wheelins/simulator/simulation.h"
 #include "wheelins/simulator/simulation_config.h"
@@ -26,22 +27,8 @@ namespace {
 
 constexpr double kTimeTolerance = 1e-6;  // [s]
 
-struct Smoke {
-  simulator::SimulationConfig sim;
-  RunConfig config;
-};
-
-Smoke LoadSmoke(const char* dir_name) {
-  Smoke s;
-  s.sim = simulator::LoadSimulationConfig(std::string(WHEELINS_SOURCE_DIR) +
-                                          "/data/smoke/simulation.yaml");
-  const std::string dir = (std::filesystem::temp_directory_path() / dir_name).string();
-  s.sim.seed = 1;
-  simulator::WriteDataset(s.sim, simulator::Simulate(s.sim), dir);
-  s.config = LoadRunConfig(dir + "/wheel_imu.yaml");
-  s.config.mechanization.earth_rotation = true;  // sensed by the simulated gyros
-  return s;
-}
+using Smoke = testsupport::SmokeDataset;
+Smoke LoadSmoke(const char* dir_name) { return testsupport::WriteSmokeDataset(dir_name); }
 
 ImuData ToImuData(const simulator::Dataset& d) {
   ImuData imu;

@@ -17,6 +17,7 @@
 
 #include "wheelins/core/config.h"
 #include "support/nees.h"
+#include "support/smoke_dataset.h"
 #include "wheelins/core/rotation.h"
 #include "wheelins/ekf/chi_square.h"
 #include "wheelins/simulator/dataset_writer.h"
@@ -37,22 +38,8 @@ constexpr double kSkipAfterInit = 1.0;  // [s]
 constexpr double kTimeTolerance = 1e-6;  // [s]
 constexpr unsigned kInitialErrorSeed = 4242;
 
-struct Smoke {
-  simulator::SimulationConfig sim;
-  RunConfig config;
-};
-
-Smoke LoadSmoke(const char* dir_name) {
-  Smoke s;
-  s.sim = simulator::LoadSimulationConfig(std::string(WHEELINS_SOURCE_DIR) +
-                                          "/data/smoke/simulation.yaml");
-  const std::string dir = (std::filesystem::temp_directory_path() / dir_name).string();
-  s.sim.seed = 1;
-  simulator::WriteDataset(s.sim, simulator::Simulate(s.sim), dir);
-  s.config = LoadRunConfig(dir + "/wheel_imu.yaml");
-  s.config.mechanization.earth_rotation = true;  // sensed by the simulated gyros
-  return s;
-}
+using Smoke = testsupport::SmokeDataset;
+Smoke LoadSmoke(const char* dir_name) { return testsupport::WriteSmokeDataset(dir_name); }
 
 SmootherOptions FastOptions() {
   SmootherOptions o;

@@ -219,15 +219,22 @@ void SlidingWindowSmoother::SeedMechanization(const WNode& n, Mechanization* mec
   if (n.seed.size >= 1) push(n.seed.prev);
 }
 
-void SlidingWindowSmoother::StartWindow(const ekf::WheelInsFilter& f) {
+std::unique_ptr<SlidingWindowSmoother::WNode> SlidingWindowSmoother::NewNode(
+    const ekf::WheelInsFilter& f) {
   auto owned = std::make_unique<WNode>();
+  const ekf::ErrorStateEkf& e = f.ekf();
+  owned->node.Set(e.nav(), e.errors());
+  owned->seed = history_;
+  owned->records = std::move(pending_);
+  pending_.clear();
+  AddNodeBlocks(owned.get());
+  return owned;
+}
+
+void SlidingWindowSmoother::StartWindow(const ekf::WheelInsFilter& f) {
+  auto owned = NewNode(f);
   WNode* n = owned.get();
   const ekf::ErrorStateEkf& e = f.ekf();
-  n->node.Set(e.nav(), e.errors());
-  n->seed = history_;
-  n->records = std::move(pending_);
-  pending_.clear();
-  AddNodeBlocks(n);
   Eigen::Matrix<double, factors::kFull, factors::kFull> P0 = 0.5 * (e.P() + e.P().transpose());
   for (int k = 0; k < layout_.dim; ++k) P0(k, k) = std::max(P0(k, k), kPriorVarianceFloor);
   NodePrior::SqrtInfo S;
@@ -275,14 +282,8 @@ void SlidingWindowSmoother::AddNode(const ekf::WheelInsFilter& f) {
   interval_samples_.clear();
   interval_after_gap_.clear();
 
-  auto owned = std::make_unique<WNode>();
+  auto owned = NewNode(f);
   WNode* b = owned.get();
-  const ekf::ErrorStateEkf& e = f.ekf();
-  b->node.Set(e.nav(), e.errors());
-  b->seed = history_;
-  b->records = std::move(pending_);
-  pending_.clear();
-  AddNodeBlocks(b);
   Node& x = a.node;
   Node& y = b->node;
   if (interval_gap_ > 0.0) ++stats_.gaps;

@@ -160,6 +160,9 @@ class SlidingWindowSmoother {
   void SeedMechanization(const WNode& n, Mechanization* mech) const;
   std::string FindBadFactor() const;
   void AddNodeBlocks(WNode* n);
+  // A node at the filter's current state, taking the pending update records
+  // and the coning history, its blocks added to the problem.
+  std::unique_ptr<WNode> NewNode(const ekf::WheelInsFilter& f);
   std::vector<double*> Blocks(WNode* n) const;
 
   RunConfig run_;
