@@ -17,10 +17,12 @@
 #include "app_flags.h"
 
 #include <chrono>
+#include <exception>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "wheelins/core/config.h"
@@ -111,15 +113,11 @@ std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::M
   return os.str();
 }
 
-// With a truth file: scores of the vehicle trajectory, written to
+// With a truth file: the scores of the vehicle trajectory, written to
 // scores.json, and their table for the summary (else empty).
-std::string ScoresText(const RunConfig& run, const Trajectory& vehicle, const std::string& label,
-                       ekf::Mode mode, const std::string& out_dir) {
+std::string ScoresText(const RunConfig& run, const evaluation::Scores& scores,
+                       const std::string& label, ekf::Mode mode, const std::string& out_dir) {
   if (run.truth_path.empty()) return "";
-  const TruthSeries truth = ReadTruth(run.truth_path);
-  // The defaults of wheelins_score too (evaluation::DefaultScoreOptions).
-  const evaluation::ScoreOptions score_options = evaluation::DefaultScoreOptions(run.truth_path);
-  const evaluation::Scores scores = evaluation::Score(vehicle, truth, score_options);
   std::string summary = evaluation::FormatTable(scores, label);
   summary += "  (vehicle point of vehicle.txt: " +
              std::string(mode == ekf::Mode::kWheelImu ? "wheel centre" : "odometer point") +
@@ -128,6 +126,13 @@ std::string ScoresText(const RunConfig& run, const Trajectory& vehicle, const st
              "/vehicle.txt --estimate_frame vehicle --truth " + run.truth_path + ")\n";
   WriteTextFile(out_dir + "/scores.json", evaluation::ToJson(scores, label) + "\n");
   return summary;
+}
+
+// The scores of a trajectory held in memory (batch and window smoothers),
+// with the defaults of wheelins_score too (evaluation::DefaultScoreOptions).
+evaluation::Scores ScoreTrajectory(const RunConfig& run, const Trajectory& vehicle) {
+  const evaluation::ScoreOptions options = evaluation::DefaultScoreOptions(run.truth_path);
+  return evaluation::Score(vehicle, ReadTruthFile(run.truth_path), options);
 }
 
 // --estimator smoother (smoother/sliding_window.h): the causal outputs as
@@ -142,11 +147,10 @@ int RunSmoother() {
   }
   const OutputFolderLock lock(out_dir);
   const smoother::WindowRunResult r = smoother::RunWindow(root, run, out_dir);
-  std::string summary =
-      r.summary + ScoresText(run, r.vehicle, r.label + " causal", r.mode, out_dir);
+  std::string summary = r.summary;
   if (!run.truth_path.empty()) {
-    const evaluation::Scores scores = evaluation::Score(
-        r.vehicle_smoothed, ReadTruth(run.truth_path), evaluation::DefaultScoreOptions(run.truth_path));
+    summary += ScoresText(run, ScoreTrajectory(run, r.vehicle), r.label + " causal", r.mode, out_dir);
+    const evaluation::Scores scores = ScoreTrajectory(run, r.vehicle_smoothed);
     summary += evaluation::FormatTable(scores, r.label + " smoothed") +
                "  (smoothed: vehicle_smoothed.txt, scores_smoothed.json)\n";
     WriteTextFile(out_dir + "/scores_smoothed.json",
@@ -191,8 +195,9 @@ int Run() {
   if (FLAGS_estimator == "batch") {
     const smoother::BatchRunResult batch =
         smoother::RunBatch(run, options, smoother_options, out_dir);
-    const std::string summary = batch.summary + ScoresText(run, batch.vehicle, batch.label,
-                                                           batch.mode, out_dir);
+    std::string summary = batch.summary;
+    if (!run.truth_path.empty())
+      summary += ScoresText(run, ScoreTrajectory(run, batch.vehicle), batch.label, batch.mode, out_dir);
     std::cout << summary;
     WriteTextFile(out_dir + "/summary.txt", summary);
     return 0;
@@ -208,12 +213,28 @@ int Run() {
     filter.SetOdometer(ReadOdometer(run.odometer_path));
   }
   ekf::RunOutputs outputs(out_dir);
-  // The vehicle trajectory is kept for the scores only (with a truth file).
-  const bool scored = !run.truth_path.empty();
-  Trajectory vehicle;
+  // With a truth file, the vehicle epochs are scored as they come, against
+  // the truth read as needed (evaluation::IncrementalAssociation): memory
+  // does not grow with the estimate or the truth, only with the decimated
+  // scored epochs (evaluation::kDefaultScoreInterval). An estimate the
+  // scoring rejects (e.g. not finite) ends the scoring, not the run; the
+  // error is raised after the outputs are written, as for a whole series.
+  evaluation::ScoreOptions score_options;
+  std::unique_ptr<evaluation::IncrementalAssociation> association;
+  std::exception_ptr score_error;
+  if (!run.truth_path.empty()) {
+    score_options = evaluation::DefaultScoreOptions(run.truth_path);
+    association = std::make_unique<evaluation::IncrementalAssociation>(
+        evaluation::OpenTruthSource(run.truth_path), score_options.association);
+  }
   filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
     outputs.Write(f);
-    if (scored) vehicle.push_back(f.Vehicle());
+    if (!association || score_error) return;
+    try {
+      association->Add(f.Vehicle());
+    } catch (const InputError&) {
+      score_error = std::current_exception();
+    }
   });
   ImuSample sample;
   bool after_gap = false;
@@ -230,7 +251,11 @@ int Run() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   std::string summary = Summary(run, resolved, mode, filter.stats(), seconds, outputs.epochs());
-  summary += ScoresText(run, vehicle, "ekf " + ekf::ModeName(mode), mode, out_dir);
+  if (association) {
+    if (score_error) std::rethrow_exception(score_error);
+    summary += ScoresText(run, evaluation::Score(association->Finish(), score_options),
+                          "ekf " + ekf::ModeName(mode), mode, out_dir);
+  }
   std::cout << summary;
   WriteTextFile(out_dir + "/summary.txt", summary);
   if (filter.stats().Diverged()) {

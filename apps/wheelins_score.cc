@@ -74,6 +74,9 @@ DEFINE_double(increment, 100.0, "drift-rate distance increment l [m]");
 DEFINE_double(kitti_step, 10.0, "KITTI start epochs every this distance [m]");
 DEFINE_int32(kitti_step_frames, 0, "> 0: KITTI start epochs every N epochs instead");
 DEFINE_double(max_truth_gap, 1.0, "truth intervals longer than this [s] are not interpolated");
+DEFINE_double(min_interval, wheelins::evaluation::kDefaultScoreInterval,
+              "score estimate epochs at least this far apart [s] (0: every epoch; the default "
+              "is wheelins_run's)");
 DEFINE_string(json, "", "write the figures as JSON to this file");
 DEFINE_string(csv, "", "append a row of figures to this CSV file (header if new)");
 DEFINE_string(label, "", "name of the run in the outputs (default: the estimate path)");
@@ -171,6 +174,9 @@ int Run() {
   assoc.estimate_name = FLAGS_estimate;
   assoc.truth_name = FLAGS_truth;
   assoc.max_truth_gap = FLAGS_max_truth_gap;
+  if (!(FLAGS_min_interval >= 0.0))
+    throw InputError("--min_interval", "", "must be >= 0 [s], got " + std::to_string(FLAGS_min_interval));
+  assoc.min_interval = FLAGS_min_interval;
   if (FLAGS_truth_point == "wheel") {
     assoc.truth_point = TruthPoint::kWheelCentre;
   } else if (FLAGS_truth_point == "imu") {

@@ -15,6 +15,9 @@
 //                       and the six output files with the default outputs:
 //                       all I/O included (robot_track1, car_track3; skipped
 //                       when not generated, scripts/generate_datasets.sh).
+//                       Wall time (UseRealTime: the output writer thread
+//                       works beside the filter), so items_per_second is the
+//                       user's samples per second of wall time.
 // The synthetic motion is a wheel of radius 0.3 m rolling straight at 5 m/s
 // (spin 16.7 rad/s) at 200 Hz, samples at the interval midpoint.
 #include <benchmark/benchmark.h>
@@ -165,9 +168,11 @@ void BM_RunFromFile(benchmark::State& state, const std::string& dataset) {
 }
 BENCHMARK_CAPTURE(BM_RunFromFile, robot_track1, std::string("robot-track1"))
     ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
     ->Iterations(3);
 BENCHMARK_CAPTURE(BM_RunFromFile, car_track3, std::string("car-track3"))
     ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
     ->Iterations(3);
 
 }  // namespace

@@ -324,6 +324,96 @@ TEST(EvaluationAssociation, DifferentRatesAndSpans) {
     EXPECT_NEAR(e.distance_ref, v_n.norm() * (e.t - t_first), 1e-9);
 }
 
+// A circle of radius 10 m at 3 m/s, truth every truth_dt from t = 0.
+TruthSeries CircleTruth(double truth_dt, int records) {
+  const double radius = 10.0, speed = 3.0, w = speed / radius;
+  TruthSeries truth(records);
+  for (int i = 0; i < records; ++i) {
+    TruthRecord& r = truth[i];
+    r.t = i * truth_dt;
+    r.p_wheel_n = radius * Vec3(std::sin(w * r.t), 1.0 - std::cos(w * r.t), 0.0);
+    r.p_imu_n = r.p_wheel_n + Vec3(0.0, 0.0, -0.3);
+    r.rpy_vehicle = Vec3(0.0, 0.0, WrapPi(w * r.t));
+    r.distance = speed * r.t;
+  }
+  return truth;
+}
+
+// The streaming association (estimate epoch by epoch, truth read as
+// needed) is the whole-series one: same epochs, same values, same counts,
+// with a truth gap, epochs outside the span on both sides, and a truth
+// without distances.
+TEST(EvaluationAssociation, IncrementalEqualsWholeSeries) {
+  TruthSeries truth = CircleTruth(0.05, 400);
+  truth.erase(truth.begin() + 200, truth.begin() + 240);  // a 2 s gap
+  for (const bool no_distance : {false, true}) {
+    if (no_distance)
+      for (TruthRecord& r : truth) r.distance = 0.0;
+    Trajectory est;
+    for (int k = 0; k < 300; ++k) {
+      const double t = -0.5 + k * 0.0723;
+      est.push_back(VehiclePoint(t, Vec3(0.01 * t, 0.0, 0.0), 0.3 * t));
+    }
+    const Association whole = Associate(est, truth);
+    std::size_t next = 0;
+    IncrementalAssociation inc(
+        [&](TruthRecord* r) {
+          if (next >= truth.size()) return false;
+          *r = truth[next++];
+          return true;
+        },
+        AssociationOptions());
+    for (const TrajectoryPoint& p : est) inc.Add(p);
+    const Association a = inc.Finish();
+    ASSERT_EQ(a.epochs.size(), whole.epochs.size());
+    EXPECT_GT(whole.outside_span, 0u);
+    EXPECT_GT(whole.in_truth_gap, 0u);
+    EXPECT_EQ(a.outside_span, whole.outside_span);
+    EXPECT_EQ(a.in_truth_gap, whole.in_truth_gap);
+    EXPECT_EQ(a.distance_from_positions, no_distance);
+    EXPECT_EQ(a.distance_from_positions, whole.distance_from_positions);
+    for (std::size_t i = 0; i < a.epochs.size(); ++i) {
+      EXPECT_EQ(a.epochs[i].t, whole.epochs[i].t);
+      EXPECT_LT((a.epochs[i].p_ref_n - whole.epochs[i].p_ref_n).norm(), kTight);
+      EXPECT_NEAR(a.epochs[i].heading_ref, whole.epochs[i].heading_ref, kTight);
+      EXPECT_NEAR(a.epochs[i].distance_ref, whole.epochs[i].distance_ref, kTight);
+    }
+  }
+}
+
+// min_interval keeps an epoch only when it is at least that far after the
+// last kept one: a 200 Hz estimate over 60 s scored every 0.1 s holds 601
+// epochs, not 12 001, and its scores match the undecimated ones closely.
+TEST(EvaluationAssociation, MinIntervalDecimatesTheScoredEpochs) {
+  const TruthSeries truth = CircleTruth(0.02, 3001);  // 60 s at 50 Hz
+  Trajectory est;
+  const int samples = 12001;
+  for (int k = 0; k < samples; ++k) {
+    const double t = k * 0.005;
+    const double psi = 0.3 * t;
+    // A slowly growing position error (1 % of the distance) and heading error.
+    est.push_back(VehiclePoint(t, 1.01 * 10.0 * Vec3(std::sin(psi), 1.0 - std::cos(psi), 0.0),
+                               WrapPi(psi + 1e-3 * t)));
+  }
+  AssociationOptions o;
+  o.min_interval = 0.1;
+  const Association d = Associate(est, truth, o);
+  const double span = est.back().t - est.front().t;
+  const auto expected = static_cast<std::size_t>(std::floor(span / o.min_interval + 1e-9)) + 1;
+  EXPECT_NEAR(static_cast<double>(d.epochs.size()), static_cast<double>(expected), 1.0);
+  EXPECT_EQ(d.epochs.size() + d.decimated, est.size());
+  for (std::size_t i = 1; i < d.epochs.size(); ++i)
+    EXPECT_GE(d.epochs[i].t - d.epochs[i - 1].t, o.min_interval - 1e-6);
+  const Scores all = Score(Associate(est, truth), NoAlignment());
+  const Scores dec = Score(d, NoAlignment());
+  EXPECT_NEAR(dec.drift.mean, all.drift.mean, 1e-3 * all.drift.mean);
+  EXPECT_NEAR(dec.horizontal.rms, all.horizontal.rms, 1e-2 * all.horizontal.rms);
+  EXPECT_NEAR(dec.heading.rms, all.heading.rms, 1e-2 * all.heading.rms);
+  // wheelins_run and wheelins_score decimate by the same default.
+  EXPECT_EQ(DefaultScoreOptions("no_such_file.nav").association.min_interval,
+            kDefaultScoreInterval);
+}
+
 TEST(EvaluationAssociation, CurvedMotionInterpolationErrorWithinChordBound) {
   // Truth at 20 Hz on a circle, estimate at 13 Hz exactly on it: linear
   // interpolation is off by at most the chord sagitta r (1 - cos(w dt / 2)).

@@ -21,6 +21,7 @@
 #include "wheelins/core/geodesy.h"
 #include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/truth_stream.h"
 #include "wheelins/core/output_file.h"
 
 namespace wheelins {
@@ -466,8 +467,8 @@ TEST(Odometer, ReadsTheSharedWheelInsOdoBin) {
 // ---------------------------------------------------------------------------
 // Truth
 // ---------------------------------------------------------------------------
-TEST(Truth, RoundTrip) {
-  TempDir dir;
+// 30 records of a made-up truth with every field set.
+TruthSeries SampleTruth() {
   TruthSeries truth;
   for (int k = 0; k < 30; ++k) {
     TruthRecord r;
@@ -480,6 +481,12 @@ TEST(Truth, RoundTrip) {
     r.distance = 1.52 * k;
     truth.push_back(r);
   }
+  return truth;
+}
+
+TEST(Truth, RoundTrip) {
+  TempDir dir;
+  const TruthSeries truth = SampleTruth();
   const std::string path = dir.Path("truth.txt");
   WriteTruth(path, truth);
   const TruthSeries r = ReadTruthFile(path);
@@ -493,6 +500,41 @@ TEST(Truth, RoundTrip) {
     EXPECT_LT((r[i].p_imu_n - truth[i].p_imu_n).norm(), 1e-8);
     EXPECT_NEAR(r[i].distance, truth[i].distance, 1e-9);
   }
+}
+
+// TruthStream yields ReadTruth's records one at a time, reports the line
+// of each, and finds a later error only when it gets there (memory does not
+// hold the file).
+TEST(Truth, StreamYieldsTheRecordsOfReadTruth) {
+  TempDir dir;
+  const TruthSeries truth = SampleTruth();
+  const std::string path = dir.Path("truth.txt");
+  WriteTruth(path, truth);
+  const TruthSeries whole = ReadTruth(path);
+  TruthStream stream(path);
+  TruthRecord r;
+  std::size_t n = 0;
+  while (stream.Next(&r)) {
+    ASSERT_LT(n, whole.size());
+    EXPECT_EQ(r.t, whole[n].t);
+    EXPECT_EQ(r.p_wheel_n, whole[n].p_wheel_n);
+    EXPECT_EQ(r.distance, whole[n].distance);
+    EXPECT_EQ(stream.line(), n + 3);  // after the magic and the column line
+    ++n;
+  }
+  EXPECT_EQ(n, whole.size());
+  EXPECT_EQ(stream.records(), whole.size());
+
+  const std::string header = "# wheelins-truth v1\n# columns\n";
+  const std::string row0 = "0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
+  const std::string row1 = "1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
+  const std::string back = dir.Write("back.txt", header + row0 + row1 + row0);
+  TruthStream late(back);
+  EXPECT_TRUE(late.Next(&r));
+  EXPECT_TRUE(late.Next(&r));
+  ExpectInputError([&] { late.Next(&r); }, back, {"line 5", "goes backwards", "line 4"});
+  const std::string other = dir.Write("other.txt", "0 1 2 3\n");
+  ExpectInputError([&] { TruthStream s(other); }, other, {"line 1", "wheelins-truth"});
 }
 
 TEST(Truth, BadInputs) {

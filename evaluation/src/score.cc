@@ -2,9 +2,11 @@
 #include "wheelins/evaluation/score.h"
 
 #include "wheelins/core/io.h"
+#include "wheelins/core/truth_stream.h"
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -80,8 +82,7 @@ std::string CsvField(const std::string& s) {
 
 }  // namespace
 
-Scores Score(const Association& association, const ScoreOptions& options) {
-  Association aligned = association;
+Scores Score(Association aligned, const ScoreOptions& options) {
   Scores s;
   s.alignment = ComputeAlignment(aligned, options.alignment);
   ApplyAlignment(s.alignment, &aligned);
@@ -110,7 +111,22 @@ ScoreOptions DefaultScoreOptions(const std::string& truth_path) {
   // kStart takes the initial heading from the truth: without one, nothing
   // is fitted (the estimate must start in the truth's frame).
   o.alignment = o.score_heading ? AlignmentMode::kStart : AlignmentMode::kNone;
+  o.association.min_interval = kDefaultScoreInterval;
   return o;
+}
+
+TruthSource OpenTruthSource(const std::string& path) {
+  if (IsI2NavPath(path)) {
+    auto series = std::make_shared<TruthSeries>(ReadTruthFile(path));
+    auto next = std::make_shared<std::size_t>(0);
+    return [series, next](TruthRecord* r) {
+      if (*next >= series->size()) return false;
+      *r = (*series)[(*next)++];
+      return true;
+    };
+  }
+  auto stream = std::make_shared<TruthStream>(path);
+  return [stream](TruthRecord* r) { return stream->Next(r); };
 }
 
 Scores Score(const Trajectory& estimate, const TruthSeries& truth, const ScoreOptions& options) {

@@ -9,7 +9,9 @@
 
 #include "io_util.h"
 #include "wheelins/core/error.h"
+#include "wheelins/core/imu_checks.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/truth_stream.h"
 
 namespace wheelins {
 
@@ -64,45 +66,66 @@ void CheckTimes(const std::string& path, const TruthSeries& s,
 }
 }  // namespace
 
-TruthSeries ReadTruth(const std::string& path) {
-  const std::string bytes = io_internal::ReadFileBytes(path);
-  if (bytes.compare(0, std::string(kTruthMagic).size(), kTruthMagic) != 0) {
+struct TruthStream::Table {
+  Table(const std::string& path) : reader(path, {kTruthColumns}, false) {}
+  io_internal::TextTableReader reader;
+};
+
+TruthStream::TruthStream(const std::string& path)
+    : path_(path), table_(std::make_unique<Table>(path)) {
+  // The table reader has checked that the file opens and is a regular file.
+  std::ifstream in(path, std::ios::binary);
+  std::string first;
+  std::getline(in, first);
+  if (first.compare(0, std::string(kTruthMagic).size(), kTruthMagic) != 0) {
     throw InputError(path, "line 1",
                      std::string("not a wheelins truth file: the first line must be '") +
                          kTruthMagic + "'");
   }
-  TruthSeries out;
-  std::vector<std::size_t> lines;
-  ReadTextTable(path, {kTruthColumns}, false, [&](std::size_t line, const double* v, std::size_t) {
-    const std::string where = "line " + std::to_string(line);
-    // The IMU columns may be NaN ("not available", e.g. converted from a
-    // .nav reference); every other column must be finite.
-    for (std::size_t c = 0; c < kTruthColumns; ++c) {
-      const bool imu_column = c >= kTruthRpyImu && c < kTruthDistance;
-      if (std::isinf(v[c]) || (!imu_column && std::isnan(v[c]))) {
-        io_internal::RequireFinite(path, where, v, kTruthColumns, kTruthNames);
-      }
+}
+
+TruthStream::~TruthStream() = default;
+
+bool TruthStream::Next(TruthRecord* r) {
+  std::size_t line = 0, count = 0;
+  const double* v = nullptr;
+  if (!table_->reader.Next(&line, &v, &count)) return false;
+  const std::string where = "line " + std::to_string(line);
+  // The IMU columns may be NaN ("not available", e.g. converted from a
+  // .nav reference); every other column must be finite.
+  for (std::size_t c = 0; c < kTruthColumns; ++c) {
+    const bool imu_column = c >= kTruthRpyImu && c < kTruthDistance;
+    if (std::isinf(v[c]) || (!imu_column && std::isnan(v[c]))) {
+      io_internal::RequireFinite(path_, where, v, kTruthColumns, kTruthNames);
     }
-    TruthRecord r;
-    r.t = v[kTruthT];
-    r.p_wheel_n = At(v, kTruthPWheel);
-    r.v_wheel_n = At(v, kTruthVWheel);
-    r.rpy_vehicle = At(v, kTruthRpyVehicle) * kDegToRad;
-    r.rpy_imu = At(v, kTruthRpyImu) * kDegToRad;
-    r.p_imu_n = At(v, kTruthPImu);
-    r.distance = v[kTruthDistance];
-    out.push_back(r);
-    lines.push_back(line);
-  });
-  CheckTimes(path, out, lines);
+  }
+  if (records_ > 0 && !(v[kTruthT] > prev_t_)) {
+    throw TimeOrderError(path_, where, v[kTruthT], "line " + std::to_string(line_), prev_t_);
+  }
+  r->t = v[kTruthT];
+  r->p_wheel_n = At(v, kTruthPWheel);
+  r->v_wheel_n = At(v, kTruthVWheel);
+  r->rpy_vehicle = At(v, kTruthRpyVehicle) * kDegToRad;
+  r->rpy_imu = At(v, kTruthRpyImu) * kDegToRad;
+  r->p_imu_n = At(v, kTruthPImu);
+  r->distance = v[kTruthDistance];
+  prev_t_ = r->t;
+  line_ = line;
+  ++records_;
+  return true;
+}
+
+TruthSeries ReadTruth(const std::string& path) {
+  TruthStream stream(path);
+  TruthSeries out;
+  TruthRecord r;
+  while (stream.Next(&r)) out.push_back(r);
   return out;
 }
 
 TruthDescription ReadTruthDescription(const std::string& path) {
   TruthDescription d;
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext == ".nav") return d;
+  if (IsI2NavPath(path)) return d;
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open the truth file");
   std::string line;
@@ -181,10 +204,14 @@ NavReference ReadI2NavReference(const std::string& path) {
   return ref;
 }
 
-TruthSeries ReadTruthFile(const std::string& path) {
+bool IsI2NavPath(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext == ".nav" ? ReadI2NavReference(path).records : ReadTruth(path);
+  return ext == ".nav";
+}
+
+TruthSeries ReadTruthFile(const std::string& path) {
+  return IsI2NavPath(path) ? ReadI2NavReference(path).records : ReadTruth(path);
 }
 
 }  // namespace wheelins

@@ -59,6 +59,12 @@ struct AssociationOptions {
   Vec3 lever_arm_x = Vec3::Zero();
   // Vehicle heading [rad] of an estimate epoch. Empty: Heading(C_n_x).
   std::function<double(const TrajectoryPoint&)> vehicle_heading;
+  // Decimation [s]: an estimate epoch less than this (minus 1 us of slack
+  // for the rounding of sample times) after the last associated epoch is
+  // skipped (counted in Association::decimated; it is
+  // still checked). 0: every epoch. The scores' default
+  // (DefaultScoreOptions, score.h) is kDefaultScoreInterval.
+  double min_interval = 0.0;
   // Names used in error messages (typically the file paths).
   std::string estimate_name = "estimate";
   std::string truth_name = "truth";
@@ -78,7 +84,46 @@ struct Association {
   std::vector<AssociatedEpoch> epochs;
   std::size_t outside_span = 0;   // estimate epochs outside the truth span
   std::size_t in_truth_gap = 0;   // estimate epochs inside a truth gap
+  std::size_t decimated = 0;      // estimate epochs skipped by min_interval
   bool distance_from_positions = false;  // true: truth distance accumulated
+};
+
+// The truth one record at a time, in time order: returns false at the end.
+// (A TruthStream, wheelins/core/truth_stream.h, or a series in memory.)
+using TruthSource = std::function<bool(TruthRecord*)>;
+
+// Associate() for an estimate that arrives one epoch at a time and a truth
+// read as it is needed: memory holds the associated epochs only (decimated
+// by AssociationOptions::min_interval), never the estimate or the truth
+// series. Same rules, checks and result as Associate(); an estimate epoch
+// is checked when added, a truth record when read, and Finish() reads and
+// checks the rest of the truth.
+class IncrementalAssociation {
+ public:
+  IncrementalAssociation(TruthSource truth, AssociationOptions options);
+  // The next estimate epoch (times strictly increasing).
+  void Add(const TrajectoryPoint& estimate);
+  // The association; InputError when no epoch could be associated, or the
+  // estimate or the truth is empty.
+  Association Finish();
+
+ private:
+  bool ReadTruth();  // the next record into b_; false at the end
+
+  TruthSource truth_;
+  AssociationOptions options_;
+  Association out_;
+  std::vector<double> path_;      // path length of the truth point, per epoch
+  std::size_t estimates_ = 0;     // epochs added
+  double prev_estimate_t_ = 0.0;
+  std::size_t truth_records_ = 0; // truth records read
+  bool truth_ended_ = false;
+  TruthRecord a_, b_;             // the truth interval [a_, b_]
+  TruthRecord first_truth_;
+  double path_a_ = 0.0, path_b_ = 0.0;  // path length at a_ and b_
+  bool have_last_ = false;
+  double last_t_ = 0.0;           // last associated epoch
+  bool gap_logged_ = false;
 };
 
 // Pairs every estimate epoch with the truth interpolated at its time.

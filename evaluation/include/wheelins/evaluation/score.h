@@ -27,11 +27,26 @@ struct ScoreOptions {
   bool score_heading = true;
 };
 
+// Default decimation of the scored estimate epochs [s]
+// (AssociationOptions::min_interval): at most 10 scored epochs per second,
+// whatever the output rate, so that scoring a long run holds about 9 MB per
+// hour (88 B per scored epoch) instead of the estimate and truth series.
+// The figures are the paper's (drift at 100 m increments, RMS over time,
+// KITTI segments every 10 m) and change only in noise (docs/evaluation.md).
+constexpr double kDefaultScoreInterval = 0.1;
+
 // The options both wheelins_score and wheelins_run use by default for a
 // truth file (TruthDescription, wheelins/core/io.h): with a heading, the
 // paper's protocol (alignment start, heading scored); without one, alignment
-// none and heading not scored. One place, so that the two programs agree.
+// none and heading not scored; epochs decimated by kDefaultScoreInterval.
+// One place, so that the two programs agree.
 ScoreOptions DefaultScoreOptions(const std::string& truth_path);
+
+// The truth file `path` as a TruthSource (association.h), by ReadTruthFile's
+// rule (wheelins/core/io.h): the project's truth file streamed
+// (TruthStream, wheelins/core/truth_stream.h), a ".nav" reference read
+// whole. InputError when it cannot be opened.
+TruthSource OpenTruthSource(const std::string& path);
 
 struct Scores {
   std::size_t epochs = 0;        // associated (scored) estimate epochs
@@ -48,8 +63,9 @@ struct Scores {
 
 // Associates, aligns (options.alignment) and scores.
 Scores Score(const Trajectory& estimate, const TruthSeries& truth, const ScoreOptions& options);
-// The same on an existing association (aligned here; `association` is not changed).
-Scores Score(const Association& association, const ScoreOptions& options);
+// The same on an existing association (aligned here, in the given copy:
+// pass an rvalue to avoid copying a long association).
+Scores Score(Association association, const ScoreOptions& options);
 
 // Human-readable table of the figures (the paper's units); `label` names the
 // estimate in the header line.

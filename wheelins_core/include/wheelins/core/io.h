@@ -116,9 +116,11 @@ struct NavReference {
   Geodetic origin;  // the first record, origin of n
 };
 NavReference ReadI2NavReference(const std::string& path);
-// Truth by extension: ".nav" -> ReadI2NavReference(path).records, anything
-// else -> ReadTruth (the RunConfig::truth_path rule, docs/config.md).
+// Truth by extension: ".nav" (any case) -> ReadI2NavReference(path).records,
+// anything else -> ReadTruth (the RunConfig::truth_path rule, docs/config.md).
 TruthSeries ReadTruthFile(const std::string& path);
+// True when ReadTruthFile reads `path` as an i2Nav .nav reference.
+bool IsI2NavPath(const std::string& path);
 
 // ---------------------------------------------------------------------------
 // Trajectories
