@@ -81,8 +81,10 @@ std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::M
                                                            : "static alignment");
   const auto counts = [](const ekf::UpdateCounts& c) {
     std::ostringstream s;
-    s << c.accepted << " accepted (" << c.forced << " forced after a rejection streak), "
-      << c.rejected << " rejected by the gate, " << c.degenerate << " degenerate";
+    s << c.accepted << " accepted (" << c.forced << " forced after a rejection streak, "
+      << c.inflated << " after inflating P";
+    if (c.inflated > 0) s << " by up to " << c.max_inflation;
+    s << "), " << c.rejected << " rejected by the gate, " << c.degenerate << " degenerate";
     if (c.accepted > 0) s << ", mean NIS " << c.nis_sum / static_cast<double>(c.accepted);
     return s.str();
   };

@@ -4,4 +4,4 @@ wheelins_test(test_ekf_reacquisition SOURCES test_ekf_reacquisition.cc DEPS ekf 
 wheelins_test(test_ekf_gaps SOURCES test_ekf_gaps.cc DEPS ekf simulator)
 # The WID rear hubs (skipped when ../shared/data/wid is absent).
 wheelins_test(test_ekf_gaps_wid SOURCES test_ekf_gaps_wid.cc DEPS ekf importers)
-wheelins_test(test_ekf_original_layout SOURCES test_ekf_original_layout.cc DEPS ekf simulator)
+wheelins_test(test_ekf_original_layout SOURCES test_ekf_original_layout.cc DEPS ekf simulator evaluation)

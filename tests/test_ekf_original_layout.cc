@@ -10,15 +10,30 @@
 //     both must initialise, from the same alignment, and run without a
 //     divergence (the data start in motion: the attitude and the speed are
 //     re-acquired from the first window, wheel_ins_filter.cc Initialize).
+// (b) The original program's shipped tuning (config/robot.yaml: arw 1.2,
+//     vrw 6, gbstd 50, abstd 2000, gsstd 50, asstd 500) on a MEMS Wheel-IMU
+//     whose axle gyro has a scale factor of 2000 ppm (2 sigma of the class,
+//     40 x the tuning's gsstd): the wheel angle drifts by s omega_spin
+//     (1.7 deg/s at 15 rad/s), which no state can absorb within its prior;
+//     the innovations outgrow S and the chi-square gate locked the filter out
+//     at the onset of motion (about 30 of 90 wheel updates rejected, a
+//     divergence reported). The replay of issue 12 as far as the project can
+//     make it: the smoke route with a left wheel, mounting pitch 2.5 deg and
+//     heading -4.5 deg, lever arm [-0.015, 0.005, 0.005] m, Earth rate in the
+//     gyros and turn-on gyro biases [-160, 15, 126] deg/h. With the
+//     consistency inflation of P (wheel_ins_filter.h) the filter keeps lock.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <utility>
 
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
+#include "wheelins/evaluation/score.h"
 #include "wheelins/simulator/dataset_writer.h"
 #include "wheelins/simulator/simulation.h"
 #include "wheelins/simulator/simulation_config.h"
@@ -87,6 +102,94 @@ TEST(EkfOriginalLayout, StartTimeBeforeTheFirstSampleRuns) {
   EXPECT_FALSE(before.stats.Diverged());
   EXPECT_GT(before.stats.wheel.accepted, 0);
   EXPECT_NEAR(before.stats.distance, m.distance, kMaxDistanceError * m.distance);
+}
+
+// The shipped tuning of the original program (config/robot.yaml).
+ImuNoise ShippedTuning() {
+  ImuNoise n;
+  n.arw = 1.2 * kDegPerSqrtHourToRadPerSqrtSec;
+  n.vrw = 6.0 * kMPerSecPerSqrtHourToMPerSecPerSqrtSec;
+  n.gb_std = 50.0 * kDegPerHourToRadPerSec;
+  n.ab_std = 2000.0 * kMilliGalToMPerSec2;
+  n.gs_std = 50.0 * kPpm;
+  n.as_std = 500.0 * kPpm;
+  n.corr_time = kSecondsPerHour;
+  return n;
+}
+
+constexpr double kAxleScale = -2000.0 * kPpm;  // 2 sigma of the MEMS class
+// Bounds: the native-config EKF on this route keeps its horizontal RMS
+// error well inside 1 % of the distance; a run that lost lock is off by
+// tens of percent (the gyro's distance is right, the direction is not).
+constexpr double kMaxHorizontalRmsFraction = 0.01;
+constexpr double kMaxHeadingRmsDeg = 3.0;
+constexpr int kMaxRejected = 3;  // of about 90 wheel updates
+
+struct ShippedRun {
+  FilterStats stats;
+  evaluation::Scores scores;
+  double distance = 0.0;
+};
+
+ShippedRun RunShippedTuning(const EkfOptions& options) {
+  static const std::pair<std::string, simulator::Dataset> data = [] {
+    simulator::SimulationConfig sim = simulator::LoadSimulationConfig(
+        std::string(WHEELINS_SOURCE_DIR) + "/data/smoke/simulation.yaml");
+    sim.wheel_side = simulator::WheelSide::kLeft;
+    sim.wheel.mount_pitch = 2.5 * kDegToRad;
+    sim.wheel.mount_heading = -4.5 * kDegToRad;
+    sim.wheel.lever_arm_b = Vec3(-0.015, 0.005, 0.005);
+    sim.earth_rotation = true;
+    sim.wheel_errors.gyro.bias_turn_on_value = Vec3(-160.0, 15.0, 126.0) * kDegPerHourToRadPerSec;
+    sim.wheel_errors.gyro.scale_turn_on_value = Vec3(kAxleScale, 0.0, 0.0);
+    const std::string dir =
+        (std::filesystem::temp_directory_path() / "wheelins_test_ekf_shipped_tuning").string();
+    simulator::Dataset d = simulator::Simulate(sim);
+    simulator::WriteDataset(sim, d, dir);
+    return std::make_pair(dir + "/wheelins_original.yaml", std::move(d));
+  }();
+  RunConfig config = LoadRunConfig(data.first);
+  EXPECT_TRUE(config.original_layout);
+  config.imu_noise = ShippedTuning();
+  const ImuData imu = ReadImu(config.imu);
+  WheelInsFilter filter(config, options);
+  Trajectory vehicle;
+  filter.SetEpochCallback([&vehicle](const WheelInsFilter& f) { vehicle.push_back(f.Vehicle()); });
+  for (std::size_t i = 0; i < imu.samples.size(); ++i) filter.AddImu(imu.samples[i], imu.AfterGap(i));
+  filter.Finish();
+  ShippedRun out;
+  out.stats = filter.stats();
+  out.scores = evaluation::Score(vehicle, data.second.wheel.truth, evaluation::ScoreOptions());
+  out.distance = data.second.distance;
+  return out;
+}
+
+TEST(EkfOriginalLayout, ShippedTuningKeepsLockWithAnAxleScaleFarAboveItsStd) {
+  const ShippedRun run = RunShippedTuning(EkfOptions());
+  EkfOptions without;
+  without.inflation_after_rejections = 0;
+  const ShippedRun before = RunShippedTuning(without);
+  std::printf("shipped tuning, axle scale %.0f ppm: wheel updates %lld rejected / %lld attempted, "
+              "%lld inflated (max x%.1f), %zu divergence(s), horizontal RMS %.3f m (%.2f %% of "
+              "%.1f m), heading RMS %.2f deg; without the inflation: %lld rejected, %lld forced, "
+              "%zu divergence(s), horizontal RMS %.3f m, heading RMS %.2f deg\n",
+              kAxleScale / kPpm, static_cast<long long>(run.stats.wheel.rejected),
+              static_cast<long long>(run.stats.wheel.attempted),
+              static_cast<long long>(run.stats.wheel.inflated), run.stats.wheel.max_inflation,
+              run.stats.divergences.size(), run.scores.horizontal.rms,
+              100.0 * run.scores.horizontal.rms / run.distance, run.distance,
+              run.scores.heading.rms * kRadToDeg, static_cast<long long>(before.stats.wheel.rejected),
+              static_cast<long long>(before.stats.wheel.forced), before.stats.divergences.size(),
+              before.scores.horizontal.rms, before.scores.heading.rms * kRadToDeg);
+  // The failure this reproduces: without the inflation the gate locks the
+  // filter out.
+  EXPECT_TRUE(before.stats.Diverged() || before.stats.wheel.rejected > 10 * kMaxRejected);
+  // With it: lock kept, no divergence, the trajectory as good as a native run's.
+  EXPECT_FALSE(run.stats.Diverged());
+  EXPECT_LE(run.stats.wheel.rejected, kMaxRejected);
+  EXPECT_GT(run.stats.wheel.inflated, 0);
+  EXPECT_LT(run.scores.horizontal.rms, kMaxHorizontalRmsFraction * run.distance);
+  EXPECT_LT(run.scores.heading.rms * kRadToDeg, kMaxHeadingRmsDeg);
 }
 
 }  // namespace

@@ -321,6 +321,55 @@ TEST(SimulationConfig, ReadsAMinimalDefinition) {
   EXPECT_FALSE(c.body_enabled);
 }
 
+// Explicit turn-on biases (wheel_imu.gyro_bias [deg/h], accel_bias [mGal])
+// replace the draws; the other errors of the seed stay the same.
+TEST(SimulationConfig, ExplicitTurnOnBiasesReplaceTheDraw) {
+  const Vec3 gyro_deg_h(-160.0, 15.0, 126.0);
+  const Vec3 accel_mgal(500.0, -300.0, 0.0);
+  const SimulationConfig drawn = LoadSimulationConfig(WriteTemp("drawn.yaml", kMinimal));
+  std::string text(kMinimal);
+  text.replace(text.find("sensor: mems}"), std::string("sensor: mems}").size(),
+               "sensor: mems, gyro_bias: [-160, 15, 126], accel_bias: [500, -300, 0]}");
+  const SimulationConfig given = LoadSimulationConfig(WriteTemp("given.yaml", text));
+  ASSERT_TRUE(given.wheel_errors.gyro.bias_turn_on_value.has_value());
+  ASSERT_TRUE(given.wheel_errors.accel.bias_turn_on_value.has_value());
+  EXPECT_FALSE(drawn.wheel_errors.gyro.bias_turn_on_value.has_value());
+  ImuErrorSpec a = drawn.wheel_errors, b = given.wheel_errors;
+  for (ImuErrorSpec* s : {&a, &b}) {
+    s->gyro.bias_gm_std = s->accel.bias_gm_std = 0.0;  // b(t) = b0
+  }
+  const ImuErrorModel m_drawn(a, 7, 0), m_given(b, 7, 0);
+  EXPECT_LT((m_given.gyro().current().bias - gyro_deg_h * kDegPerHourToRadPerSec).norm(), 1e-15);
+  EXPECT_LT((m_given.accel().current().bias - accel_mgal * kMilliGalToMPerSec2).norm(), 1e-15);
+  EXPECT_GT((m_drawn.gyro().current().bias - m_given.gyro().current().bias).norm(), 0.0);
+  EXPECT_EQ(m_drawn.gyro().current().scale, m_given.gyro().current().scale);
+  EXPECT_EQ(m_drawn.gyro().current().nonorthogonality, m_given.gyro().current().nonorthogonality);
+  std::string bad(kMinimal);
+  bad.replace(bad.find("sensor: mems}"), std::string("sensor: mems}").size(),
+              "sensor: mems, gyro_bias: [1e6, 0, 0]}");
+  try {
+    LoadSimulationConfig(WriteTemp("bad_bias.yaml", bad));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("gyro_bias"), std::string::npos) << e.what();
+  }
+}
+
+// A hill starting at -L/3 puts the start (s = 0) on its extremum: the
+// vehicle stands on that grade for its static start (docs/datasets.md).
+TEST(SimulationConfig, AHillBeforeTheStartPutsTheStartOnAGrade) {
+  const double grade_deg = -5.0;
+  const SimulationConfig c = LoadSimulationConfig(WriteTemp(
+      "grade.yaml", "name: t\nroute: {type: straight, hills: [-100, 300, -5]}\n"
+                    "speed: {type: phases, phases: [0, 2, 1, 3]}\nvehicle: {}\n"
+                    "wheel_imu: {wheel_radius: 0.3}\n"));
+  const Dataset d = Simulate(c);
+  ASSERT_FALSE(d.wheel.truth.empty());
+  const TruthRecord& first = d.wheel.truth.front();
+  EXPECT_NEAR(first.rpy_vehicle.y(), grade_deg * kDegToRad, 1e-9);
+  EXPECT_LT(first.v_wheel_n.norm(), 1e-12);
+}
+
 TEST(SimulationConfig, BadInputNamesTheFileAndTheKey) {
   const std::string unknown = WriteTemp("unknown.yaml", std::string(kMinimal) + "speeed: 3\n");
   try {

@@ -15,6 +15,7 @@ constexpr double kMaxOffsetDegPerHour = 1e7;
 constexpr double kMaxStdConfig = 1e9;     // std in config units
 constexpr double kMinGateProbability = 0.5;
 constexpr double kMaxGateProbability = 1.0 - 1e-12;
+constexpr double kMaxInflation = 1e6;     // covariance factor per inflated update
 constexpr double kMaxSlopeDeg = 45.0;      // road slope std [deg]
 constexpr double kMinReacquisitionWindow = 0.02;  // [s] a few samples
 }  // namespace
@@ -46,6 +47,9 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
       s.Number("gate_probability", o.gate_probability, kMinGateProbability, kMaxGateProbability);
   o.max_consecutive_rejections =
       s.Integer("max_consecutive_rejections", o.max_consecutive_rejections, 0, 1000000);
+  o.inflation_after_rejections =
+      s.Integer("inflation_after_rejections", o.inflation_after_rejections, 0, 1000000);
+  o.max_inflation = s.Number("max_inflation", o.max_inflation, 1.0, kMaxInflation);
   o.init_gyro_bias = s.Bool("init_gyro_bias", o.init_gyro_bias);
   o.raw_gyro_offset = s.Vector3("raw_gyro_offset", Vec3::Zero(), -kMaxOffsetDegPerHour,
                                 kMaxOffsetDegPerHour) *

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
 
 #include "wheelins/core/error.h"
 #include "wheelins/factors/error_state.h"
@@ -403,10 +406,13 @@ void WheelInsFilter::MonitoredWheelUpdate(double t, double measured_speed) {
       return;
     }
   }
-  const std::int64_t by_gate = stats_.wheel.accepted - stats_.wheel.forced;
+  const auto passed_gate = [this] {
+    return stats_.wheel.accepted - stats_.wheel.forced - stats_.wheel.inflated;
+  };
+  const std::int64_t by_gate = passed_gate();
   WheelUpdate(t);
   double value = 0.0;
-  const bool accepted_by_gate = stats_.wheel.accepted - stats_.wheel.forced > by_gate;
+  const bool accepted_by_gate = passed_gate() > by_gate;
   if (accepted_by_gate) {
     // The last healthy state, from which a divergence is re-initialised.
     healthy_.valid = true;
@@ -568,8 +574,24 @@ bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts,
                  << " consecutive updates rejected; accepting this one without the gate";
     ++counts->forced;
   }
-  const UpdateResult res =
-      ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), force ? 0.0 : gate_[kM]);
+  UpdateResult res = ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), force ? 0.0 : gate_[kM]);
+  // Consistency inflation (header): a streak of gate failures says P is too
+  // small for the data, not that the measurements are wrong.
+  const bool inflate = !res.accepted && !force && std::isfinite(res.nis) &&
+                       options_.inflation_after_rejections > 0 &&
+                       counts->consecutive_rejections + 1 >= options_.inflation_after_rejections;
+  if (inflate) {
+    const double lambda = ConsistentInflation(MeasVector(r), Hm, MeasCovariance(R));
+    LOG(WARNING) << "t = " << ekf_->nav().t << " s: " << counts->consecutive_rejections + 1
+                 << " consecutive updates failed the gate (NIS " << res.nis
+                 << "): P is too small for the data, inflated by " << lambda;
+    ekf_->ScaleCovariance(lambda);
+    res = ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), 0.0);
+    if (res.accepted) {
+      ++counts->inflated;
+      counts->max_inflation = std::max(counts->max_inflation, lambda);
+    }
+  }
   if (update_callback_) {
     UpdateRecord record;
     record.t = ekf_->nav().t;
@@ -587,6 +609,27 @@ bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts,
     ++counts->consecutive_rejections;
   }
   return res.accepted;
+}
+
+double WheelInsFilter::ConsistentInflation(const MeasVector& r, const MeasJacobian& H,
+                                           const MeasCovariance& R) const {
+  const MeasCovariance A = H * ekf_->P() * H.transpose();
+  const double target = static_cast<double>(r.size());
+  const auto nis = [&](double lambda) {
+    const MeasCovariance S = lambda * A + R;
+    const Eigen::LLT<MeasCovariance> llt(0.5 * (S + S.transpose()));
+    return llt.info() == Eigen::Success ? r.dot(llt.solve(r))
+                                        : std::numeric_limits<double>::infinity();
+  };
+  // The NIS falls monotonically with lambda: bisection in log(lambda).
+  double lo = 0.0, hi = std::log(options_.max_inflation);
+  if (nis(options_.max_inflation) >= target) return options_.max_inflation;
+  constexpr int kBisections = 50;
+  for (int i = 0; i < kBisections; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (nis(std::exp(mid)) > target ? lo : hi) = mid;
+  }
+  return std::exp(hi);
 }
 
 void WheelInsFilter::WheelUpdate(double /*t*/) {

@@ -85,8 +85,12 @@ TriadErrorModel::TriadErrorModel(const TriadErrorSpec& spec, std::uint64_t seed,
   Rng rng_bias0(seed, stream + kStreamBiasTurnOn);
   Rng rng_scale0(seed, stream + kStreamScaleTurnOn);
   Rng rng_nonorth(seed, stream + kStreamNonOrth);
+  // The draws are made even when the value is given: the other errors of
+  // the seed stay the same.
   bias0_ = GaussianVec(&rng_bias0, spec_.bias_turn_on);
+  if (spec_.bias_turn_on_value) bias0_ = *spec_.bias_turn_on_value;
   scale0_ = GaussianVec(&rng_scale0, spec_.scale_turn_on);
+  if (spec_.scale_turn_on_value) scale0_ = *spec_.scale_turn_on_value;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       const double x = rng_nonorth.Gaussian(spec_.nonorthogonality);

@@ -29,6 +29,9 @@ constexpr int kBumpStride = 3;              // start, length, peak angle
 constexpr int kPhaseStride = 2;             // speed, duration
 constexpr int kStopStride = 2;              // time, duration
 constexpr double kMinOdoRate = 1.0, kMaxOdoRate = 1000.0;
+constexpr double kMaxGyroBias = 36000.0;    // [deg/h] (10 deg/s)
+constexpr double kMaxAccelBias = 1e6;       // [mGal] (10 m/s^2)
+constexpr double kMaxScalePpm = 1e5;        // [ppm] (10 %)
 
 std::vector<double> Strided(const ConfigReader& r, const std::string& key, int stride,
                             const char* what) {
@@ -56,9 +59,26 @@ void ReadBumps(const ConfigReader& r, const std::string& key, std::vector<double
   }
 }
 
+// The sensor class, and optionally the realised turn-on biases
+// (`gyro_bias` [deg/h], `accel_bias` [mGal]) and scale factors
+// (`gyro_scale`, `accel_scale` [ppm]) instead of random draws.
 ImuErrorSpec ReadSensor(const ConfigReader& r, std::string* name) {
   *name = r.Choice("sensor", "none", {"none", "mems", "tactical"});
-  return SensorClass(*name);
+  ImuErrorSpec spec = SensorClass(*name);
+  if (r.Has("gyro_bias")) {
+    spec.gyro.bias_turn_on_value =
+        r.Vector3("gyro_bias", Vec3::Zero(), -kMaxGyroBias, kMaxGyroBias) * kDegPerHourToRadPerSec;
+  }
+  if (r.Has("accel_bias")) {
+    spec.accel.bias_turn_on_value =
+        r.Vector3("accel_bias", Vec3::Zero(), -kMaxAccelBias, kMaxAccelBias) * kMilliGalToMPerSec2;
+  }
+  for (auto [key, triad] : {std::pair{"gyro_scale", &spec.gyro}, {"accel_scale", &spec.accel}}) {
+    if (r.Has(key)) {
+      triad->scale_turn_on_value = r.Vector3(key, Vec3::Zero(), -kMaxScalePpm, kMaxScalePpm) * kPpm;
+    }
+  }
+  return spec;
 }
 }  // namespace
 

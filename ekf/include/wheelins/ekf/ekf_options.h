@@ -31,6 +31,14 @@ struct EkfOptions {
   // After this many rejections in a row of one kind of update, the next is
   // accepted without the gate (0: never).
   int max_consecutive_rejections = 10;
+  // Consistency inflation (wheel_ins_filter.h): when this many updates of
+  // one kind in a row fail the gate, P is too small for the data (a tuning
+  // that under-states a sensor error, e.g. a gyro scale factor far above
+  // imu_noise.gs_std: the wheel angle then drifts at s omega_spin): P is
+  // multiplied by the factor lambda in [1, max_inflation] that brings the
+  // update's NIS down to its dof, and the update is applied (0: never).
+  int inflation_after_rejections = 2;
+  double max_inflation = 100.0;  // [-] per inflated update
 
   // Initial gyro bias from the mean rate of the static period (paper
   // Section IV-A). false: start from zero (the paper's "no initbg", Fig. 6).

@@ -129,6 +129,9 @@ class ErrorStateEkf {
 
   // P(index + i, index + i) += variance(i), i = 0..2 (a block of the layout).
   void AddVariance(int index, const Vec3& variance);
+  // P <- factor P (factor >= 1: covariance inflation, wheel_ins_filter.h
+  // "consistency inflation").
+  void ScaleCovariance(double factor) { P_ *= factor; }
 
   // Replaces the nominal state (e.g. for tests); P is kept.
   void SetNav(const NavState& nav) { nav_ = nav; }

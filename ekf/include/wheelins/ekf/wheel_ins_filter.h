@@ -45,6 +45,18 @@
 // normally. A warning gives the gap and the correction. ODO/INS mode, or
 // gap_reacquisition false: the previous prediction across the gap with
 // P_vv += (g gap)^2, P_pp += (g gap^2 / 2)^2 and the first update ungated.
+// Consistency inflation (EkfOptions::inflation_after_rejections): when
+// that many updates of one kind in a row fail the gate, the innovations are
+// not outliers but a P that is too small for the data: a tuning that
+// under-states a sensor error (the original program's gs_std of 50 ppm on
+// a MEMS gyro whose axle scale factor is 1600 ppm lets the wheel angle drift
+// by s omega_spin, 1 deg/s at 12 rad/s, which no state can absorb within
+// its prior). P is multiplied by the factor lambda >= 1 for which the
+// update's NIS equals its dof (r^T (lambda H P H^T + R)^-1 r = m, at most
+// EkfOptions::max_inflation; the fading-memory filter's adaptive factor),
+// and the update is applied: the filter re-opens instead of locking itself
+// out. Counted in UpdateCounts::inflated and logged. A single outlier is
+// still rejected.
 // Divergence (divergence_monitor.h: non-finite state, |v| > max_speed,
 // predicted speed off the wheel gyro's by speed_error, a streak of rejected
 // wheel updates): logged as an ERROR with its time, listed in
@@ -91,6 +103,8 @@ struct UpdateCounts {
   std::int64_t degenerate = 0; // the model reported a degenerate geometry
   double nis_sum = 0.0;        // over the accepted ones
   std::int64_t forced = 0;     // accepted without the gate after a rejection streak
+  std::int64_t inflated = 0;   // accepted after a consistency inflation of P
+  double max_inflation = 1.0;  // largest factor applied to P
   int consecutive_rejections = 0;
 };
 
@@ -172,6 +186,10 @@ class WheelInsFilter {
   void StationaryUpdate();
   bool OdometerSpeed(double t, double* speed) const;
   double CurrentSpeed(double t) const;
+  // The factor lambda >= 1 with r^T (lambda H P H^T + R)^-1 r = dof (at most
+  // EkfOptions::max_inflation).
+  double ConsistentInflation(const MeasVector& r, const MeasJacobian& H,
+                             const MeasCovariance& R) const;
   template <class Model>
   bool ApplyModel(const Model& model, UpdateCounts* counts, const Vec3* residual_shift = nullptr);
   void Emit();

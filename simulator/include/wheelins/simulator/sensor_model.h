@@ -2,7 +2,8 @@
 // Error convention (conventions.h "IMU errors", paper eq. 8), per triad:
 //   measured = (I + diag(s(t)) + N) true + b(t) + w,
 //   b(t) = b0 + x_b(t),   s(t) = s0 + x_s(t),
-// b0, s0 turn-on values (drawn once, N(0, std^2) per axis), x_b, x_s
+// b0, s0 turn-on values (drawn once, N(0, std^2) per axis, or given:
+// TriadErrorSpec::bias_turn_on_value, scale_turn_on_value), x_b, x_s
 // first-order Gauss-Markov drifts, x_k = e^{-dt/tau} x_{k-1}
 // + std sqrt(1 - e^{-2 dt/tau}) n_k, started in steady state (x_0 ~ N(0, std^2));
 // N the axis non-orthogonality: zero diagonal, off-diagonal entries
@@ -23,6 +24,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "wheelins/core/types.h"
 #include "wheelins/simulator/random.h"
@@ -31,9 +33,14 @@ namespace wheelins::simulator {
 
 struct TriadErrorSpec {
   double bias_turn_on = 0.0;   // std [rad/s] or [m/s^2]
+  // The realised turn-on bias b0 [rad/s] or [m/s^2] instead of a draw of
+  // std bias_turn_on (the draw's stream is still consumed, so the other
+  // errors of the seed are unchanged).
+  std::optional<Vec3> bias_turn_on_value;
   double bias_gm_std = 0.0;    // steady-state std of the drift
   double bias_corr_time = 3600.0;  // [s]
   double scale_turn_on = 0.0;  // std [-]
+  std::optional<Vec3> scale_turn_on_value;  // the realised s0 [-] (as bias_turn_on_value)
   double scale_gm_std = 0.0;
   double scale_corr_time = 3600.0;  // [s]
   double nonorthogonality = 0.0;    // std of off-diagonal coupling [rad]
