@@ -3,11 +3,12 @@
 
     /usr/bin/python3 scripts/original_tuning_experiments.py [--build build/release]
         [--out /tmp/wheelins_original_tuning] [--routes robot-track1,car-track3]
-        [--seeds 1-20] [--max_bias 500] [--max_grade 5] [--jobs 2] [--keep]
+        [--seeds 1-20] [--max_bias 500] [--max_grade 5] [--max_scale 0] [--jobs 2] [--keep]
 
 For every route and seed: the route's definition (data/<route>/simulation.yaml)
 with that seed, explicit gyro turn-on biases (`wheel_imu.gyro_bias`, each axis
-uniform in +-max_bias deg/h, drawn from the seed) and a start on a grade
+uniform in +-max_bias deg/h, drawn from the seed; with --max_scale also the
+gyro scale factors, `wheel_imu.gyro_scale`) and a start on a grade
 (a hill whose extremum, uniform in +-max_grade deg, is at s = 0:
 `route.hills` group [-L/3, L, grade], L = 300 m, docs/datasets.md), simulated
 into OUT with `wheelins_simulate`. Two runs of `wheelins_run --estimator ekf`
@@ -66,7 +67,7 @@ def absolute(node, base):
     return node
 
 
-def definition(route, seed, max_bias, max_grade):
+def definition(route, seed, max_bias, max_grade, max_scale=0.0):
     src = os.path.join(ROOT, "data", route, "simulation.yaml")
     with open(src) as f:
         d = absolute(yaml.safe_load(f), os.path.dirname(src))
@@ -75,6 +76,9 @@ def definition(route, seed, max_bias, max_grade):
     grade = round(rng.uniform(-max_grade, max_grade), 2)
     d["seed"] = seed
     d["wheel_imu"]["gyro_bias"] = bias
+    if max_scale > 0.0:  # the gyro turn-on scale factors too (else the class draw)
+        d["wheel_imu"]["gyro_scale"] = [round(rng.uniform(-max_scale, max_scale), 1)
+                                        for _ in range(3)]
     hills = d["route"].get("hills", [])
     d["route"]["hills"] = [-GRADE_HILL_LENGTH / 3.0, GRADE_HILL_LENGTH, grade] + hills
     return d, bias, grade
@@ -106,7 +110,7 @@ def summary_counts(path):
 
 
 def one(apps, out, route, seed, args):
-    d, bias, grade = definition(route, seed, args.max_bias, args.max_grade)
+    d, bias, grade = definition(route, seed, args.max_bias, args.max_grade, args.max_scale)
     sdir = os.path.join(out, "%s-s%d" % (route, seed))
     os.makedirs(sdir, exist_ok=True)
     defn = os.path.join(sdir, "simulation.yaml")
@@ -115,6 +119,10 @@ def one(apps, out, route, seed, args):
     data = os.path.join(sdir, "data")
     run([os.path.join(apps, "wheelins_simulate"), "--config", defn, "--output", data],
         os.path.join(sdir, "simulate.log"))
+    with open(os.path.join(data, "sensor_truth.yaml")) as f:
+        # the realised gyro scale factor of the axle (IMU x, the original
+        # layout's axle) [ppm] at the first sample
+        axle_scale = yaml.safe_load(f)["wheel_imu"]["gyro"]["scale"][0]
     rows = []
     configs = {"original": os.path.join(sdir, "original.yaml"),
                "original-no-inflation": os.path.join(sdir, "original_no_inflation.yaml"),
@@ -135,6 +143,7 @@ def one(apps, out, route, seed, args):
         with open(js) as f:
             s = json.load(f)
         row = {"route": route, "seed": seed, "config": name, "bias": bias, "grade": grade,
+               "axle_scale": axle_scale,
                "diverged": rc == 3, "drift": s["drift_mean_pct"],
                "heading_rms": s["heading_rms_deg"]}
         row.update(summary_counts(os.path.join(rdir, "summary.txt")))
@@ -159,6 +168,9 @@ def main():
     p.add_argument("--seeds", default="1-20")
     p.add_argument("--max_bias", type=float, default=500.0, help="deg/h per axis")
     p.add_argument("--max_grade", type=float, default=5.0, help="deg at the start")
+    p.add_argument("--max_scale", type=float, default=0.0,
+                   help="> 0: gyro turn-on scale factors uniform in +-this [ppm] per axis "
+                        "(wheel_imu.gyro_scale) instead of the class draw (1000 ppm std)")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--keep", action="store_true", help="keep the data and outputs")
     args = p.parse_args()
@@ -171,18 +183,21 @@ def main():
         for fut in futures:
             for row in fut.result():
                 rows.append(row)
-                print("%-13s seed %3d %-21s bias %-24s grade %6.2f  drift %.3f %%  heading RMS "
+                print("%-13s seed %3d %-21s bias %-24s axle scale %6.0f ppm grade %6.2f  drift %.3f %%  heading RMS "
                       "%.2f deg  wheel %d/%d rejected, %d forced, %d inflated%s" %
-                      (row["route"], row["seed"], row["config"], row["bias"], row["grade"],
+                      (row["route"], row["seed"], row["config"], row["bias"],
+                       row["axle_scale"], row["grade"],
                        row["drift"], row["heading_rms"], row.get("rejected", -1),
                        row.get("accepted", -1), row.get("forced", -1),
                        row.get("inflated", 0), "  DIVERGED" if row["diverged"] else ""), flush=True)
-    lines = ["| route | seed | gyro turn-on bias [deg/h] | start grade [deg] | config | drift [%] | "
+    lines = ["| route | seed | gyro turn-on bias [deg/h] | axle gyro scale [ppm] | start grade [deg] | "
+             "config | drift [%] | "
              "heading RMS [deg] | wheel updates rejected / forced / inflated | diverged |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append("| %s | %d | %s | %.2f | %s | %.3f | %.2f | %d / %d / %d | %s |" %
-                     (r["route"], r["seed"], r["bias"], r["grade"], r["config"], r["drift"],
+        lines.append("| %s | %d | %s | %.0f | %.2f | %s | %.3f | %.2f | %d / %d / %d | %s |" %
+                     (r["route"], r["seed"], r["bias"], r["axle_scale"], r["grade"], r["config"],
+                      r["drift"],
                       r["heading_rms"], r.get("rejected", -1), r.get("forced", -1),
                       r.get("inflated", 0), "yes" if r["diverged"] else "no"))
     with open(os.path.join(args.out, "results.md"), "w") as f:
