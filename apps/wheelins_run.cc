@@ -16,7 +16,9 @@
 
 #include "app_flags.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <cstdio>
 #include <filesystem>
@@ -64,7 +66,23 @@ double ImuRecordsInFile(const ImuSource& source) {
 // are written; the summary lists the times).
 constexpr int kExitDiverged = 3;
 
-std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::Mode mode,
+// The estimated gyro axle coupling (ekf/error_state_ekf.h, kNg), e.g.
+// "N(y,x) = -0.1493 deg (std 0.0051), N(z,x) = ...": d_k = u_k^T N a, the
+// element N(i, j) itself for an axle along IMU axis j.
+std::string AxleCouplingText(const ekf::ErrorStateEkf& e) {
+  const factors::AxleCoupling& c = e.layout().coupling;
+  static const char* const kAxis = "xyz";
+  std::ostringstream os;
+  for (int k = 0; k < factors::kNgDim; ++k) {
+    const double d = c.across_b[k].dot(e.errors().ng * c.axle_b);
+    const double sd = std::sqrt(std::max(0.0, e.P()(factors::kNg + k, factors::kNg + k)));
+    os << (k > 0 ? ", " : "") << "N(" << kAxis[c.across_axis[k]] << "," << kAxis[c.axle_axis]
+       << ") = " << d * kRadToDeg << " deg (std " << sd * kRadToDeg << ")";
+  }
+  return os.str();
+}
+
+std::string Summary(const RunConfig& run, ekf::Mode mode, const ekf::ErrorStateEkf& ekf,
                     const ekf::FilterStats& st, double seconds, std::size_t epochs) {
   std::ostringstream os;
   const auto line = [&os](const char* key, const std::string& value) {
@@ -72,8 +90,10 @@ std::string Summary(const RunConfig& run, const ekf::EkfOptions& options, ekf::M
   };
   os << "wheelins_run summary\n";
   line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
-  line("estimator", "ekf, mode " + ekf::ModeName(mode) + ", " + std::to_string(options.state_dim) +
-                        " states");
+  line("estimator", "ekf, mode " + ekf::ModeName(mode) + ", " + std::to_string(ekf.layout().dim) +
+                        " states" +
+                        (ekf.layout().has_axle_coupling ? " (21 + gyro axle coupling)" : ""));
+  if (ekf.layout().has_axle_coupling) line("gyro axle coupling", AxleCouplingText(ekf));
   line("imu samples", std::to_string(st.imu_samples));
   line("time span [s]", std::to_string(st.first_time) + " .. " + std::to_string(st.last_time));
   line("distance (estimate) [m]", std::to_string(st.distance));
@@ -252,7 +272,8 @@ int Run() {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
-  std::string summary = Summary(run, resolved, mode, filter.stats(), seconds, outputs.epochs());
+  std::string summary =
+      Summary(run, mode, filter.ekf(), filter.stats(), seconds, outputs.epochs());
   if (association) {
     if (score_error) std::rethrow_exception(score_error);
     summary += ScoresText(run, evaluation::Score(association->Finish(), score_options),

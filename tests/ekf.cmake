@@ -6,3 +6,5 @@ wheelins_test(test_ekf_smoke SOURCES test_ekf_smoke.cc DEPS ekf wheelins_testsup
 wheelins_test(test_ekf_nees SOURCES test_ekf_nees.cc DEPS ekf simulator)
 # Issue 12: the stationary detector on bias-corrected rates (a MEMS bias, vibration at rest).
 wheelins_test(test_ekf_stationary SOURCES test_ekf_stationary.cc DEPS ekf)
+# Issue 12 item 7: the gyro axle-coupling states, end to end on a simulated worst case.
+wheelins_test(test_ekf_coupling SOURCES test_ekf_coupling.cc DEPS ekf simulator)

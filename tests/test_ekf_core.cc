@@ -86,8 +86,8 @@ TEST(EkfCore, BlockPropagationEqualsDensePaperForm) {
   ImuErrors e0;
   e0.bg = Vec3(1e-3, -2e-3, 5e-4);
   e0.sa = Vec3(1e-3, 0.0, -1e-3);
-  const Covariance P0 = RandomCovariance(&rng);
-  ekf.Initialize(x0, e0, P0);
+  ekf.Initialize(x0, e0, RandomCovariance(&rng));
+  const Covariance P0 = ekf.P();  // zero outside the 21 states of the layout
   const ImuSample raw = WheelSample(x0.t + kDt);
   ekf.Predict(raw);
 
@@ -137,17 +137,17 @@ TEST(EkfCore, BlockPropagationEqualsDensePaperForm) {
 // filter's Phi column j must equal the central difference of the
 // mechanization propagated from x_hat (+) (+-h e_j), measured by (-) (the
 // correction convention of factors/error_state.h).
-TEST(EkfCore, TransitionMatchesNumericDifferentiationOfMechanization) {
+// The same with the gyro axle-coupling states (23, factors/error_state.h)
+// and a non-zero non-orthogonality estimate (the M^-1 of every gyro column):
+// run for the axle along x, y and z, either sign.
+void CheckTransitionAgainstMechanization(const factors::ErrorStateLayout& layout,
+                                         const ImuErrors& e_hat, const ImuSample& raw_in) {
   const ImuNoise noise = TestNoise();
   MechanizationOptions mech;
   const NavState x_hat = MovingState();
-  ImuErrors e_hat;
-  e_hat.bg = Vec3(1e-3, -2e-3, 5e-4);
-  e_hat.ba = Vec3(0.01, 0.02, -0.01);
-  e_hat.sg = Vec3(2e-3, -1e-3, 1e-3);
-  e_hat.sa = Vec3(-1e-3, 2e-3, 1e-3);
   constexpr double kShortDt = 1e-4;
-  ImuSample raw = WheelSample(x_hat.t + kShortDt);
+  ImuSample raw = raw_in;
+  raw.t = x_hat.t + kShortDt;
   raw.dt = kShortDt;
 
   ImuNoise quiet = noise;
@@ -156,13 +156,13 @@ TEST(EkfCore, TransitionMatchesNumericDifferentiationOfMechanization) {
   const auto propagate = [&](const StateVector& dx, NavState* x, ImuErrors* e) {
     *x = x_hat;
     *e = e_hat;
-    factors::ApplyCorrection(dx, factors::ErrorStateLayout::Full(), x, e);
+    factors::ApplyCorrection(dx.head(layout.dim), layout, x, e);
     Mechanization m(mech);
     m.Propagate(e->Correct(raw), x);
   };
-  for (int j = 0; j < kStateMax; ++j) {
+  for (int j = 0; j < layout.dim; ++j) {
     // With P0 = e_j e_j^T and no noise, P1 = phi_j phi_j^T (phi_j = Phi e_j).
-    ErrorStateEkf ekf(mech, quiet, factors::ErrorStateLayout::Full());
+    ErrorStateEkf ekf(mech, quiet, layout);
     Covariance P0 = Covariance::Zero();
     P0(j, j) = 1.0;
     ekf.Initialize(x_hat, e_hat, P0);
@@ -175,7 +175,7 @@ TEST(EkfCore, TransitionMatchesNumericDifferentiationOfMechanization) {
     ImuErrors ep, em;
     propagate(dx, &xp, &ep);
     propagate(-dx, &xm, &em);
-    StateVector num;
+    StateVector num = StateVector::Zero();
     num.segment<3>(kPos) = (xp.p_n - xm.p_n) / (2 * h);
     num.segment<3>(kVel) = (xp.v_n - xm.v_n) / (2 * h);
     num.segment<3>(kAtt) = LogSO3(xp.C_n_b() * xm.C_n_b().transpose()) / (2 * h);
@@ -186,15 +186,61 @@ TEST(EkfCore, TransitionMatchesNumericDifferentiationOfMechanization) {
     num.segment<3>(kBa) = (ep.ba - em.ba) / (2 * h) * decay;
     num.segment<3>(kSg) = (ep.sg - em.sg) / (2 * h) * decay;
     num.segment<3>(kSa) = (ep.sa - em.sa) / (2 * h) * decay;
+    // The coupling states are random constants (Phi = 1): their value d_k
+    // is u_k^T N a.
+    const factors::AxleCoupling& c = layout.coupling;
+    for (int k = 0; k < factors::kNgDim; ++k) {
+      num(factors::kNg + k) = c.across_b[k].dot((ep.ng - em.ng) * c.axle_b) / (2 * h);
+    }
     // Compare F columns: (Phi - I) / dt.
     StateVector unit = StateVector::Zero();
     unit(j) = 1.0;
     const StateVector F_filter = (phi_j - unit) / kShortDt;
     const StateVector F_numeric = (num - unit) / kShortDt;
     const double scale = std::max(1.0, F_numeric.cwiseAbs().maxCoeff());
-    EXPECT_LT((F_filter - F_numeric).cwiseAbs().maxCoeff(), 2e-3 * scale)
+    EXPECT_LT((F_filter.head(layout.dim) - F_numeric.head(layout.dim)).cwiseAbs().maxCoeff(),
+              2e-3 * scale)
         << "column " << j << "\nfilter  " << F_filter.transpose() << "\nnumeric "
         << F_numeric.transpose();
+  }
+}
+
+// Non-zero bias and scale estimates (the 1 / (1 + s) factors of F).
+ImuErrors TransitionTestErrors() {
+  ImuErrors e;
+  e.bg = Vec3(1e-3, -2e-3, 5e-4);
+  e.ba = Vec3(0.01, 0.02, -0.01);
+  e.sg = Vec3(2e-3, -1e-3, 1e-3);
+  e.sa = Vec3(-1e-3, 2e-3, 1e-3);
+  return e;
+}
+
+TEST(EkfCore, TransitionMatchesNumericDifferentiationOfMechanization) {
+  CheckTransitionAgainstMechanization(factors::ErrorStateLayout::Full(), TransitionTestErrors(),
+                                      WheelSample(0.0));
+}
+
+TEST(EkfCore, AxleCouplingTransitionMatchesNumericDifferentiation) {
+  const ImuErrors e_hat = TransitionTestErrors();
+  const ImuSample spin_x = WheelSample(0.0);  // -15 rad/s about x
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double sign : {1.0, -1.0}) {
+      // The wheel sample with its spin moved to `axis` (a cyclic shift).
+      ImuSample raw = spin_x;
+      for (int i = 0; i < 3; ++i) {
+        raw.gyro((i + axis) % 3) = spin_x.gyro(i);
+        raw.accel((i + axis) % 3) = spin_x.accel(i);
+      }
+      const Vec3 axle_b = sign * Vec3::Unit(axis);
+      const auto layout = factors::ErrorStateLayout::WithAxleCoupling(axle_b);
+      ImuErrors e = e_hat;
+      e.ng.setZero();
+      e.ng(layout.coupling.across_axis[0], axis) = 2e-3;
+      e.ng(layout.coupling.across_axis[1], axis) = -1.5e-3;
+      e.ng(axis, layout.coupling.across_axis[0]) = 4e-4;  // an element the states do not hold
+      SCOPED_TRACE("axle axis " + std::to_string(axis) + " sign " + std::to_string(sign));
+      CheckTransitionAgainstMechanization(layout, e, raw);
+    }
   }
 }
 
@@ -217,7 +263,8 @@ TEST(EkfCore, UpdateKeepsCovarianceSymmetricPositiveDefiniteAndGates) {
     if (ekf.Update(r, H, R, gate).accepted) ++accepted;
     const Covariance& P = ekf.P();
     ASSERT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-14 * P.cwiseAbs().maxCoeff());
-    Eigen::SelfAdjointEigenSolver<Covariance> es(P);
+    const int n = ekf.layout().dim;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(P.topLeftCorner(n, n));
     ASSERT_GT(es.eigenvalues().minCoeff(), 0.0) << "update " << k;
   }
   EXPECT_GT(accepted, 0);

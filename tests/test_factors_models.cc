@@ -203,7 +203,7 @@ void CheckModel(const Model& model, const Scenario& s, const std::string& what) 
       << "H_inst\n" << H_inst_dyn << "\nnumeric\n" << H_inst_num;
 
   // Reduced layouts are the prefix columns of the full H.
-  for (const ErrorStateLayout layout : {ErrorStateLayout::NoScale(), ErrorStateLayout::NavOnly()}) {
+  for (const ErrorStateLayout& layout : {ErrorStateLayout::NoScale(), ErrorStateLayout::NavOnly()}) {
     Eigen::Matrix<double, kR, 1> r_reduced;
     const Eigen::MatrixXd H_reduced =
         ErrorStateJacobian(model, s.x, s.e, s.inst, layout, &r_reduced);

@@ -18,6 +18,7 @@ constexpr double kMaxGateProbability = 1.0 - 1e-12;
 constexpr double kMaxInflation = 1e6;     // covariance factor per inflated update
 constexpr double kMaxSlopeDeg = 45.0;      // road slope std [deg]
 constexpr double kMinReacquisitionWindow = 0.02;  // [s] a few samples
+constexpr double kMaxCouplingStdDeg = 10.0;        // [deg] initial std of the axle coupling
 }  // namespace
 
 double EkfOptions::GateThreshold(int dof) const {
@@ -32,6 +33,15 @@ Mode ResolveMode(const EkfOptions& options, const RunConfig& config) {
 }
 
 std::string ModeName(Mode mode) { return mode == Mode::kWheelImu ? "wheel_imu" : "odo_ins"; }
+
+factors::ErrorStateLayout RunLayout(const EkfOptions& options, const RunConfig& config, Mode mode) {
+  if (options.estimate_gyro_axle_coupling && mode == Mode::kWheelImu &&
+      options.state_dim == factors::kFull) {
+    return factors::ErrorStateLayout::WithAxleCoupling(config.installation.C_w0_b.transpose() *
+                                                       Vec3::UnitX());
+  }
+  return factors::ErrorStateLayout::FromDim(options.state_dim);
+}
 
 EkfOptions ReadEkfOptions(const ConfigReader& s) {
   EkfOptions o;
@@ -68,6 +78,21 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
   if (init.Has("accel_scale")) {
     o.init_accel_scale_std = init.Number("accel_scale", 0.0, kMaxStdConfig) * kPpm;
   }
+  // The coupling needs the full 21 states (it follows s_a); by default it is
+  // on only there, and asking for it with 15 or 9 states is an error.
+  const bool coupling_given = s.Has("estimate_gyro_axle_coupling");
+  o.estimate_gyro_axle_coupling =
+      s.Bool("estimate_gyro_axle_coupling",
+             kDefaultEstimateGyroAxleCoupling && o.state_dim == factors::kFull);
+  if (coupling_given && o.estimate_gyro_axle_coupling && o.state_dim != factors::kFull) {
+    throw s.Error("estimate_gyro_axle_coupling",
+                  "the gyro axle-coupling states need state_dim 21 (they follow s_a), got "
+                  "state_dim " + std::to_string(o.state_dim));
+  }
+  o.init_gyro_axle_coupling_std =
+      init.Number("gyro_axle_coupling", kDefaultGyroAxleCouplingStd * kRadToDeg, 0.0,
+                  kMaxCouplingStdDeg) *
+      kDegToRad;
 
   const ConfigReader st = s.Child("stationary");
   o.stationary.enabled = st.Bool("enabled", o.stationary.enabled);

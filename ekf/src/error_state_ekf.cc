@@ -11,6 +11,8 @@ namespace ekf {
 using factors::kAtt;
 using factors::kBa;
 using factors::kBg;
+using factors::kNg;
+using factors::kNgDim;
 using factors::kPos;
 using factors::kSa;
 using factors::kSg;
@@ -39,6 +41,7 @@ void ErrorStateEkf::Initialize(const NavState& nav, const ImuErrors& errors,
   set(kBa, std.accel_bias);
   set(kSg, std.gyro_scale);
   set(kSa, std.accel_scale);
+  for (int k = 0; k < kNgDim; ++k) P0(kNg + k, kNg + k) = std.gyro_axle_coupling * std.gyro_axle_coupling;
   Initialize(nav, errors, P0);
 }
 
@@ -72,25 +75,41 @@ void ErrorStateEkf::Predict(const ImuSample& raw, bool after_gap) {
   PropagateCovariance(C_n_b_mid, corrected_.accel, corrected_.gyro, dt);
 }
 
+Mat3 ErrorStateEkf::GyroCorrectionInverse() const {
+  if (errors_.ng.isZero(0.0)) return (Vec3::Ones() + errors_.sg).cwiseInverse().asDiagonal();
+  Mat3 M = errors_.ng;
+  M.diagonal() += Vec3::Ones() + errors_.sg;
+  return M.inverse();
+}
+
 void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, const Vec3& w_b,
                                         double dt) {
   // Non-zero blocks of F (correction convention, header comment):
   //   F(pos,vel) = I
   //   F(vel,att) = -(f^n x)      F(vel,ba) = -C Da   F(vel,sa) = -C diag(f^b) Da
-  //   F(att,bg)  = -C Dg         F(att,sg) = -C diag(w^b) Dg
-  //   (Dg = diag(1 / (1 + s_g_hat)), Da = diag(1 / (1 + s_a_hat)))
-  //   F(x,x)     = -I / T        for x in bg, ba, sg, sa.
+  //   F(att,bg)  = -C Dg         F(att,sg) = -C Dg diag(w^b)
+  //   F(att,ng)  = -C Dg [u_0 u_1] (a . w^b)      (axle coupling, 3 x 2)
+  //   (Dg = M^-1 = diag(1 / (1 + s_g_hat)) without N_hat,
+  //    Da = diag(1 / (1 + s_a_hat)))
+  //   F(x,x)     = -I / T        for x in bg, ba, sg, sa; 0 for ng.
   const bool bias = layout_.has_bias;
   const bool scale = layout_.has_scale;
+  const bool coupling = layout_.has_axle_coupling;
   // The 1 / (1 + s_hat) factors: d(corrected)/d(b) = -1/(1+s), d/d(s) =
   // -corrected/(1+s) (ImuErrors::Correct), dropped by the paper (s ~ 1e-3).
-  const Vec3 inv_sg = (Vec3::Ones() + errors_.sg).cwiseInverse();
+  const Mat3 Dg = GyroCorrectionInverse();
   const Vec3 inv_sa = (Vec3::Ones() + errors_.sa).cwiseInverse();
   const Mat3 F_va = -Skew<double>(C_n_b * f_b);
   const Mat3 F_vba = -C_n_b * inv_sa.asDiagonal();
   const Mat3 F_vsa = -C_n_b * f_b.cwiseProduct(inv_sa).asDiagonal();
-  const Mat3 F_abg = -C_n_b * inv_sg.asDiagonal();
-  const Mat3 F_asg = -C_n_b * w_b.cwiseProduct(inv_sg).asDiagonal();
+  const Mat3 F_abg = -C_n_b * Dg;
+  const Mat3 F_asg = F_abg * w_b.asDiagonal();
+  Eigen::Matrix<double, kBlock, kNgDim> F_ang = Eigen::Matrix<double, kBlock, kNgDim>::Zero();
+  if (coupling) {
+    const factors::AxleCoupling& c = layout_.coupling;
+    const double spin = c.axle_b.dot(w_b);
+    for (int k = 0; k < kNgDim; ++k) F_ang.col(k) = F_abg * c.across_b[k] * spin;
+  }
   const double T = noise_.corr_time;
   const double gm_decay = std::exp(-dt / T);  // exact Phi of each GM block
   const int n = layout_.dim;
@@ -108,6 +127,7 @@ void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, cons
   if (bias) {
     Eigen::Matrix<double, kBlock, Eigen::Dynamic, 0, kBlock, kStateMax> d = F_abg * rows(kBg);
     if (scale) d.noalias() += F_asg * rows(kSg);
+    if (coupling) d.noalias() += F_ang * P_.block(kNg, 0, kNgDim, n);
     rows(kAtt) += dt * d;
   }
   if (bias) {
@@ -133,6 +153,7 @@ void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, cons
     Eigen::Matrix<double, Eigen::Dynamic, kBlock, 0, kStateMax, kBlock> d =
         cols(kBg) * F_abg.transpose();
     if (scale) d.noalias() += cols(kSg) * F_asg.transpose();
+    if (coupling) d.noalias() += P_.block(0, kNg, n, kNgDim) * F_ang.transpose();
     cols(kAtt) += dt * d;
   }
   if (bias) {
@@ -186,6 +207,7 @@ void ErrorStateEkf::ResetImuErrors(const ImuErrors& errors, const InitialStd& st
   set(kBa, std.accel_bias);
   set(kSg, std.gyro_scale);
   set(kSa, std.accel_scale);
+  for (int k = 0; k < kNgDim; ++k) P_(kNg + k, kNg + k) = std.gyro_axle_coupling * std.gyro_axle_coupling;
   ZeroOutsideLayout();
 }
 

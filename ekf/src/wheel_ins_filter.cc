@@ -74,7 +74,7 @@ TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& /*errors*/,
 WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& options)
     : config_(config),
       options_(options),
-      layout_(factors::ErrorStateLayout::FromDim(options.state_dim)),
+      layout_(RunLayout(options, config, options.mode)),
       speed_window_(config.speed_window),
       velocity_window_(config.speed_window),
       rate_window_(config.update_interval),
@@ -196,6 +196,7 @@ void WheelInsFilter::Initialize() {
   sd.accel_bias = Or(options_.init_accel_bias_std, n.ab_std);
   sd.gyro_scale = Or(options_.init_gyro_scale_std, n.gs_std);
   sd.accel_scale = Or(options_.init_accel_scale_std, n.as_std);
+  sd.gyro_axle_coupling = options_.init_gyro_axle_coupling_std;
   ekf_->Initialize(stats_.alignment.nav, errors, sd);
   // The detector's thresholds: at least kRestFactor x the statistics of the
   // static alignment period (stationary_detector.h).

@@ -97,6 +97,7 @@ TriadErrorModel::TriadErrorModel(const TriadErrorSpec& spec, std::uint64_t seed,
       if (r != c) current_.nonorthogonality(r, c) = x;
     }
   }
+  if (spec_.nonorthogonality_value) current_.nonorthogonality = *spec_.nonorthogonality_value;
   bias_gm_ = GaussianVec(&rng_bias_gm_, spec_.bias_gm_std);
   scale_gm_ = GaussianVec(&rng_scale_gm_, spec_.scale_gm_std);
   current_.bias = bias0_ + bias_gm_;

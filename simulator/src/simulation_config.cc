@@ -32,6 +32,7 @@ constexpr double kMinOdoRate = 1.0, kMaxOdoRate = 1000.0;
 constexpr double kMaxGyroBias = 36000.0;    // [deg/h] (10 deg/s)
 constexpr double kMaxAccelBias = 1e6;       // [mGal] (10 m/s^2)
 constexpr double kMaxScalePpm = 1e5;        // [ppm] (10 %)
+constexpr double kMaxNonOrthogonalityDeg = 5.0;  // |N(i, j)| of a given matrix
 
 std::vector<double> Strided(const ConfigReader& r, const std::string& key, int stride,
                             const char* what) {
@@ -59,9 +60,31 @@ void ReadBumps(const ConfigReader& r, const std::string& key, std::vector<double
   }
 }
 
+// `key`: a given non-orthogonality matrix N [deg] (zero diagonal) replacing
+// the one the sensor class draws (sensor_model.h).
+void ReadNonOrthogonality(const ConfigReader& r, const std::string& key, TriadErrorSpec* triad) {
+  if (!r.Has(key)) return;
+  const Mat3 N = r.Matrix3(key);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (i == j && N(i, j) != 0.0) {
+        throw r.Error(key, "the diagonal must be 0 (a diagonal entry is a scale factor), got " +
+                               std::to_string(N(i, j)) + " at row " + std::to_string(i));
+      }
+      if (std::abs(N(i, j)) > kMaxNonOrthogonalityDeg) {
+        throw r.Error(key, "|entry| must be <= " + std::to_string(kMaxNonOrthogonalityDeg) +
+                               " deg, got " + std::to_string(N(i, j)));
+      }
+    }
+  }
+  triad->nonorthogonality_value = N * kDegToRad;
+}
+
 // The sensor class, and optionally the realised turn-on biases
-// (`gyro_bias` [deg/h], `accel_bias` [mGal]) and scale factors
-// (`gyro_scale`, `accel_scale` [ppm]) instead of random draws.
+// (`gyro_bias` [deg/h], `accel_bias` [mGal]), scale factors
+// (`gyro_scale`, `accel_scale` [ppm]) and non-orthogonality matrices
+// (`gyro_nonorthogonality`, `accel_nonorthogonality` [deg]) instead of
+// random draws.
 ImuErrorSpec ReadSensor(const ConfigReader& r, std::string* name) {
   *name = r.Choice("sensor", "none", {"none", "mems", "tactical"});
   ImuErrorSpec spec = SensorClass(*name);
@@ -78,6 +101,8 @@ ImuErrorSpec ReadSensor(const ConfigReader& r, std::string* name) {
       triad->scale_turn_on_value = r.Vector3(key, Vec3::Zero(), -kMaxScalePpm, kMaxScalePpm) * kPpm;
     }
   }
+  ReadNonOrthogonality(r, "gyro_nonorthogonality", &spec.gyro);
+  ReadNonOrthogonality(r, "accel_nonorthogonality", &spec.accel);
   return spec;
 }
 }  // namespace

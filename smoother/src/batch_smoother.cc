@@ -121,6 +121,9 @@ std::size_t BatchSmoother::SampleAt(double t) const {
 void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
   ekf::EkfOptions front = ekf_options_;
   front.output_interval = 0.0;  // an epoch callback after every sample
+  // The smoother's IMU factors have no gyro non-orthogonality: its front
+  // end runs without the EKF's axle-coupling states (docs/config.md).
+  front.estimate_gyro_axle_coupling = false;
   ekf::WheelInsFilter filter(run_, front);
   if (ekf_options_.mode == ekf::Mode::kOdoIns) {
     if (odometer == nullptr) {
@@ -133,7 +136,7 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
   filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
     const ekf::ErrorStateEkf& e = f.ekf();
     if (nodes_.empty()) {  // the initial epoch: the prior's state and P0
-      P0_ = e.P();
+      P0_ = e.P().topLeftCorner<factors::kFull, factors::kFull>();
       nav0_ = e.nav();
       errors0_ = e.errors();
     } else if (pending.empty()) {

@@ -85,6 +85,9 @@ SlidingWindowSmoother::SlidingWindowSmoother(const RunConfig& run,
   ekf_options_.mode_auto = false;
   ekf::EkfOptions front = ekf_options_;
   front.output_interval = 0.0;  // an epoch callback after every sample
+  // The smoother's IMU factors have no gyro non-orthogonality: its front
+  // end runs without the EKF's axle-coupling states (docs/config.md).
+  front.estimate_gyro_axle_coupling = false;
   filter_ = std::make_unique<ekf::WheelInsFilter>(run_, front);
   filter_->SetUpdateCallback([this](const ekf::UpdateRecord& r) { pending_.push_back(r); });
   filter_->SetEpochCallback([this](const ekf::WheelInsFilter& f) { OnEpoch(f); });
@@ -235,7 +238,8 @@ void SlidingWindowSmoother::StartWindow(const ekf::WheelInsFilter& f) {
   auto owned = NewNode(f);
   WNode* n = owned.get();
   const ekf::ErrorStateEkf& e = f.ekf();
-  Eigen::Matrix<double, factors::kFull, factors::kFull> P0 = 0.5 * (e.P() + e.P().transpose());
+  Eigen::Matrix<double, factors::kFull, factors::kFull> P0 =
+      0.5 * (e.P() + e.P().transpose()).topLeftCorner<factors::kFull, factors::kFull>();
   for (int k = 0; k < layout_.dim; ++k) P0(k, k) = std::max(P0(k, k), kPriorVarianceFloor);
   NodePrior::SqrtInfo S;
   if (!NodePrior::SqrtInformationFromCovariance(P0, layout_.dim, &S)) {

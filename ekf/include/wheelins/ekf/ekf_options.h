@@ -17,6 +17,9 @@
 namespace wheelins {
 namespace ekf {
 
+constexpr bool kDefaultEstimateGyroAxleCoupling = false;
+constexpr double kDefaultGyroAxleCouplingStd = 0.1 * kDegToRad;  // [rad]
+
 struct EkfOptions {
   // "auto" | "wheel_imu" | "odo_ins". auto: ODO/INS when the config has an
   // odometer and no wheel installation (a body-IMU config), else Wheel-IMU.
@@ -55,6 +58,15 @@ struct EkfOptions {
   double init_accel_bias_std = -1.0;  // [m/s^2]
   double init_gyro_scale_std = -1.0;  // [-]
   double init_accel_scale_std = -1.0; // [-]
+
+  // Gyro axle coupling (factors/error_state.h, kNg): estimate the two
+  // elements of the gyro non-orthogonality that couple the spin rate into
+  // the other two axes, as random constants from 0 with this initial std.
+  // Wheel-IMU mode with the 21-state layout only (23 states); ignored in
+  // ODO/INS mode (a body IMU does not spin). docs/ekf.md, "Gyro axle
+  // coupling", gives the evidence for the default.
+  bool estimate_gyro_axle_coupling = kDefaultEstimateGyroAxleCoupling;
+  double init_gyro_axle_coupling_std = kDefaultGyroAxleCouplingStd;  // [rad]
 
   // Stationary detector and the updates it triggers (at the update interval
   // of the wheel-speed updates, instead of them).
@@ -103,6 +115,11 @@ std::string ModeName(Mode mode);
 
 // The mode of a run: options.mode, or for "auto" the rule above.
 Mode ResolveMode(const EkfOptions& options, const RunConfig& config);
+
+// The error-state layout of a run in `mode`: state_dim, plus the gyro axle
+// coupling of the installation's nominal axle (C_w0_b^T e_x) when
+// estimate_gyro_axle_coupling and Wheel-IMU mode.
+factors::ErrorStateLayout RunLayout(const EkfOptions& options, const RunConfig& config, Mode mode);
 
 }  // namespace ekf
 }  // namespace wheelins

@@ -28,6 +28,19 @@
 // The bias and scale columns carry the exact factors 1 / (1 + s_hat) of the
 // error correction (true = (measured - b) / (1 + s)), which the paper drops;
 // they are the same linearisation the measurement models get by autodiff.
+// With a gyro non-orthogonality N_hat (ImuErrors::ng) the gyro correction is
+// true = M^-1 (measured - b_g), M = I + diag(s_g) + N_hat, and Dg below is
+// M^-1 (= diag(1 / (1 + s_g)) for N_hat = 0).
+//
+// Optional gyro axle-coupling states d_k at kNg (layout 23,
+// factors/error_state.h: N = N_hat + sum_k d_k u_k a^T): d(true w)/d d_k =
+// -M^-1 u_k (a . w), so
+//   d(phi)/dt += - C_n_b M^-1 u_k (a . w^b) d_k,   k = 0, 1,
+//   d(d_k)/dt  = 0   (random constants: no driving noise, Phi = 1),
+// the axle rate a . w^b (25-40 rad/s on a car) times the two axes it leaks
+// into. No noise drives them: a sensor's non-orthogonality is a constant of
+// its build (what drifts with temperature is far below what 2 Hz wheel
+// updates resolve).
 //
 // Discretisation over one IMU interval dt (stated as the issue asks):
 //   Phi = I + F dt for the navigation rows (first order), except the
@@ -67,11 +80,11 @@
 namespace wheelins {
 namespace ekf {
 
-constexpr int kStateMax = factors::kFull;
+constexpr int kStateMax = factors::kMaxDim;
 constexpr int kMaxMeasurementDim = 6;
 using StateVector = Eigen::Matrix<double, kStateMax, 1>;
 using Covariance = Eigen::Matrix<double, kStateMax, kStateMax>;
-// m x 21 with m <= kMaxMeasurementDim, no heap allocation.
+// m x kStateMax with m <= kMaxMeasurementDim, no heap allocation.
 using MeasJacobian =
     Eigen::Matrix<double, Eigen::Dynamic, kStateMax, Eigen::RowMajor, kMaxMeasurementDim, kStateMax>;
 using MeasVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxMeasurementDim, 1>;
@@ -87,6 +100,7 @@ struct InitialStd {
   Vec3 accel_bias = Vec3::Zero();                     // [m/s^2]
   Vec3 gyro_scale = Vec3::Zero();                     // [-]
   Vec3 accel_scale = Vec3::Zero();                    // [-]
+  double gyro_axle_coupling = 0.0;                    // each d_k at kNg [rad]
 };
 
 struct UpdateResult {
@@ -144,11 +158,14 @@ class ErrorStateEkf {
   void ResetNavigation(const NavState& nav, const Mat3& P_pp, const Mat3& P_vv, const Mat3& P_att);
   // Re-initialisation of the IMU-error estimates (after a divergence): the
   // estimates become `errors`, their blocks of P diag(std^2) of the
-  // IMU-error members of `std`, uncorrelated with every other state.
+  // IMU-error members of `std` (the axle coupling included), uncorrelated
+  // with every other state.
   void ResetImuErrors(const ImuErrors& errors, const InitialStd& std);
 
  private:
   void PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, const Vec3& w_b, double dt);
+  // M^-1 of the header (d true gyro / d measured).
+  Mat3 GyroCorrectionInverse() const;
   void ZeroOutsideLayout();
 
   Mechanization mech_;

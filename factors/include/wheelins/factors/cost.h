@@ -55,7 +55,8 @@ constexpr int kSizeRadiusScale = 1;
 constexpr int kMountPitch = 0;
 constexpr int kMountHeading = 1;
 
-// The ModelState<T> of the navigation blocks (ba = sa = 0).
+// The ModelState<T> of the navigation blocks (ba = sa = 0, no gyro
+// non-orthogonality: the smoother does not model it).
 template <typename T>
 ModelState<T> StateFromBlocks(const T* p_n, const T* q_n_b, const T* v_n, const T* bg,
                               const T* sg) {

@@ -15,12 +15,29 @@
 //          kSg  = 15  d_sg   gyro scale factor [-]
 //          kSa  = 18  d_sa   accel scale factor [-]
 //          kFull = 21
+//          kNg  = 21  d_k    gyro axle coupling (2, optional) [rad]
+//          kDimAxleCoupling = kMaxDim = 23
 // The reduced states of paper Section IV-B are prefixes of the full one, so
 // the indices never move:
+//   23  full + gyro axle coupling  (has_bias, has_scale, has_axle_coupling)
 //   21  full                       (has_bias, has_scale)
 //   15  no scale factors   [dr dv phi bg ba]      (has_bias)
 //    9  no IMU errors      [dr dv phi]
 // States that a layout does not hold are fixed at their current estimate.
+//
+// Gyro axle coupling (conventions.h, "IMU errors"; conventions.md, "Two
+// facts of a spinning wheel"): the gyro reads (I + diag(s_g) + N) w + b_g,
+// and the column of N along the spin axis puts N a omega_spin (25-40 rad/s
+// on a car) on the two other axes. The two optional states d_k, k = 0, 1,
+// perturb N by
+//   N = N_hat + sum_k d_k D_k,   D_k = u_k a^T        (AxleCoupling)
+// with a the nominal axle in b (C_w0_b^T e_x) and u_0, u_1 unit vectors
+// perpendicular to it. For an axle along IMU axis j (a = +-e_j: every
+// layout with the axle on an IMU axis, either side) u_k = sign(a_j) e_i,
+// i the two other axes in increasing order, so D_k = e_i e_j^T and d_k is
+// the element N(i, j) itself; for an axle between the IMU axes u_k are
+// those axes made perpendicular to a (Gram-Schmidt), so d_k still carries
+// the whole first-order coupling of the spin rate.
 //
 // ---------------------------------------------------------------------------
 // Perturbation: x_true = x_hat (+) dx  (dx is the CORRECTION of the estimate)
@@ -31,6 +48,7 @@
 //                                     C_n_b_hat = (I - [phi x]) C_n_b, the
 //                                     phi-angle model of conventions.h)
 //   bg = bg_hat + d_bg, ba = ba_hat + d_ba, sg = sg_hat + d_sg, sa = sa_hat + d_sa
+//   ng = ng_hat + sum_k d_k D_k                                  (kNg)
 // Closed-loop feedback applies exactly this operation (ApplyCorrection) and
 // resets dx to 0.
 // Note the sign against the paper: the paper's dr, dv are "estimate minus
@@ -70,6 +88,11 @@ constexpr int kBa = 12;
 constexpr int kSg = 15;
 constexpr int kSa = 18;
 constexpr int kFull = 21;
+// Optional gyro axle coupling (AxleCoupling), after the full state.
+constexpr int kNg = 21;
+constexpr int kNgDim = 2;
+constexpr int kDimAxleCoupling = kFull + kNgDim;  // 23
+constexpr int kMaxDim = kDimAxleCoupling;         // the largest layout
 // Reduced dimensions (paper Section IV-B).
 constexpr int kDimNoScale = 15;  // [dr dv phi bg ba]
 constexpr int kDimNav = 9;       // [dr dv phi]
@@ -81,15 +104,56 @@ constexpr int kInstMountHeading = 4;
 constexpr int kInstRadiusScale = 5;
 constexpr int kInstDim = 6;
 
-// Which states an EKF carries; the layout is a prefix of the full state.
+// The directions D_k = u_k a^T of the gyro axle-coupling states (header).
+struct AxleCoupling {
+  Vec3 axle_b = Vec3::UnitX();                     // a: unit nominal axle in b
+  Vec3 across_b[kNgDim] = {Vec3::UnitY(), Vec3::UnitZ()};  // u_0, u_1
+  int axle_axis = 0;                               // j: the IMU axis nearest a
+  int across_axis[kNgDim] = {1, 2};                // the two other axes, increasing
+
+  // dN / d d_k.
+  Mat3 Direction(int k) const { return across_b[k] * axle_b.transpose(); }
+
+  // For a nominal axle direction in b (need not be unit; non-zero).
+  static AxleCoupling ForAxle(const Vec3& nominal_axle_b) {
+    AxleCoupling c;
+    c.axle_b = nominal_axle_b.normalized();
+    c.axle_b.cwiseAbs().maxCoeff(&c.axle_axis);
+    const double sign = c.axle_b(c.axle_axis) < 0.0 ? -1.0 : 1.0;
+    int k = 0;
+    for (int i = 0; i < 3; ++i) {
+      if (i != c.axle_axis) c.across_axis[k++] = i;
+    }
+    for (k = 0; k < kNgDim; ++k) {
+      Vec3 u = Vec3::Unit(c.across_axis[k]);
+      u -= u.dot(c.axle_b) * c.axle_b;
+      if (k == 1) u -= u.dot(c.across_b[0]) * c.across_b[0];
+      c.across_b[k] = sign * u.normalized();
+    }
+    return c;
+  }
+};
+
+// Which states an EKF carries; the layout is a prefix of the largest one.
 struct ErrorStateLayout {
   int dim = kFull;
   bool has_bias = true;   // d_bg, d_ba at kBg, kBa
   bool has_scale = true;  // d_sg, d_sa at kSg, kSa
+  bool has_axle_coupling = false;  // d_k at kNg (only with the full 21)
+  AxleCoupling coupling;           // its directions (has_axle_coupling)
 
-  static ErrorStateLayout Full() { return {kFull, true, true}; }
-  static ErrorStateLayout NoScale() { return {kDimNoScale, true, false}; }
-  static ErrorStateLayout NavOnly() { return {kDimNav, false, false}; }
+  static ErrorStateLayout Full() { return Prefix(kFull, true, true); }
+  static ErrorStateLayout NoScale() { return Prefix(kDimNoScale, true, false); }
+  static ErrorStateLayout NavOnly() { return Prefix(kDimNav, false, false); }
+  // The full state plus the gyro axle coupling of a nominal axle in b
+  // (WheelInstallation::C_w0_b^T e_x).
+  static ErrorStateLayout WithAxleCoupling(const Vec3& nominal_axle_b) {
+    ErrorStateLayout l = Full();
+    l.dim = kDimAxleCoupling;
+    l.has_axle_coupling = true;
+    l.coupling = AxleCoupling::ForAxle(nominal_axle_b);
+    return l;
+  }
   static bool IsValidDim(int d) { return d == kFull || d == kDimNoScale || d == kDimNav; }
   // Layout for a configured dimension 21, 15 or 9; std::invalid_argument
   // otherwise (the configuration reader reports it as an InputError).
@@ -99,6 +163,15 @@ struct ErrorStateLayout {
     if (d == kDimNav) return NavOnly();
     throw std::invalid_argument("error-state dimension must be 21, 15 or 9, got " +
                                 std::to_string(d));
+  }
+
+ private:
+  static ErrorStateLayout Prefix(int dim, bool bias, bool scale) {
+    ErrorStateLayout l;
+    l.dim = dim;
+    l.has_bias = bias;
+    l.has_scale = scale;
+    return l;
   }
 };
 
@@ -119,6 +192,10 @@ ModelState<T> PerturbState(const NavState& x_hat, const ImuErrors& e_hat, const 
   if (layout.has_scale) {
     m.sg += V3(dx + kSg);
     m.sa += V3(dx + kSa);
+  }
+  if (layout.has_axle_coupling) {
+    for (int k = 0; k < kNgDim; ++k) m.ng += dx[kNg + k] * layout.coupling.Direction(k).cast<T>();
+    m.has_ng = true;
   }
   return m;
 }
@@ -148,16 +225,24 @@ inline void ApplyCorrection(const Eigen::VectorXd& dx, const ErrorStateLayout& l
     e->sg += dx.segment<3>(kSg);
     e->sa += dx.segment<3>(kSa);
   }
+  if (layout.has_axle_coupling) {
+    for (int k = 0; k < kNgDim; ++k) e->ng += dx(kNg + k) * layout.coupling.Direction(k);
+  }
 }
 
 // x_hat (+) dx at dx = 0 as Jets seeded with the derivative lanes
-// [lane0, lane0 + kFull) of dx: the same first-order values and derivatives
+// [lane0, lane0 + layout.dim) of dx: the same first-order values and derivatives
 // as PerturbState<Jet> (d C_n_b / d phi_k = [e_k x] C_n_b_hat, since
 // Exp(phi) = I + [phi x] + O(phi^2)), without the Jet arithmetic of
 // ExpSO3 and of the products. States outside the layout get no lanes.
+// J must have at least lane0 + layout.dim lanes (std::logic_error otherwise).
 template <typename J>
 ModelState<J> SeededState(const NavState& x_hat, const ImuErrors& e_hat,
                           const ErrorStateLayout& layout, int lane0 = 0) {
+  if (lane0 + layout.dim > J::DIMENSION) {
+    throw std::logic_error("SeededState: the Jet has fewer lanes than the layout's " +
+                           std::to_string(layout.dim) + " states");
+  }
   ModelState<J> m;
   const auto seed = [lane0](const Vec3& value, int index, bool active) {
     Vec3T<J> out;
@@ -182,6 +267,19 @@ ModelState<J> SeededState(const NavState& x_hat, const ImuErrors& e_hat,
       for (int j = 0; j < 3; ++j) m.C_n_b(i, j).v(lane0 + kAtt + k) = dC(i, j);
     }
   }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m.ng(i, j) = J(e_hat.ng(i, j));
+  }
+  m.has_ng = !e_hat.ng.isZero(0.0);
+  if (layout.has_axle_coupling) {
+    for (int k = 0; k < kNgDim; ++k) {
+      const Mat3 D = layout.coupling.Direction(k);
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) m.ng(i, j).v(lane0 + kNg + k) = D(i, j);
+      }
+    }
+    m.has_ng = true;
+  }
   return m;
 }
 
@@ -203,7 +301,8 @@ bool EvaluateResidual(const Model& model, const NavState& x_hat, const ImuErrors
 
 // Residual and H = d r / d dx (Model::kResidualDim x layout.dim) at dx = 0,
 // and, if H_inst is given, d r / d dq (Model::kResidualDim x kInstDim).
-// One forward-mode pass with ceres::Jet (21 or 27 derivative lanes), the
+// One forward-mode pass with ceres::Jet (kMaxDim or kMaxDim + kInstDim
+// derivative lanes; lanes beyond layout.dim stay zero), the
 // state seeded by SeededState (equal to PerturbState<Jet> to first order;
 // test_factors_error_state checks it).
 // Returns false (outputs untouched) when the model reports a degenerate
@@ -215,7 +314,7 @@ bool Linearize(const Model& model, const NavState& x_hat, const ImuErrors& e_hat
                InstallationJacobian<Model>* H_inst = nullptr) {
   constexpr int kR = Model::kResidualDim;
   if (H_inst == nullptr) {
-    using J = ceres::Jet<double, kFull>;
+    using J = ceres::Jet<double, kMaxDim>;
     const ModelState<J> x = SeededState<J>(x_hat, e_hat, layout);
     const ModelInstallation<J> q = ModelInstallation<J>::FromInstallation(inst);
     J r[kR];
@@ -227,9 +326,9 @@ bool Linearize(const Model& model, const NavState& x_hat, const ImuErrors& e_hat
     }
     return true;
   }
-  using J = ceres::Jet<double, kFull + kInstDim>;
+  using J = ceres::Jet<double, kMaxDim + kInstDim>;
   J dq[kInstDim];
-  for (int i = 0; i < kInstDim; ++i) dq[i] = J(0.0, kFull + i);
+  for (int i = 0; i < kInstDim; ++i) dq[i] = J(0.0, kMaxDim + i);
   const ModelState<J> x = SeededState<J>(x_hat, e_hat, layout);
   const ModelInstallation<J> q = PerturbInstallation<J>(inst, dq);
   J r[kR];
@@ -238,7 +337,7 @@ bool Linearize(const Model& model, const NavState& x_hat, const ImuErrors& e_hat
   for (int k = 0; k < kR; ++k) {
     (*residual)(k) = r[k].a;
     H_x->row(k) = r[k].v.head(layout.dim).transpose();
-    H_inst->row(k) = r[k].v.template segment<kInstDim>(kFull).transpose();
+    H_inst->row(k) = r[k].v.template segment<kInstDim>(kMaxDim).transpose();
   }
   return true;
 }

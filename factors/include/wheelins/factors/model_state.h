@@ -36,6 +36,12 @@ struct ModelState {
   Vec3T<T> ba;     // accel bias [m/s^2]
   Vec3T<T> sg;     // gyro scale factor [-]
   Vec3T<T> sa;     // accel scale factor [-]
+  // Gyro non-orthogonality N [rad] (ImuErrors::ng), used by the models only
+  // when `has_ng` (a plain flag, not differentiated): the smoother's
+  // parameter blocks have no N, and the per-axis correction is kept exact
+  // and cheap there.
+  Mat3T<T> ng = Mat3T<T>::Zero();
+  bool has_ng = false;
 
   // A ModelState<T> from a double state and errors (T constructed from
   // double).
@@ -48,6 +54,8 @@ struct ModelState {
     m.ba = e.ba.cast<T>();
     m.sg = e.sg.cast<T>();
     m.sa = e.sa.cast<T>();
+    m.ng = e.ng.cast<T>();
+    m.has_ng = !e.ng.isZero(0.0);
     return m;
   }
 };

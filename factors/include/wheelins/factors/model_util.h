@@ -33,11 +33,17 @@ T WrapAngleResidual(const T& a) {
 // a wheel lying flat: the models report a degenerate geometry).
 constexpr double kMinAxleHorizontalNorm = 1e-3;
 
-// omega_ib^b from a raw gyro: (omega_raw - bg) ./ (1 + sg) (conventions.h,
-// "IMU errors").
+// omega_ib^b from a raw gyro (conventions.h, "IMU errors"):
+// (I + diag(sg) + ng)^-1 (omega_raw - bg) when the state carries a
+// non-orthogonality (x.has_ng), else (omega_raw - bg) ./ (1 + sg); the same
+// as ImuErrors::CorrectGyro.
 template <typename T>
 Vec3T<T> CorrectedGyro(const Vec3& omega_raw_b, const ModelState<T>& x) {
-  return (omega_raw_b.cast<T>() - x.bg).cwiseQuotient(Vec3T<T>::Ones() + x.sg);
+  const Vec3T<T> d = omega_raw_b.cast<T>() - x.bg;
+  if (!x.has_ng) return d.cwiseQuotient(Vec3T<T>::Ones() + x.sg);
+  Mat3T<T> M = x.ng;
+  for (int i = 0; i < 3; ++i) M(i, i) += T(1.0) + x.sg(i);
+  return M.inverse() * d;
 }
 
 // omega_nb^b = omega_ib^b - C_b_n omega_ie^n (no transport rate: n is fixed).

@@ -7,7 +7,9 @@
 // first-order Gauss-Markov drifts, x_k = e^{-dt/tau} x_{k-1}
 // + std sqrt(1 - e^{-2 dt/tau}) n_k, started in steady state (x_0 ~ N(0, std^2));
 // N the axis non-orthogonality: zero diagonal, off-diagonal entries
-// N(0, nonorth^2) drawn once; w white noise of the sample (a rate averaged
+// N(0, nonorth^2) drawn once, or a given matrix (TriadErrorSpec::
+// nonorthogonality_value: a worst case, e.g. a strong coupling of a wheel's
+// spin axis into the other two gyro axes); w white noise of the sample (a rate averaged
 // over dt): std = arw / sqrt(dt) (gyro), vrw / sqrt(dt) (accelerometer).
 // Each error source draws from its own stream (random.h), so switching one
 // off does not change the others.
@@ -44,6 +46,9 @@ struct TriadErrorSpec {
   double scale_gm_std = 0.0;
   double scale_corr_time = 3600.0;  // [s]
   double nonorthogonality = 0.0;    // std of off-diagonal coupling [rad]
+  // A given N [rad] (zero diagonal) instead of one drawn with
+  // `nonorthogonality` (as bias_turn_on_value: the other errors unchanged).
+  std::optional<Mat3> nonorthogonality_value;
   double white_noise = 0.0;    // ARW [rad/sqrt(s)] or VRW [m/s/sqrt(s)]
 };
 

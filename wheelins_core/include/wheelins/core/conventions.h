@@ -73,6 +73,11 @@
 //  measured = (1 + s) * true + b + noise, per axis (paper eq. 8); each
 //  sensor error is a first-order Gauss-Markov process.
 //  EKF error state (paper eq. 6): [dr^n, dv^n, phi, b_g, b_a, s_g, s_a].
+//  The gyro's axis non-orthogonality N (off-diagonal) makes it
+//  measured = (I + diag(s) + N) true + b + noise; its column along the
+//  axle puts N e_a omega_spin on the other two axes (conventions.md). The
+//  EKF can estimate those two elements (optional states after s_a,
+//  factors/error_state.h: kNg); otherwise N = 0 in the model.
 //
 // ---------------------------------------------------------------------------
 // IMU samples

@@ -35,17 +35,33 @@ struct NavState {
   Mat3 C_n_b() const { return q_n_b.toRotationMatrix(); }
 };
 
-// IMU error terms: measured = (1 + s) * true + b (conventions.h).
+// IMU error terms (conventions.h, "IMU errors"):
+//   gyro  measured = (I + diag(sg) + ng) true + bg,
+//   accel measured = (1 + sa) * true + ba   (per axis).
 struct ImuErrors {
   Vec3 bg = Vec3::Zero();  // gyro bias [rad/s]
   Vec3 ba = Vec3::Zero();  // accel bias [m/s^2]
   Vec3 sg = Vec3::Zero();  // gyro scale factor [-]
   Vec3 sa = Vec3::Zero();  // accel scale factor [-]
+  // Gyro axis non-orthogonality N [rad] (zero diagonal by convention; zero
+  // unless the EKF estimates its spin-axis column, factors/error_state.h).
+  Mat3 ng = Mat3::Zero();
 
-  // Remove the errors from a raw sample: true = (measured - b) / (1 + s).
+  // true gyro rate = (I + diag(sg) + ng)^-1 (measured - bg); with ng = 0
+  // exactly (measured - bg) / (1 + sg), per axis.
+  Vec3 CorrectGyro(const Vec3& measured) const {
+    const Vec3 d = measured - bg;
+    if (ng.isZero(0.0)) return d.cwiseQuotient(Vec3::Ones() + sg);
+    Mat3 M = ng;
+    M.diagonal() += Vec3::Ones() + sg;
+    return M.inverse() * d;
+  }
+
+  // Remove the errors from a raw sample (gyro: CorrectGyro; accel:
+  // (measured - ba) / (1 + sa)).
   ImuSample Correct(const ImuSample& raw) const {
     ImuSample s = raw;
-    s.gyro = (raw.gyro - bg).cwiseQuotient(Vec3::Ones() + sg);
+    s.gyro = CorrectGyro(raw.gyro);
     s.accel = (raw.accel - ba).cwiseQuotient(Vec3::Ones() + sa);
     return s;
   }
