@@ -5,7 +5,9 @@
 // BM_Predict            ErrorStateEkf::Predict alone (mechanization + the
 //                       block-wise covariance propagation), 21 states.
 // BM_Filter/<dim>       WheelInsFilter over in-memory samples with the
-//                       wheel-speed/NHC updates every 0.5 s: I/O excluded.
+//                       wheel-speed/NHC updates every 0.5 s: I/O excluded
+//                       (23: the 21 states + the gyro axle coupling,
+//                       ekf.estimate_gyro_axle_coupling).
 // BM_FilterWithOutputs/<ms>  the same writing to the six output files
 //                       (RunOutputs, into a temporary folder) every epoch (0)
 //                       or every 10 ms (100 Hz): output I/O included.
@@ -101,7 +103,9 @@ BENCHMARK(BM_Predict)->Unit(benchmark::kMillisecond);
 void BM_Filter(benchmark::State& state) {
   const RunConfig c = SyntheticConfig();
   EkfOptions o;
-  o.state_dim = static_cast<int>(state.range(0));
+  const int dim = static_cast<int>(state.range(0));
+  o.estimate_gyro_axle_coupling = dim == factors::kDimAxleCoupling;
+  o.state_dim = o.estimate_gyro_axle_coupling ? factors::kFull : dim;
   const ImuSeries& samples = Samples();
   int64_t wheel_updates = 0;
   for (auto _ : state) {
@@ -114,7 +118,7 @@ void BM_Filter(benchmark::State& state) {
   state.counters["wheel_updates"] = static_cast<double>(wheel_updates);
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(samples.size()));
 }
-BENCHMARK(BM_Filter)->Arg(21)->Arg(15)->Arg(9)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Filter)->Arg(23)->Arg(21)->Arg(15)->Arg(9)->Unit(benchmark::kMillisecond);
 
 // Arg: output interval in ms (0 = every IMU sample, 10 = 100 Hz).
 void BM_FilterWithOutputs(benchmark::State& state) {
