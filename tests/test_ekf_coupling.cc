@@ -89,7 +89,8 @@ TEST(EkfAxleCoupling, StrongSpinCouplingIsEstimatedAndHeadingHolds) {
   EXPECT_EQ(on.dim, factors::kDimAxleCoupling);
   EXPECT_EQ(off.dim, factors::kFull);
   const double deg = kRadToDeg;
-  // Measured: on 0.05 deg, off 79 deg (the heading is lost), noise-free 0.003 deg.
+  // Measured: on 0.05 deg, off 7.6 deg (two consistency inflations of P),
+  // noise-free 0.003 deg.
   EXPECT_LT(on.heading_rms * deg, 0.2) << "off " << off.heading_rms * deg;
   EXPECT_GT(off.heading_rms, 20.0 * on.heading_rms);
   EXPECT_LT(on.heading_rms, noise_free.heading_rms + 0.2 * kDegToRad);
