@@ -33,6 +33,15 @@ if(WHEELINS_FUZZ)
 endif()
 if(WHEELINS_SANITIZE)
   add_compile_options(-fsanitize=${WHEELINS_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # Eigen stops trusting malloc's 16-byte alignment under AddressSanitizer
+  # (__SANITIZE_ADDRESS__) and switches to its own aligned allocation, which
+  # stores the block's start in front of it. Ceres is Debian's build without
+  # ASan and allocates plainly, so an Eigen object it creates and our code
+  # frees (ceres::GradientChecker::ProbeResults) read 8 bytes in front of
+  # the block: a heap-buffer-overflow report that is an ABI mismatch, not a
+  # bug. glibc's and ASan's malloc both align to 16 bytes, so telling Eigen
+  # so keeps both sides on plain malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=${WHEELINS_SANITIZE})
 endif()
 
