@@ -157,6 +157,41 @@ evaluation::Scores ScoreTrajectory(const RunConfig& run, const Trajectory& vehic
   return evaluation::Score(vehicle, ReadTruthFile(run.truth_path), options);
 }
 
+// With a truth file, vehicle epochs scored as they come, against the truth
+// read as needed (evaluation::IncrementalAssociation): memory does not grow
+// with the estimate or the truth, only with the decimated scored epochs
+// (evaluation::kDefaultScoreInterval). An estimate the scoring rejects (e.g.
+// not finite) ends the scoring, not the run; the error is raised by
+// Finish(), after the outputs are written, as for a whole series. Without a
+// truth file Add() does nothing.
+class StreamingScore {
+ public:
+  explicit StreamingScore(const RunConfig& run) {
+    if (run.truth_path.empty()) return;
+    options_ = evaluation::DefaultScoreOptions(run.truth_path);
+    association_ = std::make_unique<evaluation::IncrementalAssociation>(
+        evaluation::OpenTruthSource(run.truth_path), options_.association);
+  }
+  bool enabled() const { return association_ != nullptr; }
+  void Add(const TrajectoryPoint& p) {
+    if (!association_ || error_) return;
+    try {
+      association_->Add(p);
+    } catch (const InputError&) {
+      error_ = std::current_exception();
+    }
+  }
+  evaluation::Scores Finish() {
+    if (error_) std::rethrow_exception(error_);
+    return evaluation::Score(association_->Finish(), options_);
+  }
+
+ private:
+  evaluation::ScoreOptions options_;
+  std::unique_ptr<evaluation::IncrementalAssociation> association_;
+  std::exception_ptr error_;
+};
+
 // --estimator smoother (smoother/sliding_window.h): the causal outputs as
 // the EKF's, traj_smoothed.txt and vehicle_smoothed.txt; scores.json scores
 // the causal vehicle.txt, scores_smoothed.json the smoothed one.
@@ -168,11 +203,17 @@ int RunSmoother() {
     throw InputError(run.config_path, "key output.dir", "no output folder: give --output DIR");
   }
   const OutputFolderLock lock(out_dir);
-  const smoother::WindowRunResult r = smoother::RunWindow(root, run, out_dir);
+  ProgressReporter progress("wheelins_run smoother", ImuRecordsInFile(run.imu),
+                            ProgressReporter::ParseStyle(FLAGS_progress));
+  // Both vehicle trajectories scored as they come (StreamingScore).
+  StreamingScore causal(run), smoothed(run);
+  const smoother::WindowRunResult r = smoother::RunWindow(
+      root, run, out_dir, &progress, [&](const TrajectoryPoint& p) { causal.Add(p); },
+      [&](const TrajectoryPoint& p) { smoothed.Add(p); });
   std::string summary = r.summary;
-  if (!run.truth_path.empty()) {
-    summary += ScoresText(run, ScoreTrajectory(run, r.vehicle), r.label + " causal", r.mode, out_dir);
-    const evaluation::Scores scores = ScoreTrajectory(run, r.vehicle_smoothed);
+  if (causal.enabled()) {
+    summary += ScoresText(run, causal.Finish(), r.label + " causal", r.mode, out_dir);
+    const evaluation::Scores scores = smoothed.Finish();
     summary += evaluation::FormatTable(scores, r.label + " smoothed") +
                "  (smoothed: vehicle_smoothed.txt, scores_smoothed.json)\n";
     WriteTextFile(out_dir + "/scores_smoothed.json",
@@ -235,28 +276,10 @@ int Run() {
     filter.SetOdometer(ReadOdometer(run.odometer_path));
   }
   ekf::RunOutputs outputs(out_dir);
-  // With a truth file, the vehicle epochs are scored as they come, against
-  // the truth read as needed (evaluation::IncrementalAssociation): memory
-  // does not grow with the estimate or the truth, only with the decimated
-  // scored epochs (evaluation::kDefaultScoreInterval). An estimate the
-  // scoring rejects (e.g. not finite) ends the scoring, not the run; the
-  // error is raised after the outputs are written, as for a whole series.
-  evaluation::ScoreOptions score_options;
-  std::unique_ptr<evaluation::IncrementalAssociation> association;
-  std::exception_ptr score_error;
-  if (!run.truth_path.empty()) {
-    score_options = evaluation::DefaultScoreOptions(run.truth_path);
-    association = std::make_unique<evaluation::IncrementalAssociation>(
-        evaluation::OpenTruthSource(run.truth_path), score_options.association);
-  }
+  StreamingScore score(run);
   filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
     outputs.Write(f);
-    if (!association || score_error) return;
-    try {
-      association->Add(f.Vehicle());
-    } catch (const InputError&) {
-      score_error = std::current_exception();
-    }
+    score.Add(f.Vehicle());
   });
   ImuSample sample;
   bool after_gap = false;
@@ -274,10 +297,8 @@ int Run() {
 
   std::string summary =
       Summary(run, mode, filter.ekf(), filter.stats(), seconds, outputs.epochs());
-  if (association) {
-    if (score_error) std::rethrow_exception(score_error);
-    summary += ScoresText(run, evaluation::Score(association->Finish(), score_options),
-                          "ekf " + ekf::ModeName(mode), mode, out_dir);
+  if (score.enabled()) {
+    summary += ScoresText(run, score.Finish(), "ekf " + ekf::ModeName(mode), mode, out_dir);
   }
   std::cout << summary;
   WriteTextFile(out_dir + "/summary.txt", summary);

@@ -4,13 +4,19 @@
 //     smoother (same front end, factors and prior): same node states;
 //   (the Monte-Carlo NEES is tests/test_smoother_window_nees.cc, label long);
 //   - causal and smoothed outputs cover every epoch, and a gap longer than
-//     the window is handled (the run goes on, outputs finite).
+//     the window is handled (the run goes on, outputs finite);
+//   - a NaN in the window (a failed solve, a non-finite node after the
+//     solve) restarts the window from the EKF front end and the run goes on;
+//   - the newest node's covariance by sparse Cholesky (the default) equals
+//     the reference elimination along the chain.
 // Frames, signs, units: wheelins/core/conventions.h.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "wheelins/core/config.h"
@@ -19,6 +25,7 @@
 #include "wheelins/simulator/simulation.h"
 #include "wheelins/simulator/simulation_config.h"
 #include "wheelins/smoother/batch_smoother.h"
+#include "wheelins/smoother/graph_factors.h"
 #include "wheelins/smoother/sliding_window.h"
 
 namespace wheelins {
@@ -131,6 +138,124 @@ TEST(SlidingWindow, GapLongerThanTheWindow) {
   EXPECT_GE(window.stats().gaps, 1u);
   EXPECT_GT(causal, expected / 2);
   EXPECT_EQ(causal, smoothed);
+}
+
+
+// Fault injection: a NaN written into the newest node just before a solve
+// (Ceres fails) or just after it (a non-finite node), once, 30 s into the
+// route. The failure is reported with its time and cause, the window
+// restarts, the run goes on with every epoch written and finite, and it
+// ends as accurate as the same run without the fault.
+struct FaultRun {
+  WindowStats stats;
+  std::size_t causal = 0, smoothed = 0;
+  bool finite = true;
+  double max_error = 0.0;  // [m] horizontal, causal, against the truth
+};
+
+FaultRun RunWithFault(const Smoke& s, const simulator::Dataset& d, bool inject,
+                      SlidingWindowSmoother::SolvePhase phase, double* t_fault) {
+  WindowOptions w;
+  w.window = 2.0;
+  w.covariance = false;
+  SlidingWindowSmoother window(s.config, ekf::EkfOptions(), FastOptions(), w);
+  const double t_inject = d.wheel.samples.front().t + 30.0;
+  bool injected = false;
+  if (inject) {
+    window.SetSolveHook([&](SlidingWindowSmoother::SolvePhase p, Node* newest) {
+      if (injected || p != phase || newest->t < t_inject) return;
+      newest->p_n[0] = std::numeric_limits<double>::quiet_NaN();
+      *t_fault = newest->t;
+      injected = true;
+    });
+  }
+  FaultRun r;
+  const TruthSeries& truth = d.wheel.truth;
+  const double rate = 1.0 / (truth[1].t - truth[0].t);
+  window.SetCausalSink([&](const ekf::OutputEpoch& e) {
+    ++r.causal;
+    r.finite = r.finite && e.nav.p_n.allFinite() && e.vehicle.p_n.allFinite();
+    const auto k = static_cast<std::size_t>(std::llround((e.nav.t - truth.front().t) * rate));
+    if (k < truth.size()) {
+      r.max_error = std::max(r.max_error, (e.nav.p_n - truth[k].p_imu_n).head<2>().norm());
+    }
+  });
+  window.SetSmoothedSink([&](const ekf::OutputEpoch& e) {
+    ++r.smoothed;
+    r.finite = r.finite && e.nav.p_n.allFinite();
+  });
+  for (const ImuSample& x : d.wheel.samples) window.AddImu(x, false);
+  window.Finish();
+  EXPECT_EQ(injected, inject);
+  r.stats = window.stats();
+  return r;
+}
+
+void ExpectRestart(SlidingWindowSmoother::SolvePhase phase, const std::string& cause) {
+  const Smoke s = LoadSmoke("wheelins_test_window_restart");
+  const simulator::Dataset d = simulator::Simulate(s.sim);
+  double t_fault = 0.0;
+  const FaultRun ref = RunWithFault(s, d, false, phase, &t_fault);
+  const FaultRun r = RunWithFault(s, d, true, phase, &t_fault);
+  EXPECT_EQ(ref.stats.restarts, 0u);
+  EXPECT_EQ(r.stats.restarts, 1u);
+  ASSERT_EQ(r.stats.failures.size(), 1u);
+  const std::string& f = r.stats.failures.front();
+  std::printf("failure: %s\n", f.c_str());
+  EXPECT_NE(f.find(GraphTimeString(t_fault)), std::string::npos) << f;
+  EXPECT_NE(f.find(cause), std::string::npos) << f;
+  // The run went on: every epoch, finite, as many solves (one per node).
+  EXPECT_TRUE(r.finite);
+  EXPECT_EQ(r.causal, ref.causal);
+  EXPECT_EQ(r.smoothed, ref.smoothed);
+  EXPECT_EQ(r.stats.nodes, ref.stats.nodes);
+  EXPECT_GT(r.stats.marginalizations, 0u);
+  // Restarted from the EKF's state and covariance at that epoch: the
+  // estimate stays as good as without the fault (within 50 % of its
+  // largest horizontal error, and 5 cm).
+  std::printf("max horizontal error: %.4f m with the fault, %.4f m without\n", r.max_error,
+              ref.max_error);
+  EXPECT_LT(r.max_error, 1.5 * ref.max_error + 0.05);
+}
+
+TEST(SlidingWindow, RestartAfterAFailedSolve) {
+  ExpectRestart(SlidingWindowSmoother::SolvePhase::kBefore, "the window solve failed");
+}
+
+TEST(SlidingWindow, RestartAfterANonFiniteNode) {
+  ExpectRestart(SlidingWindowSmoother::SolvePhase::kAfter, "is not finite after the solve");
+}
+
+// The newest node's covariance (std.txt, NEES): the sparse Cholesky of the
+// window's information (default) against the reference elimination along
+// the chain, at every node of the smoke route (5 s window).
+TEST(SlidingWindow, NewestCovarianceByCholeskyEqualsElimination) {
+  const Smoke s = LoadSmoke("wheelins_test_window_cov");
+  const simulator::Dataset d = simulator::Simulate(s.sim);
+  std::vector<NodeCovariance> by[2];
+  for (int method = 0; method < 2; ++method) {
+    WindowOptions w;
+    w.covariance_by_elimination = method == 1;
+    SlidingWindowSmoother window(s.config, ekf::EkfOptions(), FastOptions(), w);
+    window.SetNodeSink([&](const Node&, const NodeCovariance& P) { by[method].push_back(P); });
+    for (const ImuSample& x : d.wheel.samples) window.AddImu(x, false);
+    window.Finish();
+  }
+  ASSERT_EQ(by[0].size(), by[1].size());
+  ASSERT_GT(by[0].size(), 10u);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < by[0].size(); ++k) {
+    const NodeCovariance& A = by[0][k];
+    const NodeCovariance& B = by[1][k];
+    ASSERT_TRUE(A.allFinite());
+    EXPECT_GT(A.diagonal().minCoeff(), 0.0);
+    // Relative to the diagonal: D^-1/2 (A - B) D^-1/2.
+    const Eigen::VectorXd d = B.diagonal().cwiseSqrt().cwiseInverse();
+    worst = std::max(worst, (d.asDiagonal() * (A - B) * d.asDiagonal()).cwiseAbs().maxCoeff());
+  }
+  std::printf("Cholesky vs elimination: largest scaled difference %.3g over %zu nodes\n", worst,
+              by[0].size());
+  EXPECT_LT(worst, 1e-6);
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
+#include <Eigen/SparseCholesky>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,6 +27,7 @@ namespace {
 
 constexpr double kMaxWindow = 1e9;      // [s] ("as long as the data")
 constexpr int kMaxSolveEvery = 100000;
+constexpr int kMaxWindowIterations = 100000;
 constexpr double kWindowTimeTolerance = 1e-9;  // [s]
 // As the batch smoother (batch_smoother.cc): a configured std of 0 would give
 // an infinite prior information.
@@ -42,6 +45,7 @@ WindowOptions ReadWindowOptions(const ConfigReader& s) {
   WindowOptions o;
   o.window = s.Number("window", o.window, 0.0, kMaxWindow);
   o.solve_every = s.Integer("solve_every", o.solve_every, 1, kMaxSolveEvery);
+  o.iterations = s.Integer("window_iterations", o.iterations, 1, kMaxWindowIterations);
   o.marginalization = s.Bool("marginalization", o.marginalization);
   o.first_estimates = s.Bool("first_estimates", o.first_estimates);
   o.covariance = s.Bool("window_covariance", o.covariance);
@@ -306,7 +310,10 @@ void SlidingWindowSmoother::AddNode(const ekf::WheelInsFilter& f) {
   if (++since_solve_ < window_.solve_every) return;
   since_solve_ = 0;
   std::string failure;
-  if (!Solve(&failure)) {
+  // Warm started: every node is re-solved at each solve while it is in the
+  // window, so a few iterations per solve reach the converged window
+  // (WindowOptions::iterations).
+  if (!Solve(window_.iterations, &failure)) {
     Restart(f, failure);
     return;
   }
@@ -317,17 +324,24 @@ void SlidingWindowSmoother::AddNode(const ekf::WheelInsFilter& f) {
   }
 }
 
-bool SlidingWindowSmoother::Solve(std::string* failure) {
+bool SlidingWindowSmoother::Solve(int max_iterations, std::string* failure) {
   // Values before the solve: a failed solve is undone.
   std::vector<Node> backup;
   backup.reserve(nodes_.size());
   for (const auto& n : nodes_) backup.push_back(n->node);
-  const ceres::Solver::Options so = SolverOptions(options_);
+  ceres::Solver::Options so = SolverOptions(options_);
+  so.max_num_iterations = max_iterations;
+  if (solve_hook_) solve_hook_(SolvePhase::kBefore, &nodes_.back()->node);
   ceres::Solver::Summary summary;
   ceres::Solve(so, problem_.get(), &summary);
+  if (solve_hook_) solve_hook_(SolvePhase::kAfter, &nodes_.back()->node);
   ++stats_.solves;
   stats_.iterations += summary.iterations.empty() ? 0 : summary.iterations.size() - 1;
   stats_.solve_seconds.push_back(summary.total_time_in_seconds);
+  stats_.solve_preprocess_seconds += summary.preprocessor_time_in_seconds;
+  stats_.solve_evaluation_seconds +=
+      summary.residual_evaluation_time_in_seconds + summary.jacobian_evaluation_time_in_seconds;
+  stats_.solve_linear_seconds += summary.linear_solver_time_in_seconds;
   if (summary.termination_type == ceres::NO_CONVERGENCE) ++stats_.no_convergence;
   const double t = nodes_.back()->node.t;
   std::string cause;
@@ -338,18 +352,18 @@ bool SlidingWindowSmoother::Solve(std::string* failure) {
   } else if (!std::isfinite(summary.final_cost)) {
     cause = "the window cost is not finite after the solve";
   }
-  if (cause.empty()) {
-    for (const auto& n : nodes_) {
-      const Node& x = n->node;
-      bool finite = true;
-      for (const double* b : {x.p_n, x.v_n, x.bg, x.ba, x.sg, x.sa}) {
-        finite = finite && std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]);
-      }
-      for (int k = 0; k < 4; ++k) finite = finite && std::isfinite(x.q_n_b[k]);
-      if (!finite) {
-        cause = "the node at " + GraphTimeString(x.t) + " is not finite after the solve";
-        break;
-      }
+  for (const auto& n : nodes_) {
+    const Node& x = n->node;
+    bool finite = true;
+    for (const double* b : {x.p_n, x.v_n, x.bg, x.ba, x.sg, x.sa}) {
+      finite = finite && std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]);
+    }
+    for (int k = 0; k < 4; ++k) finite = finite && std::isfinite(x.q_n_b[k]);
+    if (!finite) {
+      // After a failed solve too: names the node that holds the NaN.
+      cause += (cause.empty() ? "" : "; ") + std::string("the node at ") + GraphTimeString(x.t) +
+               " is not finite after the solve";
+      break;
     }
   }
   if (cause.empty()) return true;
@@ -397,6 +411,7 @@ void SlidingWindowSmoother::Restart(const ekf::WheelInsFilter& f, const std::str
   if (prior_cost_ != nullptr) labels_.erase(prior_cost_);
   prior_cost_ = nullptr;
   pending_ = std::move(records);
+  --stats_.nodes;  // the newest node is made again by StartWindow (counted once)
   StartWindow(f);
 }
 
@@ -451,6 +466,98 @@ void SlidingWindowSmoother::Leave(bool marginalize) {
 }
 
 NodeCovariance SlidingWindowSmoother::NewestCovariance() {
+  if (!window_.covariance_by_elimination) {
+    NodeCovariance P;
+    if (NewestCovarianceByCholesky(&P)) return P;
+  }
+  return NewestCovarianceByElimination();
+}
+
+// The newest node's marginal covariance from one evaluation of the window's
+// Jacobian J at the current estimate (on the tangent spaces, robust losses
+// corrected as Ceres does), H = J^T J with the nodes in window order and
+// the newest last, Jacobi-scaled (D H D, D = diag(H)^-1/2), and a sparse
+// Cholesky factor L L^T of it in that natural order: the covariance of the
+// last block is (L_bb L_bb^T)^-1 (L is block lower triangular). The window's
+// H is block tridiagonal (every factor links a node to the next one; the
+// marginalization prior is on the oldest node), so the natural order makes
+// no fill-in. Returns false (the caller then eliminates along the chain,
+// with pseudo-inverses) when the Cholesky factorisation fails.
+bool SlidingWindowSmoother::NewestCovarianceByCholesky(NodeCovariance* P_out) {
+  std::vector<double*> blocks;
+  std::vector<int> tangent;
+  for (const auto& n : nodes_) {
+    for (double* b : Blocks(n.get())) {
+      if (!problem_->HasParameterBlock(b) || problem_->IsParameterBlockConstant(b)) continue;
+      blocks.push_back(b);
+      tangent.push_back(problem_->ParameterBlockTangentSize(b));
+    }
+  }
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  eo.apply_loss_function = true;
+  eo.num_threads = options_.threads;
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  if (!problem_->Evaluate(eo, &cost, nullptr, nullptr, &crs) || !std::isfinite(cost)) return false;
+  using Sparse = Eigen::SparseMatrix<double>;
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> J(
+      crs.num_rows, crs.num_cols, static_cast<Eigen::Index>(crs.values.size()), crs.rows.data(),
+      crs.cols.data(), crs.values.data());
+  const Sparse J_col = J;
+  Sparse H = J_col.transpose() * J_col;
+  const Eigen::Index n = H.rows();
+  Eigen::VectorXd d(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double h = H.coeff(k, k);
+    if (!(h > 0.0) || !std::isfinite(h)) return false;
+    d(k) = 1.0 / std::sqrt(h);
+  }
+  H = d.asDiagonal() * H * d.asDiagonal();
+  Eigen::SimplicialLLT<Sparse, Eigen::Lower, Eigen::NaturalOrdering<int>> llt(H);
+  if (llt.info() != Eigen::Success) return false;
+  // The newest node's blocks: the last columns.
+  const Node& x = nodes_.back()->node;
+  const std::vector<double*> newest = Blocks(nodes_.back().get());
+  int m = 0;
+  std::vector<std::pair<const double*, int>> offsets;  // block, its column in the last m
+  for (std::size_t k = 0; k < blocks.size(); ++k) {
+    if (std::find(newest.begin(), newest.end(), blocks[k]) == newest.end()) continue;
+    offsets.push_back({blocks[k], m});
+    m += tangent[k];
+  }
+  const Eigen::MatrixXd L_bb = Eigen::MatrixXd(llt.matrixL()).bottomRightCorner(m, m);
+  const Eigen::MatrixXd L_inv =
+      L_bb.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(m, m));
+  const Eigen::VectorXd d_b = d.tail(m);
+  const Eigen::MatrixXd T = d_b.asDiagonal() * (L_inv.transpose() * L_inv) * d_b.asDiagonal();
+  *P_out = NodeCovariance::Zero();
+  const auto place = [&](const double* b, int* index, double* unit) {
+    const std::pair<const double*, std::pair<int, double>> entries[] = {
+        {x.p_n, {factors::kPos, 1.0}}, {x.v_n, {factors::kVel, 1.0}},
+        {x.q_n_b, {factors::kAtt, kPhiPerQuatTangent}}, {x.bg, {factors::kBg, 1.0}},
+        {x.ba, {factors::kBa, 1.0}}, {x.sg, {factors::kSg, 1.0}}, {x.sa, {factors::kSa, 1.0}}};
+    for (const auto& e : entries) {
+      if (e.first == b) {
+        *index = e.second.first;
+        *unit = e.second.second;
+        return;
+      }
+    }
+  };
+  for (const auto& a : offsets) {
+    int ia = 0, ib = 0;
+    double ua = 1.0, ub = 1.0;
+    place(a.first, &ia, &ua);
+    for (const auto& b : offsets) {
+      place(b.first, &ib, &ub);
+      P_out->block<kBlock, kBlock>(ia, ib) = ua * ub * T.block<kBlock, kBlock>(a.second, b.second);
+    }
+  }
+  return P_out->allFinite();
+}
+
+NodeCovariance SlidingWindowSmoother::NewestCovarianceByElimination() {
   const std::size_t N = nodes_.size();
   std::unordered_map<const double*, std::size_t> owner;
   for (std::size_t i = 0; i < N; ++i) {
@@ -595,7 +702,8 @@ void SlidingWindowSmoother::Finish() {
   last.closed = false;
   if (since_solve_ > 0) {
     std::string failure;
-    if (!Solve(&failure)) {
+    // The last solve: to convergence (smoother.max_iterations).
+    if (!Solve(options_.max_iterations, &failure)) {
       LOG(WARNING) << "sliding window: final solve: " << failure
                    << "; the nodes leave at their last good values";
       stats_.failures.push_back(failure);
@@ -646,8 +754,16 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
   line("robust loss", RobustLossName(o.loss));
   line("solves", std::to_string(st.solves) + ", " + std::to_string(st.iterations) +
                      " iterations, " + std::to_string(st.no_convergence) +
-                     " ended at smoother.max_iterations");
+                     " ended at the iteration limit (smoother.window_iterations; used)");
   line("solve time", Timing(st.solve_seconds));
+  {
+    std::ostringstream split;
+    split.precision(3);
+    split << std::fixed << "set-up " << st.solve_preprocess_seconds << " s, evaluation "
+          << st.solve_evaluation_seconds << " s, linear solver " << st.solve_linear_seconds
+          << " s (sums over the solves)";
+    line("solve time split", split.str());
+  }
   line("marginalization time", Timing(st.marginalization_seconds));
   line("covariance time", w.covariance ? Timing(st.covariance_seconds)
                                        : std::string("not computed (zeros in std.txt)"));
@@ -665,15 +781,16 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
 }  // namespace
 
 WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
-                          const std::string& out_dir) {
+                          const std::string& out_dir, ProgressReporter* progress,
+                          const VehicleSink& causal_vehicle, const VehicleSink& smoothed_vehicle) {
   const auto t_start = std::chrono::steady_clock::now();
   const ekf::EkfOptions ekf_options = ekf::ReadEkfOptions(root.Child("ekf"));
   const SmootherOptions options = ReadSmootherOptions(root.Child("smoother"));
   const WindowOptions window = ReadWindowOptions(root.Child("smoother"));
   root.CheckNoUnknownKeys();
-  // The IMU is streamed (wheelins/core/imu_stream.h): with the window's
-  // bounded state, memory does not grow with the recording (but for the
-  // vehicle trajectories kept for the scores when there is a truth file).
+  // The IMU is streamed (wheelins/core/imu_stream.h) and the outputs are
+  // written as they come: with the window's bounded state, memory does not
+  // grow with the recording.
   ImuStream imu(run.imu);
   SlidingWindowSmoother smoother(run, ekf_options, options, window);
   if (smoother.mode() == ekf::Mode::kOdoIns) {
@@ -685,26 +802,29 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
   WindowRunResult result;
   ekf::RunOutputs outputs(out_dir);
   TrajectoryWriter smoothed(out_dir + "/traj_smoothed.txt", TrajectoryFormat::kWheelInsTraj);
-  TrajectoryWriter smoothed_vehicle(out_dir + "/vehicle_smoothed.txt",
-                                    TrajectoryFormat::kWheelInsTraj);
-  const bool scored = !run.truth_path.empty();
+  TrajectoryWriter smoothed_vehicle_file(out_dir + "/vehicle_smoothed.txt",
+                                         TrajectoryFormat::kWheelInsTraj);
   smoother.SetCausalSink([&](const ekf::OutputEpoch& e) {
     outputs.Write(e);
-    if (scored) result.vehicle.push_back(e.vehicle);
+    if (causal_vehicle) causal_vehicle(e.vehicle);
   });
   smoother.SetSmoothedSink([&](const ekf::OutputEpoch& e) {
     ekf::CheckPlausibleEpoch(e);
     smoothed.Write(e.nav);
-    smoothed_vehicle.Write(e.vehicle);
-    if (scored) result.vehicle_smoothed.push_back(e.vehicle);
+    smoothed_vehicle_file.Write(e.vehicle);
+    if (smoothed_vehicle) smoothed_vehicle(e.vehicle);
   });
   ImuSample sample;
   bool after_gap = false;
-  while (imu.Next(&sample, &after_gap)) smoother.AddImu(sample, after_gap);
+  while (imu.Next(&sample, &after_gap)) {
+    smoother.AddImu(sample, after_gap);
+    if (progress != nullptr) progress->Update(static_cast<double>(imu.samples() + imu.dropped()));
+  }
+  if (progress != nullptr) progress->Finish();
   smoother.Finish();
   outputs.Close();
   smoothed.Close();
-  smoothed_vehicle.Close();
+  smoothed_vehicle_file.Close();
   const double seconds = Seconds(t_start);
   result.summary =
       WindowSummary(smoother, options, window, seconds, outputs.epochs(), smoothed.rows());

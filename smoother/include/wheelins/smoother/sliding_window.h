@@ -62,6 +62,7 @@
 #include "wheelins/core/config.h"
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/core/mechanization.h"
+#include "wheelins/core/progress.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
@@ -83,12 +84,26 @@ namespace smoother {
 struct WindowOptions {
   double window = 5.0;        // [s] nodes of the last `window` seconds
   int solve_every = 1;        // solve at every k-th new node
+  // Levenberg-Marquardt iterations per window solve (at most; a solve that
+  // reaches it is used). The window is warm started and a node is re-solved
+  // at every solve while it is in the window (about window / updates
+  // interval times), so a node's estimate sees many iterations in all: 2
+  // per solve give the drift of fully converged solves (docs/smoother.md,
+  // "Speed"). The final solve at the end of the data and the window-as-long-
+  // as-the-data case want more (a test sets 100).
+  int iterations = 2;
   bool marginalization = true;
   // First-estimate Jacobians in the marginalization (marginalization.h).
   bool first_estimates = false;
   // The newest node's marginal covariance (std.txt and the NEES); false
   // writes zeros and is faster.
   bool covariance = true;
+  // How the newest node's covariance is computed: false (the default) = one
+  // Jacobian evaluation and a sparse Cholesky factor of the window's
+  // information (falls back to the elimination when it fails); true = the
+  // reference, forward elimination along the chain with Marginalizer
+  // (pseudo-inverses; about 5 x slower). Not a config key (tests).
+  bool covariance_by_elimination = false;
 };
 
 // Reads the window keys of the `smoother` section (the batch keys are read
@@ -103,7 +118,7 @@ struct WindowStats {
   std::size_t nodes = 0;
   std::size_t solves = 0;
   std::size_t iterations = 0;
-  std::size_t no_convergence = 0;  // solves ended at max_iterations (used)
+  std::size_t no_convergence = 0;  // solves ended at their iteration limit (used)
   std::size_t marginalizations = 0;
   std::size_t dropped_nodes = 0;   // left without marginalization
   std::size_t restarts = 0;
@@ -112,6 +127,10 @@ struct WindowStats {
   std::vector<double> solve_seconds;  // per solve (Ceres time)
   std::vector<double> marginalization_seconds;  // per leaving node
   std::vector<double> covariance_seconds;       // per newest-node covariance
+  // Where the solve time goes, summed over the solves (Ceres' summary).
+  double solve_preprocess_seconds = 0.0;  // problem set-up and ordering
+  double solve_evaluation_seconds = 0.0;  // residuals and Jacobians
+  double solve_linear_seconds = 0.0;      // linear solver
   std::size_t max_window_nodes = 0;
 };
 
@@ -131,6 +150,13 @@ class SlidingWindowSmoother {
   void SetNodeSink(NodeSink sink) { node_sink_ = std::move(sink); }
   // ODO/INS mode.
   void SetOdometer(const OdoSeries& odo);
+  // Fault injection (tests of the restart path): called with the newest
+  // node just before and just after each window solve; a hook that writes a
+  // NaN into the node makes the solve fail (before) or leaves a non-finite
+  // node (after), as a real failure would.
+  enum class SolvePhase { kBefore, kAfter };
+  using SolveHook = std::function<void(SolvePhase, Node* newest)>;
+  void SetSolveHook(SolveHook hook) { solve_hook_ = std::move(hook); }
 
   // One raw sample, in time order.
   void AddImu(const ImuSample& raw, bool after_gap = false);
@@ -151,11 +177,13 @@ class SlidingWindowSmoother {
   void StartWindow(const ekf::WheelInsFilter& f);
   void AddMeasurements(WNode* n);
   void AddNode(const ekf::WheelInsFilter& f);
-  bool Solve(std::string* failure);
+  bool Solve(int max_iterations, std::string* failure);
   void LeaveOldNodes();
   void Leave(bool marginalize);
   void Restart(const ekf::WheelInsFilter& f, const std::string& failure);
   NodeCovariance NewestCovariance();
+  bool NewestCovarianceByCholesky(NodeCovariance* P);
+  NodeCovariance NewestCovarianceByElimination();
   void EmitSmoothed(const WNode& n);
   void SeedMechanization(const WNode& n, Mechanization* mech) const;
   std::string FindBadFactor() const;
@@ -197,22 +225,28 @@ class SlidingWindowSmoother {
   bool have_causal_ = false;
   EpochSink causal_sink_, smoothed_sink_;
   NodeSink node_sink_;
+  SolveHook solve_hook_;
   WindowStats stats_;
 };
 
 // wheelins_run --estimator smoother: reads the config (sections `ekf` and
 // `smoother`), runs the window over the data, writes the causal outputs
 // (ekf/outputs.h files) and traj_smoothed.txt / vehicle_smoothed.txt into
-// `out_dir`, and returns the summary and both vehicle trajectories.
+// `out_dir`, and returns the summary. Each causal / smoothed vehicle epoch
+// also goes to `causal_vehicle` / `smoothed_vehicle` (may be null; the
+// caller scores them as they come, so nothing grows with the data).
+// `progress` (may be null) is told the IMU records read so far
+// (wheelins/core/progress.h; its total: the records of the IMU file).
 struct WindowRunResult {
   std::string summary;
-  Trajectory vehicle;           // causal
-  Trajectory vehicle_smoothed;  // as the nodes left the window
   std::string label;            // "smoother wheel_imu"
   ekf::Mode mode = ekf::Mode::kWheelImu;
 };
+using VehicleSink = std::function<void(const TrajectoryPoint&)>;
 WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
-                          const std::string& out_dir);
+                          const std::string& out_dir, ProgressReporter* progress = nullptr,
+                          const VehicleSink& causal_vehicle = nullptr,
+                          const VehicleSink& smoothed_vehicle = nullptr);
 
 // Mean, 99th percentile and maximum of a list of timings (0s when empty).
 struct TimingSummary {
