@@ -28,6 +28,7 @@ namespace {
 constexpr double kMaxWindow = 1e9;      // [s] ("as long as the data")
 constexpr int kMaxSolveEvery = 100000;
 constexpr int kMaxWindowIterations = 100000;
+constexpr double kWarmStartTrustRegionRadius = 1e10;  // Ceres' LM: 1 / initial damping
 constexpr double kWindowTimeTolerance = 1e-9;  // [s]
 // As the batch smoother (batch_smoother.cc): a configured std of 0 would give
 // an infinite prior information.
@@ -331,6 +332,13 @@ bool SlidingWindowSmoother::Solve(int max_iterations, std::string* failure) {
   for (const auto& n : nodes_) backup.push_back(n->node);
   ceres::Solver::Options so = SolverOptions(options_);
   so.max_num_iterations = max_iterations;
+  // Warm started from the previous solve (and the EKF for the newest node):
+  // start Levenberg-Marquardt with almost no damping, i.e. Gauss-Newton
+  // steps (LM still shrinks the region after a step that does not reduce
+  // the cost). Ceres' default radius (1e4) damps the first steps of every
+  // solve; with 2 iterations per solve that left car-track3's first 1200 s
+  // at a heading RMS of 0.314 deg instead of the converged 0.259 deg.
+  so.initial_trust_region_radius = kWarmStartTrustRegionRadius;
   if (solve_hook_) solve_hook_(SolvePhase::kBefore, &nodes_.back()->node);
   ceres::Solver::Summary summary;
   ceres::Solve(so, problem_.get(), &summary);
