@@ -16,7 +16,8 @@ sim  robot-track1 and car-track3 with MEMS errors, seeds 1..N: each seed is
      RMS from DIR/scores.json (evaluation/score.h).
 wid  the WID rear hubs (IMU2, IMU4 of trials 02, 04, 08) imported with
      wheelins_import_wid, both estimators, scored with wheelins_score
-     --align yaw (the yaw-only fit of scripts/wid_results.py, docs/wid.md):
+     --align yaw (the yaw-only fit of scripts/wid_results.py, docs/wid.md;
+     --wid_estimators chooses the estimators, default ekf,batch):
      drift MEAN (l = 100 m) and the final horizontal error as % of the
      distance.
 The table is printed and written to OUT/results.md.
@@ -117,8 +118,10 @@ def wid_experiment(args, apps, lines):
         lines.append("WID: %s not found, skipped.\n" % args.wid)
         return
     lines.append("## WID rear hubs, yaw-only fit (drift MEAN % l = 100 m; final error % of distance)\n")
-    lines.append("| trial | IMU | distance m | EKF drift % | batch drift % | EKF final % | batch final % |")
-    lines.append("|---|---|---|---|---|---|---|")
+    ests = args.wid_estimators.split(",")
+    lines.append("| trial | IMU | distance m | " + " | ".join("%s drift %%" % e for e in ests) + " | " +
+                 " | ".join("%s final %%" % e for e in ests) + " |")
+    lines.append("|---|---|---|" + "---|" * (2 * len(ests)))
     for trial in WID_TRIALS:
         for imu in WID_REAR_HUBS:
             ds = os.path.join(args.out, "wid", "%s_%s" % (trial, imu))
@@ -127,7 +130,7 @@ def wid_experiment(args, apps, lines):
                 run([os.path.join(apps, "wheelins_import_wid"), "--trial", os.path.join(args.wid, trial),
                      "--imu", imu, "--output", ds], os.path.join(ds, "import.log"))
             s = {}
-            for est in ESTIMATORS:
+            for est in ests:
                 out = os.path.join(ds, est)
                 run([os.path.join(apps, "wheelins_run"), "--config", os.path.join(ds, "config.yaml"),
                      "--estimator", est, "--output", out, "--minloglevel=1"],
@@ -138,10 +141,9 @@ def wid_experiment(args, apps, lines):
                      "--align", "yaw", "--increment", "100", "--json", js],
                     os.path.join(ds, "score_%s.log" % est))
                 s[est] = json.load(open(js))
-            lines.append("| %s | %s | %.0f | %.3f | %.3f | %.3f | %.3f |" % (
-                trial, imu, s["ekf"]["distance_m"], s["ekf"]["drift_mean_pct"],
-                s["batch"]["drift_mean_pct"], s["ekf"]["horizontal_final_pct"],
-                s["batch"]["horizontal_final_pct"]))
+            lines.append("| %s | %s | %.0f | " % (trial, imu, s[ests[0]]["distance_m"]) +
+                         " | ".join("%.3f" % s[e]["drift_mean_pct"] for e in ests) + " | " +
+                         " | ".join("%.3f" % s[e]["horizontal_final_pct"] for e in ests) + " |")
             print(lines[-1], flush=True)
     lines.append("")
 
@@ -153,6 +155,8 @@ def main():
     p.add_argument("--seeds", type=int, default=5)
     p.add_argument("--only", default="sim,wid")
     p.add_argument("--wid", default=os.path.join(ROOT, "..", "shared", "data", "wid"))
+    p.add_argument("--wid_estimators", default="ekf,batch",
+                   help="wheelins_run --estimator values compared on WID (e.g. ekf,batch,smoother)")
     args = p.parse_args()
     apps = os.path.join(os.path.abspath(args.build), "apps")
     os.makedirs(args.out, exist_ok=True)

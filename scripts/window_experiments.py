@@ -4,7 +4,8 @@ smoother", Accuracy): runs wheelins_run --estimator ekf and --estimator
 smoother on generated datasets (one folder per seed, wheelins_simulate
 --seed N) and prints the paper's drift MEAN and the heading RMS of each
 (scores.json of vehicle.txt: the causal estimate; scores_smoothed.json), the
-mean and spread over the seeds, and the drift against the window length.
+mean and spread over the seeds, and the drift against the window length
+(--sweep: more window lengths, on every seed).
 
   /usr/bin/python3 scripts/window_experiments.py --build build/window \
       --data /tmp/window/data --out /tmp/window/runs \
@@ -91,7 +92,7 @@ def main():
             o = os.path.join(a.out, "%s-s%d" % (ds, seed))
             run(a.build, os.path.join(d, "wheel_imu.yaml"), "ekf", os.path.join(o, "ekf"))
             ekf = drift_and_heading(metrics(os.path.join(o, "ekf", "scores.json")))
-            windows = list(a.windows) + (list(a.sweep) if seed == a.seeds[0] else [])
+            windows = list(a.windows) + list(a.sweep)
             for w in sorted(set(windows)):
                 for fej in ([False, True] if a.fej else [False]):
                     tag = "smoother_%g%s" % (w, "_fej" if fej else "")
@@ -108,7 +109,7 @@ def main():
     print("| dataset | window [s] | seeds | EKF drift mean (sd) | causal mean (sd) | smoothed mean (sd) | causal / EKF |")
     print("|---|---|---|---|---|---|---|")
     for ds in a.datasets:
-        for w in sorted(set(a.windows)):
+        for w in sorted(set(a.windows) | set(a.sweep)):
             sel = [r for r in rows if r[0] == ds and r[2] == w and not r[3]]
             sel = [r for r in sel if r[5][0] == r[5][0]]  # runs that finished
             if len(sel) < 2:

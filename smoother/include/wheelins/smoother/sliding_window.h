@@ -27,8 +27,9 @@
 //             mechanization from that node (with its IMU errors) for the
 //             samples until the next node. Comparable with the EKF (same
 //             information). std: the newest node's marginal std (the
-//             window's marginal covariance, WindowOptions::covariance),
-//             held until the next node.
+//             window's marginal covariance, WindowOptions::covariance: a
+//             sparse Cholesky factor of the window's Gauss-Newton
+//             information, the newest node last), held until the next node.
 //   smoothed: each node's state as it left the window (its last estimate,
 //             with all the data of the window after it), and the
 //             mechanization from it until the next node; std as its causal
