@@ -38,8 +38,9 @@ DEFINITION = os.path.join(ROOT, "data", "car-track3", "simulation.yaml")
 OTHER_ELEMENTS_DEG = 0.05  # |N| of the four elements off the spin column in a --strong case
 
 
-def definition(out, tag, spin_column):
-    """A copy of the car definition with absolute paths and, if given, the gyro N."""
+def definition(out, tag, spin_column, terms=None):
+    """A copy of the car definition with absolute paths and, if given, the gyro N
+    and the error terms ({"gyro_error_terms": ..., "accel_error_terms": ...})."""
     with open(DEFINITION) as f:
         d = yaml.safe_load(f)
     base = os.path.dirname(DEFINITION)
@@ -48,6 +49,7 @@ def definition(out, tag, spin_column):
     if spin_column is not None:
         a, b, o = spin_column[0], spin_column[1], OTHER_ELEMENTS_DEG
         d["wheel_imu"]["gyro_nonorthogonality"] = [[0, o, -o], [a, 0, o], [b, -o, 0]]
+    d["wheel_imu"].update(terms or {})
     path = os.path.join(out, "sim", tag + ".yaml")
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, "w") as f:
@@ -101,6 +103,54 @@ def case(app, sim, out, tag, seed, spin_column):
     return tag, seed, true_spin_column(data), estimated(summary), on, off
 
 
+# One MEMS error type at a time (--isolate): (tag, gyro terms, accel terms).
+ISOLATED = [("none", "none", "none"), ("all", "all", "all")] + [
+    ("gyro_" + t, t, "none") for t in ("bias_turn_on", "bias_drift", "scale_turn_on", "scale_drift",
+                                       "nonorthogonality", "white_noise")] + [
+    ("accel_" + t, "none", t) for t in ("bias_turn_on", "bias_drift", "scale_turn_on", "scale_drift",
+                                        "nonorthogonality", "white_noise")]
+
+
+def in_plane_scale(data, run_dir):
+    """(estimated, true) mean of the two in-plane gyro scale factors at the end [ppm]:
+    the heading error they cause is this mean times the net turn (docs/ekf.md)."""
+    with open(os.path.join(data, "sensor_truth.yaml")) as f:
+        truth = yaml.safe_load(f)["wheel_imu"]
+    with open(os.path.join(data, "wheel_imu.yaml")) as f:
+        axle = yaml.safe_load(f)["installation"]["C_w0_b"][0]  # x_w (the axle) in b
+    across = [i for i in range(3) if abs(axle[i]) < 0.5]
+    with open(os.path.join(run_dir, "imuerror.txt")) as f:
+        last = [line for line in f if not line.startswith("#")][-1].split()
+    sg = [float(x) for x in last[7:10]]  # t, bg x3, ba x3, sg x3 [ppm]
+    return (sum(sg[i] for i in across) / 2, sum(truth["gyro"]["scale"][i] for i in across) / 2)
+
+
+def isolate(app, sim, out, seeds, jobs):
+    """Heading RMS and the in-plane gyro scale estimate with one error type at a time
+    (the states off; the filter's tuning is the MEMS class's in every case)."""
+    def one(c):
+        (tag, gyro, accel), seed = c
+        data = os.path.join(out, "isolate", "%s_seed%d" % (tag, seed))
+        simulate(sim, definition(out, "%s_seed%d" % (tag, seed), None,
+                                 {"gyro_error_terms": gyro, "accel_error_terms": accel}), data, seed=seed)
+        off, _ = ekf(app, data, False)
+        return tag, seed, off, in_plane_scale(data, os.path.join(data, "ekf_off"))
+    cases = [(c, s) for s in seeds for c in ISOLATED]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        results = list(pool.map(one, cases))
+    lines = ["# Car route, one MEMS error type at a time (scripts/coupling_experiments.py --isolate), "
+             "axle-coupling states off\n",
+             "| errors | seed | heading RMS deg | drift MEAN % | in-plane gyro scale mean, estimated / true ppm |",
+             "|---|---|---|---|---|"]
+    for tag, seed, off, (est, true) in results:
+        lines.append("| %s | %d | %.3f | %.3f | %.0f / %.0f |" % (
+            tag, seed, off["heading_rms_deg"], off["drift_mean_pct"], est, true))
+    path = os.path.join(out, "isolate.md")
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines + ["", "(written to %s)" % path]))
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
@@ -109,6 +159,8 @@ def main():
     p.add_argument("--strong", nargs="*", default=["6:-0.15,0.10", "7:0.20,-0.10", "8:0.10,0.20"],
                    help="SEED:A,B  a run with N(y,x) = A, N(z,x) = B deg")
     p.add_argument("--jobs", type=int, default=2, help="runs at a time (nice)")
+    p.add_argument("--isolate", action="store_true",
+                   help="instead: one MEMS error type at a time for --seeds (OUT/isolate.md)")
     args = p.parse_args()
     app = os.path.join(args.build, "apps", "wheelins_run")
     sim = os.path.join(args.build, "apps", "wheelins_simulate")
@@ -116,6 +168,9 @@ def main():
         if not os.path.exists(exe):
             raise SystemExit("missing %s: build it (cmake --build %s --target %s)" % (exe, args.build, os.path.basename(exe)))
     os.makedirs(args.out, exist_ok=True)
+    if args.isolate:
+        isolate(app, sim, args.out, args.seeds, args.jobs)
+        return
 
     nf = os.path.join(args.out, "noise_free")
     simulate(sim, definition(args.out, "noise_free", None), nf, no_errors=True)

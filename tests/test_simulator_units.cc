@@ -355,6 +355,62 @@ TEST(SimulationConfig, ExplicitTurnOnBiasesReplaceTheDraw) {
   }
 }
 
+// wheel_imu.gyro_error_terms / accel_error_terms keep only the listed
+// error terms: here the gyro's turn-on scale and the accelerometer's white
+// noise. The kept terms are the all-terms draws of the seed (the streams
+// are consumed either way); the left-out terms are zero in the samples and
+// in the realised errors; the class std (the filter's tuning) is unchanged.
+TEST(SimulationConfig, ErrorTermsKeepOnlyTheListedErrors) {
+  std::string text(kMinimal);
+  text.replace(text.find("sensor: mems}"), std::string("sensor: mems}").size(),
+               "sensor: mems, gyro_error_terms: scale_turn_on, accel_error_terms: 'white_noise'}");
+  const SimulationConfig all = LoadSimulationConfig(WriteTemp("terms_all.yaml", kMinimal));
+  const SimulationConfig some = LoadSimulationConfig(WriteTemp("terms_some.yaml", text));
+  EXPECT_DOUBLE_EQ(some.wheel_errors.gyro.scale_turn_on, all.wheel_errors.gyro.scale_turn_on);
+  EXPECT_DOUBLE_EQ(some.wheel_errors.accel.white_noise, all.wheel_errors.accel.white_noise);
+  EXPECT_DOUBLE_EQ(some.wheel_errors.gyro.bias_turn_on, all.wheel_errors.gyro.bias_turn_on);
+  // The kept gyro scale is the all-terms draw without its drift.
+  ImuErrorSpec no_drift = all.wheel_errors;
+  no_drift.gyro.scale_gm_std = 0.0;
+  ImuErrorModel m_all(no_drift, 3, 0), m_some(some.wheel_errors, 3, 0);
+  const TriadErrors g = m_some.gyro().current();
+  EXPECT_EQ(g.scale, m_all.gyro().current().scale);
+  EXPECT_GT(g.scale.norm(), 0.0);
+  EXPECT_EQ(g.bias.norm(), 0.0);
+  EXPECT_EQ(g.nonorthogonality.norm(), 0.0);
+  EXPECT_EQ(m_some.accel().current().bias.norm(), 0.0);
+  EXPECT_EQ(m_some.accel().current().scale.norm(), 0.0);
+  ImuSample truth;
+  truth.dt = 0.005;
+  truth.gyro = Vec3(0.3, -15.0, 0.2);
+  truth.accel = Vec3(1.0, 2.0, -9.8);
+  double accel_noise2 = 0.0;
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) {
+    const ImuSample out = m_some.Apply(truth);
+    // Only (I + diag(s0)) on the gyro: no drift, bias, N or white noise.
+    EXPECT_LT((out.gyro - (truth.gyro + g.scale.cwiseProduct(truth.gyro))).norm(), 1e-12);
+    accel_noise2 += (out.accel - truth.accel).squaredNorm() / 3.0;
+  }
+  const double vrw_sample = some.wheel_errors.accel.white_noise / std::sqrt(truth.dt);
+  EXPECT_NEAR(std::sqrt(accel_noise2 / n), vrw_sample, 0.05 * vrw_sample);
+  std::string none(kMinimal);
+  none.replace(none.find("sensor: mems}"), std::string("sensor: mems}").size(),
+               "sensor: mems, gyro_error_terms: none}");
+  ImuErrorModel m_none(LoadSimulationConfig(WriteTemp("terms_none.yaml", none)).wheel_errors, 3, 0);
+  EXPECT_LT((m_none.Apply(truth).gyro - truth.gyro).norm(), 1e-15);
+  std::string bad(kMinimal);
+  bad.replace(bad.find("sensor: mems}"), std::string("sensor: mems}").size(),
+              "sensor: mems, accel_error_terms: 'white_noise, scale'}");
+  try {
+    LoadSimulationConfig(WriteTemp("terms_bad.yaml", bad));
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("accel_error_terms"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'scale'"), std::string::npos) << e.what();
+  }
+}
+
 // A hill starting at -L/3 puts the start (s = 0) on its extremum: the
 // vehicle stands on that grade for its static start (docs/datasets.md).
 TEST(SimulationConfig, AHillBeforeTheStartPutsTheStartOnAGrade) {

@@ -98,10 +98,17 @@ TriadErrorModel::TriadErrorModel(const TriadErrorSpec& spec, std::uint64_t seed,
     }
   }
   if (spec_.nonorthogonality_value) current_.nonorthogonality = *spec_.nonorthogonality_value;
+  if (!spec_.terms.nonorthogonality) current_.nonorthogonality.setZero();
+  if (!spec_.terms.bias_turn_on) bias0_.setZero();
+  if (!spec_.terms.scale_turn_on) scale0_.setZero();
   bias_gm_ = GaussianVec(&rng_bias_gm_, spec_.bias_gm_std);
   scale_gm_ = GaussianVec(&rng_scale_gm_, spec_.scale_gm_std);
-  current_.bias = bias0_ + bias_gm_;
-  current_.scale = scale0_ + scale_gm_;
+  UpdateCurrent();
+}
+
+void TriadErrorModel::UpdateCurrent() {
+  current_.bias = bias0_ + (spec_.terms.bias_drift ? bias_gm_ : Vec3::Zero());
+  current_.scale = scale0_ + (spec_.terms.scale_drift ? scale_gm_ : Vec3::Zero());
 }
 
 void TriadErrorModel::AdvanceGm(Vec3* x, double std, double tau, double dt, Rng* rng) {
@@ -115,13 +122,13 @@ Vec3 TriadErrorModel::Apply(const Vec3& truth, double dt, bool first) {
   if (!first && dt > 0.0) {
     AdvanceGm(&bias_gm_, spec_.bias_gm_std, spec_.bias_corr_time, dt, &rng_bias_gm_);
     AdvanceGm(&scale_gm_, spec_.scale_gm_std, spec_.scale_corr_time, dt, &rng_scale_gm_);
-    current_.bias = bias0_ + bias_gm_;
-    current_.scale = scale0_ + scale_gm_;
+    UpdateCurrent();
   }
   Vec3 out = truth + current_.scale.cwiseProduct(truth) + current_.nonorthogonality * truth +
              current_.bias;
   if (spec_.white_noise > 0.0 && dt > 0.0) {
-    out += GaussianVec(&rng_white_, spec_.white_noise / std::sqrt(dt));
+    const Vec3 w = GaussianVec(&rng_white_, spec_.white_noise / std::sqrt(dt));
+    if (spec_.terms.white_noise) out += w;
   }
   return out;
 }

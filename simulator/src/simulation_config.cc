@@ -80,6 +80,44 @@ void ReadNonOrthogonality(const ConfigReader& r, const std::string& key, TriadEr
   triad->nonorthogonality_value = N * kDegToRad;
 }
 
+// `key`: the error terms that reach the samples, comma-separated names of
+// TriadErrorSpec::Terms ("all" default, "none"; docs/datasets.md).
+void ReadErrorTerms(const ConfigReader& r, const std::string& key, TriadErrorSpec::Terms* terms) {
+  if (!r.Has(key)) return;
+  const std::string list = r.String(key);
+  TriadErrorSpec::Terms t;
+  const std::pair<const char*, bool*> names[] = {
+      {"bias_turn_on", &t.bias_turn_on}, {"bias_drift", &t.bias_drift},
+      {"scale_turn_on", &t.scale_turn_on}, {"scale_drift", &t.scale_drift},
+      {"nonorthogonality", &t.nonorthogonality}, {"white_noise", &t.white_noise}};
+  if (list == "all") return;
+  for (const auto& n : names) *n.second = false;
+  if (list == "none") {
+    *terms = t;
+    return;
+  }
+  std::size_t begin = 0;
+  while (begin <= list.size()) {
+    std::size_t end = list.find(',', begin);
+    if (end == std::string::npos) end = list.size();
+    std::string name = list.substr(begin, end - begin);
+    name.erase(0, name.find_first_not_of(' '));
+    name.erase(name.find_last_not_of(' ') + 1);
+    bool found = false;
+    for (const auto& n : names) {
+      if (name == n.first) *n.second = found = true;
+    }
+    if (!found) {
+      throw r.Error(key, "unknown error term '" + name +
+                             "' (all, none, or a comma-separated list of bias_turn_on, "
+                             "bias_drift, scale_turn_on, scale_drift, nonorthogonality, "
+                             "white_noise)");
+    }
+    begin = end + 1;
+  }
+  *terms = t;
+}
+
 // The sensor class, and optionally the realised turn-on biases
 // (`gyro_bias` [deg/h], `accel_bias` [mGal]), scale factors
 // (`gyro_scale`, `accel_scale` [ppm]) and non-orthogonality matrices
@@ -103,6 +141,8 @@ ImuErrorSpec ReadSensor(const ConfigReader& r, std::string* name) {
   }
   ReadNonOrthogonality(r, "gyro_nonorthogonality", &spec.gyro);
   ReadNonOrthogonality(r, "accel_nonorthogonality", &spec.accel);
+  ReadErrorTerms(r, "gyro_error_terms", &spec.gyro.terms);
+  ReadErrorTerms(r, "accel_error_terms", &spec.accel.terms);
   return spec;
 }
 }  // namespace

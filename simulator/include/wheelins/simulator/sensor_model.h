@@ -50,6 +50,21 @@ struct TriadErrorSpec {
   // `nonorthogonality` (as bias_turn_on_value: the other errors unchanged).
   std::optional<Mat3> nonorthogonality_value;
   double white_noise = 0.0;    // ARW [rad/sqrt(s)] or VRW [m/s/sqrt(s)]
+  // Which error terms reach the samples (definition keys
+  // `gyro_error_terms`, `accel_error_terms`, docs/datasets.md): to study one
+  // error type at a time. A term left out is zero in the samples and in the
+  // realised errors (sensor_truth.yaml); its random stream is still consumed
+  // (the other terms of the seed are unchanged), and the class std above,
+  // from which the filter's tuning is written, is unchanged.
+  struct Terms {
+    bool bias_turn_on = true;
+    bool bias_drift = true;
+    bool scale_turn_on = true;
+    bool scale_drift = true;
+    bool nonorthogonality = true;
+    bool white_noise = true;
+  };
+  Terms terms;
 };
 
 struct ImuErrorSpec {
@@ -77,6 +92,7 @@ class TriadErrorModel {
 
  private:
   static void AdvanceGm(Vec3* x, double std, double tau, double dt, Rng* rng);
+  void UpdateCurrent();  // current_ from the turn-on values and drifts (spec_.terms)
   TriadErrorSpec spec_;
   Rng rng_bias_gm_, rng_scale_gm_, rng_white_;
   Vec3 bias0_ = Vec3::Zero(), scale0_ = Vec3::Zero();
