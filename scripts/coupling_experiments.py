@@ -134,7 +134,13 @@ def isolate(app, sim, out, seeds, jobs):
         simulate(sim, definition(out, "%s_seed%d" % (tag, seed), None,
                                  {"gyro_error_terms": gyro, "accel_error_terms": accel}), data, seed=seed)
         off, _ = ekf(app, data, False)
-        return tag, seed, off, in_plane_scale(data, os.path.join(data, "ekf_off"))
+        scale = in_plane_scale(data, os.path.join(data, "ekf_off"))
+        # About 1 GB a case: keep only the figures (summary, scores, IMU errors).
+        for folder in (data, os.path.join(data, "ekf_off")):
+            for name in os.listdir(folder):
+                if name.endswith(".bin") or name.startswith(("traj", "vehicle", "std", "truth", "body_truth")):
+                    os.remove(os.path.join(folder, name))
+        return tag, seed, off, scale
     cases = [(c, s) for s in seeds for c in ISOLATED]
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
         results = list(pool.map(one, cases))
