@@ -38,6 +38,28 @@ std::string WriteTemp(const std::string& name, const std::string& text) {
   return path;
 }
 
+// Impossible fixes are dropped as out_of_range, never passed on: a height
+// of -1e300 m (found by scripts/fuzz_apps.py) gave non-finite positions in
+// truth.txt and config.yaml with exit 0.
+TEST(WidGnss, ImpossibleHeightOrLatitudeIsDroppedAsOutOfRange) {
+  std::string text = "Timestamp,Lat_GNSS,Long_GNSS,Height_GNSS\n";
+  for (int i = 0; i < 40; ++i) {
+    const double lat = 32.7655346 + 1e-5 * (i / 5);
+    std::string h = "457.79";
+    if (i == 12) h = "-1e300";
+    if (i == 13) h = "2e4";
+    text += std::to_string(0.1 * i) + "," + (i == 20 ? std::string("91.0") : std::to_string(lat)) +
+            ",35.0136362," + h + "\n";
+  }
+  const WidGnss g = ReadWidGnssCsv(WriteTemp("gnss_impossible.csv", text));
+  EXPECT_EQ(g.out_of_range, 3);
+  EXPECT_EQ(g.rows_kept, 37);
+  for (const GnssEpoch& e : g.epochs) {
+    EXPECT_TRUE(std::isfinite(e.position.h));
+    EXPECT_LT(std::abs(e.position.h - 457.79), 1e-9);
+  }
+}
+
 TEST(XsensDot, BadRowsAreDroppedAndCountedPerReason) {
   const DotRecording rec = ReadXsensDotCsv(kSampleDir + "IMU_bad.csv");
   EXPECT_EQ(rec.rows_read, 13);

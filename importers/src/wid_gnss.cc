@@ -21,6 +21,10 @@ constexpr const char* kColHeight = "Height_GNSS";
 constexpr const char* kColGyro[3] = {"Gyro_X", "Gyro_Y", "Gyro_Z"};
 constexpr double kMaxLatDeg = 90.0;
 constexpr double kMaxLonDeg = 180.0;
+// Ellipsoidal heights beyond this are impossible for a ground vehicle (the
+// geoid is within about 110 m of the ellipsoid; the highest road is under
+// 6 km) [m]; such a row is dropped as out_of_range.
+constexpr double kMaxAbsHeight = 1.0e4;
 // A stretch without a change longer than this many update periods is a hold.
 constexpr double kHoldPeriods = 1.5;
 constexpr int kMaxLoggedDrops = 20;
@@ -96,7 +100,7 @@ WidGnss ReadWidGnssCsv(const std::string& path, const GnssReadOptions& options) 
       drop("non_finite", &out.non_finite);
       continue;
     }
-    if (std::abs(lat) > kMaxLatDeg || std::abs(lon) > kMaxLonDeg) {
+    if (std::abs(lat) > kMaxLatDeg || std::abs(lon) > kMaxLonDeg || std::abs(h) > kMaxAbsHeight) {
       drop("out_of_range", &out.out_of_range);
       continue;
     }

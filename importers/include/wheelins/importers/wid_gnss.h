@@ -32,7 +32,8 @@
 // not "every 20th row from row 0", decides.
 //
 // Bad rows (wrong field count, a field that is not a number, NaN/inf, a
-// latitude outside [-90, 90] or longitude outside [-180, 180] deg) are
+// latitude outside [-90, 90] or longitude outside [-180, 180] deg, an
+// ellipsoidal height beyond +-10 km) are
 // dropped, counted and logged with file and line. A missing file or a
 // missing required column throws InputError naming file, line and column.
 #pragma once
