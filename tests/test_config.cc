@@ -386,6 +386,19 @@ TEST(ConfigErrors, DuplicateKeyNamesFileLineAndKey) {
   EXPECT_TRUE(Contains(module, "key ekf.gating")) << module;
 }
 
+// A list, a mapping or YAML's explicit `? ` key used as a key: fuzz_config
+// found yaml-cpp's bad-conversion exception escaping the unknown-key check.
+TEST(ConfigErrors, ComplexKeyNamesFileAndLine) {
+  const std::string explicit_key = LoadError(Native("", "  ? [a, b]\n  : 1\n"));
+  EXPECT_TRUE(Contains(explicit_key, "a key must be a plain name")) << explicit_key;
+  EXPECT_TRUE(Contains(explicit_key, "in imu_noise")) << explicit_key;
+  const std::string nested = LoadError(Native("updates:\n  ? speed_window: 0.2\n"));
+  EXPECT_TRUE(Contains(nested, "a key must be a plain name")) << nested;
+  EXPECT_TRUE(Contains(nested, "line 13, key in updates")) << nested;
+  const std::string top = LoadError(Native("{x: 1}: 2\n"));
+  EXPECT_TRUE(Contains(top, "key at the top level")) << top;
+}
+
 // updates.speed_window: 0 silently disabled every wheel update.
 TEST(ConfigErrors, ZeroSpeedWindowIsAnError) {
   const std::string msg = LoadError(Native("updates:\n  speed_window: 0\n"));

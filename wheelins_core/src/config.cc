@@ -74,8 +74,11 @@ bool ParseDouble(const std::string& text, double* out) {
 }
 
 // Throws InputError on the first key that appears twice in one mapping
-// (anywhere in the document): yaml-cpp would keep one of them silently.
-void CheckNoDuplicateKeys(const std::string& file, const YAML::Node& root) {
+// (anywhere in the document): yaml-cpp would keep one of them silently; and
+// on a key that is not a plain scalar (a list or a mapping used as a key, or
+// YAML's explicit `? ` key), which no reader could name (found by
+// fuzz_config: yaml-cpp's bad-conversion exception escaped the key walk).
+void CheckKeys(const std::string& file, const YAML::Node& root) {
   std::vector<std::pair<YAML::Node, std::string>> pending{{root, ""}};  // (node, key path)
   while (!pending.empty()) {
     const YAML::Node node = pending.back().first;
@@ -90,9 +93,16 @@ void CheckNoDuplicateKeys(const std::string& file, const YAML::Node& root) {
     if (!node.IsMap()) continue;
     std::map<std::string, int> first_line;  // key -> line (1-based)
     for (const auto& kv : node) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "<complex key>";
-      const std::string full = prefix.empty() ? key : prefix + "." + key;
       const int line = kv.first.Mark().line + 1;
+      if (!kv.first.IsScalar()) {
+        throw InputError(file,
+                         "line " + std::to_string(line) + ", key " +
+                             (prefix.empty() ? "at the top level" : "in " + prefix),
+                         "a key must be a plain name (this one is a YAML list, mapping or "
+                         "`? ` complex key)");
+      }
+      const std::string key = kv.first.Scalar();
+      const std::string full = prefix.empty() ? key : prefix + "." + key;
       const auto [it, inserted] = first_line.emplace(key, line);
       if (!inserted) {
         throw InputError(file, "line " + std::to_string(line) + ", key " + full,
@@ -137,7 +147,7 @@ ConfigReader ConfigReader::Load(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(path, "", std::string("YAML error: ") + e.what());
   }
-  CheckNoDuplicateKeys(path, *node);
+  CheckKeys(path, *node);
   if (node->IsNull()) {
     *node = YAML::Node(YAML::NodeType::Map);  // an empty file is an empty mapping
   } else if (!node->IsMap()) {
