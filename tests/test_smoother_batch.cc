@@ -263,6 +263,65 @@ TEST(SmootherBatch, MemsSmokeBeatsOrMatchesTheEkf) {
   EXPECT_LE(sum_batch, sum_ekf);
 }
 
+// The evidence of docs/smoother.md ("Why 0.8 x is out of reach") rests on
+// this property of the shared measurement model: linearised at (almost)
+// the truth, the batch's marginal std (all data) is never clearly above the
+// EKF's filtered std at the same epoch (data up to it), and at the last node
+// (the same data for both) they are equal. Noise-free smoke data with the
+// MEMS noise model of the smoke definition, so that both estimators
+// linearise at the truth and the covariances are the model's information,
+// not an estimate's linearisation errors (with MEMS errors the EKF's heading
+// std ends 10-30 % below it, docs/smoother.md). Horizontal position (N, E)
+// and heading (phi_d) std at every node.
+constexpr double kStdAboveEkfMax = 0.02;  // batch / EKF - 1, any node
+constexpr double kStdLastNodeTolerance = 0.005;  // |batch / EKF - 1| at the last node
+
+TEST(SmootherBatch, MarginalStdNeverAboveTheEkfsAndEqualAtTheLastNode) {
+  const Written mems = Simulate("smoke", /*errors=*/true, 1, "smoke_std_mems");
+  const Written exact = Simulate("smoke", /*errors=*/false, 1, "smoke_std_exact");
+  RunConfig run = LoadRunConfig(exact.dir + "/wheel_imu.yaml");
+  run.imu_noise = LoadRunConfig(mems.dir + "/wheel_imu.yaml").imu_noise;
+  const ImuData imu = ReadImu(run.imu);
+  const ekf::EkfOptions eo;
+  struct EkfStd {
+    double t;
+    double std[3];  // N, E position [m], heading [rad]
+  };
+  constexpr int kRows[3] = {factors::kPos, factors::kPos + 1, factors::kAtt + 2};
+  std::vector<EkfStd> filtered;
+  ekf::WheelInsFilter filter(run, eo);
+  filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
+    EkfStd e{f.Vehicle().t, {}};
+    for (int k = 0; k < 3; ++k) e.std[k] = std::sqrt(f.ekf().P()(kRows[k], kRows[k]));
+    filtered.push_back(e);
+  });
+  for (std::size_t i = 0; i < imu.samples.size(); ++i) filter.AddImu(imu.samples[i], imu.AfterGap(i));
+  filter.Finish();
+  BatchSmoother s(run, eo, SmootherOptions());
+  s.Build(imu);
+  ASSERT_EQ(s.Solve().termination, "CONVERGENCE");
+  ASSERT_GT(s.nodes().size(), 50u);
+  const char* kNames[3] = {"north position", "east position", "heading"};
+  double worst[3] = {0, 0, 0}, last[3] = {0, 0, 0};
+  std::size_t e = 0;
+  for (const Node& n : s.nodes()) {
+    while (e < filtered.size() && filtered[e].t < n.t - 1e-9) ++e;
+    ASSERT_LT(e, filtered.size());
+    ASSERT_NEAR(filtered[e].t, n.t, 1e-9) << "an EKF epoch at every node";
+    for (int k = 0; k < 3; ++k) {
+      const double ratio = n.std[kRows[k]] / filtered[e].std[k];
+      worst[k] = std::max(worst[k], ratio);
+      last[k] = ratio;
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    std::printf("noise-free smoke, MEMS noise, %s: batch / EKF std at most %.4f, last node %.5f\n",
+                kNames[k], worst[k], last[k]);
+    EXPECT_LE(worst[k], 1.0 + kStdAboveEkfMax) << kNames[k];
+    EXPECT_NEAR(last[k], 1.0, kStdLastNodeTolerance) << kNames[k];
+  }
+}
+
 // wheelins_run --estimator batch writes the EKF's files, one row per IMU
 // sample from the initialisation on, from a native and an original-layout
 // config.
