@@ -5,10 +5,16 @@ next to what they measure (docs/smoother.md, "Full-batch smoother",
 over the outputs of scripts/smoother_experiments.py:
 
     /usr/bin/python3 scripts/smoother_bound.py [--out /tmp/wheelins_smoother_experiments]
-        [--seeds 5] [--draws 2000] [--step_s 0.1]
+        [--build build/release] [--exact OUT/exact] [--seeds 5] [--first_seed 1]
+        [--draws 2000] [--step_s 0.1] [--report OUT/bound.md]
 
 For each OUT/sim/<route>_seed<K> (truth.txt, sensor_truth.yaml, ekf/ and
-batch/ with vehicle.txt, std.txt, scores.json):
+batch/ with vehicle.txt, std.txt, scores.json; --prune of
+smoother_experiments.py keeps these) and for the noise-free runs EXACT/<route>/
+<variant>/{ekf,batch} (made with --build: each route simulated once with
+wheelins_simulate --no_errors, both estimators run with the MEMS noise keys
+of the first seed's paper.yaml, EXACT_VARIANTS; both then linearise at the
+truth, so their std's are the measurement model's information itself):
 
 predicted drift  the paper's drift rate (evaluation/metrics.h PaperDriftRate,
     l = 100 m) r_k = max{e_i : d_i <= k l} / (k l), MEAN = 1/K sum r_k, with the
@@ -69,6 +75,18 @@ def read_columns(path, step):
     return np.array(" ".join(rows).split(), dtype=float).reshape(len(rows), -1)
 
 
+def first_rows(path, n):
+    """The first n data rows."""
+    lines = []
+    with open(path) as f:
+        for line in f:
+            if line.strip() and not line.startswith("#"):
+                lines.append(line)
+                if len(lines) == n:
+                    break
+    return np.array(" ".join(lines).split(), dtype=float).reshape(len(lines), -1)
+
+
 def last_rows(path, n):
     """The last n data rows (with their full time resolution)."""
     with open(path, "rb") as f:
@@ -107,8 +125,8 @@ def load_curves(est_dir, truth, step_s, with_estimate=True):
     """The std (and error) curves of one estimator's outputs, thinned to step_s."""
     t_ref, d_ref = truth[:, TRU_T], truth[:, TRU_DIST]
     std_path = os.path.join(est_dir, "std.txt")
-    tail = last_rows(std_path, 3)
-    step = max(1, int(round(step_s / (tail[-1, STD_T] - tail[-2, STD_T]))))
+    head = first_rows(std_path, 3)
+    step = max(1, int(round(step_s / (head[-1, STD_T] - head[-2, STD_T]))))
     std = read_columns(std_path, step)
     t = std[:, STD_T]
     keep = (t >= t_ref[0]) & (t <= t_ref[-1])
@@ -250,12 +268,12 @@ def run_exact(args, name, apps):
         os.makedirs(data, exist_ok=True)
         run([os.path.join(apps, "wheelins_simulate"), "--config", os.path.join(ROOT, "data", name, "simulation.yaml"),
              "--no_errors", "--output", data, "--minloglevel=1"], os.path.join(data, "simulate.log"))
-    mems_cfg = open(os.path.join(args.out, "sim", "%s_seed1" % name, "paper.yaml")).read()
+    mems_cfg = open(os.path.join(args.out, "sim", "%s_seed%d" % (name, args.first_seed), "paper.yaml")).read()
     noise = {}
     for key in MEMS_NOISE_KEYS:
         m = re.search(r"^\s*%s:\s*([^#\s]+)" % key, mems_cfg, re.M)
         if not m:
-            sys.exit("%s_seed1/paper.yaml: no imu_noise key %s" % (name, key))
+            sys.exit("%s_seed%d/paper.yaml: no imu_noise key %s" % (name, args.first_seed, key))
         noise[key] = m.group(1)
     for vname, extra in EXACT_VARIANTS:
         vdir = os.path.join(data, vname)
@@ -306,7 +324,8 @@ def main():
                    help="noise-free runs (default OUT/exact): EXACT/<route>/<variant>/{ekf,batch}")
     p.add_argument("--build", default=None,
                    help="build folder: make the missing noise-free runs with its apps (else only read them)")
-    p.add_argument("--seeds", type=int, default=5)
+    p.add_argument("--seeds", type=int, default=5, help="number of seeds")
+    p.add_argument("--first_seed", type=int, default=1)
     p.add_argument("--draws", type=int, default=2000, help="Monte Carlo draws per run")
     p.add_argument("--step_s", type=float, default=0.1, help="thinning of the IMU-rate outputs [s]")
     p.add_argument("--mc_step_s", type=float, default=1.0, help="Monte Carlo grid [s]")
@@ -317,7 +336,7 @@ def main():
     datasets = args.datasets.split(",")
     results, exact = {}, {}
     for name in datasets:
-        for seed in range(1, args.seeds + 1):
+        for seed in range(args.first_seed, args.first_seed + args.seeds):
             run_dir = os.path.join(args.out, "sim", "%s_seed%d" % (name, seed))
             if not os.path.isdir(os.path.join(run_dir, "batch")):
                 print("skipped (no outputs): %s" % run_dir, file=sys.stderr)

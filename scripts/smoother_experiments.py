@@ -3,17 +3,22 @@
 "Full-batch smoother"), one command:
 
     /usr/bin/python3 scripts/smoother_experiments.py [--build build/release]
-        [--out /tmp/wheelins_smoother_experiments] [--seeds 5]
-        [--only sim,wid] [--wid ../shared/data/wid]
+        [--out /tmp/wheelins_smoother_experiments] [--seeds 5] [--first_seed 1]
+        [--prune] [--only sim,wid] [--wid ../shared/data/wid]
 
-sim  robot-track1 and car-track3 with MEMS errors, seeds 1..N: each seed is
+sim  robot-track1 and car-track3 with MEMS errors, seeds K0..K0+N-1
+     (--first_seed K0, --seeds N): each seed is
      simulated (wheelins_simulate --config data/<name>/simulation.yaml
      --seed K) into OUT/sim/<name>_seed<K>; the paper protocol as
      scripts/ekf_experiments.py (mechanization.earth_rotation: true, the
      Earth rotation the simulated gyros sense); both estimators run on the
      same config (wheelins_run --estimator ekf | batch); the figures are
      the paper's drift rate (l = 100 m, drift MEAN) and the vehicle heading
-     RMS from DIR/scores.json (evaluation/score.h).
+     RMS from DIR/scores.json (evaluation/score.h). --prune keeps of each
+     seed only what it scored and what scripts/smoother_bound.py reads
+     (truth.txt, sensor_truth.yaml, paper.yaml, per estimator scores.json,
+     summary.txt and std.txt, vehicle.txt thinned to one row per
+     PRUNE_STEP_S, the last row kept): a car seed is otherwise about 1 GB.
 wid  the WID rear hubs (IMU2, IMU4 of trials 02, 04, 08) imported with
      wheelins_import_wid, both estimators, scored with wheelins_score
      --align yaw (the yaw-only fit of scripts/wid_results.py, docs/wid.md;
@@ -35,6 +40,10 @@ DATASETS = ["robot-track1", "car-track3"]
 WID_TRIALS = ["trial02", "trial04", "trial08"]
 WID_REAR_HUBS = ["IMU2", "IMU4"]
 ESTIMATORS = ["ekf", "batch"]
+PRUNE_STEP_S = 0.1  # [s] rows kept by --prune (node epochs at updates.interval are on this grid)
+PRUNE_DELETE = ["wheel_imu.bin", "body_imu.bin", "odometer.bin", "body_truth.txt"]
+PRUNE_DELETE_OUT = ["traj.txt", "traj_tum.txt", "vehicle_tum.txt", "imuerror.txt"]
+PRUNE_THIN_OUT = ["std.txt", "vehicle.txt"]
 
 
 def run(cmd, log):
@@ -62,6 +71,38 @@ def variant(src_yaml, dst_yaml, replace):
     return dst_yaml
 
 
+def thin(path, step_s):
+    """Keeps the comment lines and one data row per step_s (and the last row)."""
+    out, last, t_keep = [], None, None
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                out.append(line)
+                continue
+            t = float(line.split(None, 1)[0])
+            last = line
+            if t_keep is None or t >= t_keep - 1e-6:
+                out.append(line)
+                t_keep = (t_keep if t_keep is not None else t) + step_s
+                last = None
+    if last is not None:
+        out.append(last)
+    with open(path, "w") as f:
+        f.writelines(out)
+
+
+def prune(data):
+    for name in PRUNE_DELETE:
+        if os.path.exists(os.path.join(data, name)):
+            os.remove(os.path.join(data, name))
+    for est in ESTIMATORS:
+        for name in PRUNE_DELETE_OUT:
+            if os.path.exists(os.path.join(data, est, name)):
+                os.remove(os.path.join(data, est, name))
+        for name in PRUNE_THIN_OUT:
+            thin(os.path.join(data, est, name), PRUNE_STEP_S)
+
+
 def solver_line(out_dir):
     """iterations / solver time from the batch summary."""
     text = open(os.path.join(out_dir, "summary.txt")).read()
@@ -78,8 +119,10 @@ def sim_experiment(args, apps, lines):
     summary = []
     for name in DATASETS:
         ekf, batch = [], []
-        for seed in range(1, args.seeds + 1):
+        for seed in range(args.first_seed, args.first_seed + args.seeds):
             data = os.path.join(args.out, "sim", "%s_seed%d" % (name, seed))
+            if os.path.exists(os.path.join(data, "pruned")):
+                sys.exit("%s was pruned (--prune): its data are gone; remove it to rerun" % data)
             if not os.path.exists(os.path.join(data, "wheel_imu.yaml")):
                 os.makedirs(data, exist_ok=True)
                 run([os.path.join(apps, "wheelins_simulate"), "--config",
@@ -94,6 +137,9 @@ def sim_experiment(args, apps, lines):
                      "--output", out, "--minloglevel=1"], os.path.join(data, est + ".log"))
                 s[est] = json.load(open(os.path.join(out, "scores.json")))
             it, tm = solver_line(os.path.join(data, "batch"))
+            if args.prune:
+                prune(data)
+                open(os.path.join(data, "pruned"), "w").close()
             e, b = s["ekf"]["drift_mean_pct"], s["batch"]["drift_mean_pct"]
             ekf.append(e)
             batch.append(b)
@@ -152,7 +198,10 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--build", default=os.path.join(ROOT, "build", "release"))
     p.add_argument("--out", default="/tmp/wheelins_smoother_experiments")
-    p.add_argument("--seeds", type=int, default=5)
+    p.add_argument("--seeds", type=int, default=5, help="number of seeds")
+    p.add_argument("--first_seed", type=int, default=1)
+    p.add_argument("--prune", action="store_true",
+                   help="keep only the scored and smoother_bound.py inputs of each seed, thinned")
     p.add_argument("--only", default="sim,wid")
     p.add_argument("--wid", default=os.path.join(ROOT, "..", "shared", "data", "wid"))
     p.add_argument("--wid_estimators", default="ekf,batch",

@@ -275,6 +275,7 @@ TEST(SmootherBatch, MemsSmokeBeatsOrMatchesTheEkf) {
 // and heading (phi_d) std at every node.
 constexpr double kStdAboveEkfMax = 0.02;  // batch / EKF - 1, any node
 constexpr double kStdLastNodeTolerance = 0.005;  // |batch / EKF - 1| at the last node
+constexpr double kSmoothedFirstVelocityMax = 0.9;  // batch / EKF velocity std at the first node
 
 TEST(SmootherBatch, MarginalStdNeverAboveTheEkfsAndEqualAtTheLastNode) {
   const Written mems = Simulate("smoke", /*errors=*/true, 1, "smoke_std_mems");
@@ -285,14 +286,15 @@ TEST(SmootherBatch, MarginalStdNeverAboveTheEkfsAndEqualAtTheLastNode) {
   const ekf::EkfOptions eo;
   struct EkfStd {
     double t;
-    double std[3];  // N, E position [m], heading [rad]
+    double std[4];  // N, E position [m], heading [rad], N velocity [m/s]
   };
-  constexpr int kRows[3] = {factors::kPos, factors::kPos + 1, factors::kAtt + 2};
+  constexpr int kCompared = 3;  // the first three rows are compared at every node
+  constexpr int kRows[4] = {factors::kPos, factors::kPos + 1, factors::kAtt + 2, factors::kVel};
   std::vector<EkfStd> filtered;
   ekf::WheelInsFilter filter(run, eo);
   filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
     EkfStd e{f.Vehicle().t, {}};
-    for (int k = 0; k < 3; ++k) e.std[k] = std::sqrt(f.ekf().P()(kRows[k], kRows[k]));
+    for (int k = 0; k < 4; ++k) e.std[k] = std::sqrt(f.ekf().P()(kRows[k], kRows[k]));
     filtered.push_back(e);
   });
   for (std::size_t i = 0; i < imu.samples.size(); ++i) filter.AddImu(imu.samples[i], imu.AfterGap(i));
@@ -301,25 +303,32 @@ TEST(SmootherBatch, MarginalStdNeverAboveTheEkfsAndEqualAtTheLastNode) {
   s.Build(imu);
   ASSERT_EQ(s.Solve().termination, "CONVERGENCE");
   ASSERT_GT(s.nodes().size(), 50u);
-  const char* kNames[3] = {"north position", "east position", "heading"};
-  double worst[3] = {0, 0, 0}, last[3] = {0, 0, 0};
+  const char* kNames[kCompared] = {"north position", "east position", "heading"};
+  double worst[kCompared] = {0, 0, 0}, last[kCompared] = {0, 0, 0};
+  double v0_ratio = 0.0;
   std::size_t e = 0;
   for (const Node& n : s.nodes()) {
     while (e < filtered.size() && filtered[e].t < n.t - 1e-9) ++e;
     ASSERT_LT(e, filtered.size());
     ASSERT_NEAR(filtered[e].t, n.t, 1e-9) << "an EKF epoch at every node";
-    for (int k = 0; k < 3; ++k) {
+    if (&n == &s.nodes().front()) v0_ratio = n.std[kRows[3]] / filtered[e].std[3];
+    for (int k = 0; k < kCompared; ++k) {
       const double ratio = n.std[kRows[k]] / filtered[e].std[k];
       worst[k] = std::max(worst[k], ratio);
       last[k] = ratio;
     }
   }
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < kCompared; ++k) {
     std::printf("noise-free smoke, MEMS noise, %s: batch / EKF std at most %.4f, last node %.5f\n",
                 kNames[k], worst[k], last[k]);
     EXPECT_LE(worst[k], 1.0 + kStdAboveEkfMax) << kNames[k];
     EXPECT_NEAR(last[k], 1.0, kStdLastNodeTolerance) << kNames[k];
   }
+  // The batch's std are its own marginals, not the EKF's: the first node's
+  // velocity (observable, and seen by the later data) is smoothed below the
+  // EKF's filtered std there.
+  std::printf("first node: batch / EKF north velocity std %.3f\n", v0_ratio);
+  EXPECT_LT(v0_ratio, kSmoothedFirstVelocityMax);
 }
 
 // wheelins_run --estimator batch writes the EKF's files, one row per IMU
