@@ -310,6 +310,14 @@ def pct(x):
     return "%.3f" % (100.0 * x)
 
 
+def bootstrap_ratio(num, den, resamples=10000, seed=1):
+    """95 % percentile interval of mean(num) / mean(den) over seeds drawn with replacement."""
+    num, den = np.asarray(num), np.asarray(den)
+    idx = np.random.default_rng(seed).integers(0, len(num), (resamples, len(num)))
+    ratios = num[idx].mean(axis=1) / den[idx].mean(axis=1)
+    return float(np.percentile(ratios, 2.5)), float(np.percentile(ratios, 97.5))
+
+
 def labelled(results, exact, key):
     """(label, value of key) of every seed run and every noise-free variant."""
     rows = [("%s seed %d" % k, r[key]) for k, r in results.items()]
@@ -365,10 +373,11 @@ def main():
                 name, vname, pct(r["ekf_rigid"]), pct(r["ekf_mc"]), pct(r["batch_rigid"]), pct(r["batch_mc"]),
                 r["batch_rigid"] / r["ekf_rigid"], r["batch_mc"] / r["ekf_mc"], r["above"]["pos"], r["above"]["psi"]))
     L.append("")
-    L.append("| dataset | measured ratio of means | predicted ratio of means (own std's) rigid / MC | "
+    L.append("| dataset | seeds | measured ratio of means (95 % bootstrap over seeds) | "
+             "predicted ratio of means (own std's) rigid / MC | "
              "predicted ratio, truth-linearised (noise-free data, MEMS noise) rigid / MC | "
              "measured / predicted EKF (rigid, MC) | measured / predicted batch (rigid, MC) |")
-    L.append("|---|---|---|---|---|---|")
+    L.append("|---|---|---|---|---|---|---|")
     for name in datasets:
         rs = [r for (n, _), r in results.items() if n == name]
         if not rs:
@@ -376,11 +385,33 @@ def main():
         m = lambda k: float(np.mean([r[k] for r in rs]))
         ex = exact.get(name, {}).get("mems")
         exs = "%.3f / %.3f" % (ex["batch_rigid"] / ex["ekf_rigid"], ex["batch_mc"] / ex["ekf_mc"]) if ex else "n/a"
-        L.append("| %s | %.2f | %.3f / %.3f | %s | %.2f, %.2f | %.2f, %.2f |" % (
-            name, m("batch_measured") / m("ekf_measured"), m("batch_rigid") / m("ekf_rigid"),
+        lo, hi = bootstrap_ratio([r["batch_measured"] for r in rs], [r["ekf_measured"] for r in rs])
+        L.append("| %s | %d | %.2f (%.2f-%.2f) | %.3f / %.3f | %s | %.2f, %.2f | %.2f, %.2f |" % (
+            name, len(rs), m("batch_measured") / m("ekf_measured"), lo, hi, m("batch_rigid") / m("ekf_rigid"),
             m("batch_mc") / m("ekf_mc"), exs,
             m("ekf_measured") / m("ekf_rigid"), m("ekf_measured") / m("ekf_mc"),
             m("batch_measured") / m("batch_rigid"), m("batch_measured") / m("batch_mc")))
+    L.append("")
+    L.append("Heading consistency at the end over the seeds: RMS of the final heading error, the RMS of each "
+             "estimator's own final heading std, and the mean normalised squared error (dpsi / std)^2 against "
+             "its own std and against the truth-linearised std (1 when consistent).\n")
+    L.append("| dataset | seeds | EKF RMS dpsi deg | EKF own std deg | EKF (dpsi/std)^2 own, truth-linearised | "
+             "batch RMS dpsi deg | batch own std deg | batch (dpsi/std)^2 own, truth-linearised | "
+             "truth-linearised std deg |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
+    for name in datasets:
+        rs = [r for (n, _), r in results.items() if n == name]
+        ex = exact.get(name, {}).get("mems")
+        if not rs or not ex:
+            continue
+        cells = []
+        for est in ("ekf", "batch"):
+            d = np.array([r[est + "_dpsi_end_deg"] for r in rs])
+            own = np.array([r["last_node"]["psi_" + est] for r in rs])
+            ref = ex["last_node"]["psi_" + est]
+            cells.append("%.3f | %.3f | %.2f, %.2f" % (np.sqrt(np.mean(d ** 2)), np.sqrt(np.mean(own ** 2)),
+                                                       np.mean((d / own) ** 2), np.mean((d / ref) ** 2)))
+        L.append("| %s | %d | %s | %s | %.3f |" % (name, len(rs), cells[0], cells[1], ex["last_node"]["psi_ekf"]))
     L.append("")
     L.append("At the batch's last node (same data for both): horizontal std sqrt(sN^2+sE^2) m, heading std deg, "
              "in-plane gyro scale std (y, z) ppm.\n")
