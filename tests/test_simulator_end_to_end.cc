@@ -312,6 +312,17 @@ TEST(Writer, ConfigsAndDataReadBackWithTheTrueValues) {
   EXPECT_NEAR(native.imu_noise.arw, c.wheel_errors.gyro.white_noise, 1e-12);
   ASSERT_TRUE(native.initial.attitude_rpy.has_value());
   EXPECT_LT((*native.initial.attitude_rpy - d.wheel.truth.front().rpy_imu).norm(), 1e-9);
+  // The static period ends at the last truth record at which the wheel
+  // centre has not moved at all: a 0.1 mm threshold put 95 ms of the ramp
+  // (and -18 deg/h of axle rate) into the alignment's gyro bias.
+  const double t_static_end = d.wheel.truth.front().t + native.initial.static_duration;
+  ASSERT_GT(native.initial.static_duration, 0.0);
+  std::size_t moved = 0;
+  while (moved < d.wheel.truth.size() && d.wheel.truth[moved].distance == 0.0) ++moved;
+  ASSERT_LT(moved, d.wheel.truth.size());
+  ASSERT_GT(moved, 0u);
+  EXPECT_NEAR(t_static_end, d.wheel.truth[moved - 1].t, 1e-6);
+  EXPECT_LT(t_static_end, d.wheel.truth[moved].t);
 
   const RunConfig original = LoadRunConfig((dir / "wheelins_original.yaml").string());
   EXPECT_TRUE(original.original_layout);

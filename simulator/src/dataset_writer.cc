@@ -69,14 +69,15 @@ std::string Header(const SimulationConfig& c, const char* what) {
          c.name + "' (seed " + std::to_string(c.seed) + "); see docs/datasets.md\n";
 }
 
-// Length of the static period at the start: until the wheel centre has
-// moved kStaticMotionDistance (the speed profile ramps up before the first
-// odometer record, so the definition's static_start overstates it).
-constexpr double kStaticMotionDistance = 1e-4;  // [m]
+// Length of the static period at the start: up to the last record at which
+// the wheel centre has not moved at all (the speed profile ramps up before
+// the first odometer record, so the definition's static_start overstates
+// it). Any threshold lets the alignment average the first turn of the wheel
+// into its gyro bias: 0.1 mm (the former value) cut 95 ms into the ramp of
+// the smoke route and gave -18 deg/h on the axle gyro from error-free data.
 double StaticDuration(const TruthSeries& truth) {
   for (std::size_t i = 1; i < truth.size(); ++i) {
-    // The motion starts after the last record that has not moved.
-    if (truth[i].distance > kStaticMotionDistance) return truth[i - 1].t - truth.front().t;
+    if (truth[i].distance > 0.0) return truth[i - 1].t - truth.front().t;
   }
   return truth.empty() ? 0.0 : truth.back().t - truth.front().t;
 }
