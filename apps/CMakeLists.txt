@@ -7,9 +7,10 @@ if(TARGET gflags::gflags)
 else()
   set(WHEELINS_GFLAGS_TARGET gflags)
 endif()
-# app_flags: the shared --help handling (app_flags.h), linked into every app.
+# app_flags: the shared main() (flags, --help, glog, errors; app_flags.h),
+# linked into every app.
 add_library(wheelins_app_flags STATIC app_flags.cc)
-target_link_libraries(wheelins_app_flags PRIVATE ${WHEELINS_GFLAGS_TARGET})
+target_link_libraries(wheelins_app_flags PRIVATE ${WHEELINS_GFLAGS_TARGET} glog::glog wheelins_core)
 target_compile_options(wheelins_app_flags PRIVATE ${WHEELINS_WARNINGS})
 function(wheelins_app name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})

@@ -2,8 +2,13 @@
 #include "app_flags.h"
 
 #include <gflags/gflags.h>
+#include <glog/logging.h>
 
 #include <cstring>
+#include <exception>
+#include <iostream>
+
+#include "wheelins/core/error.h"
 
 namespace wheelins {
 namespace apps {
@@ -22,6 +27,23 @@ void ParseAppFlags(int* argc, char*** argv, const std::string& usage) {
     if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-help") == 0) (*argv)[i] = kHelpShort;
   }
   gflags::ParseCommandLineFlags(argc, argv, true);
+}
+
+int RunMain(const char* name, const std::string& usage, int argc, char** argv,
+            const std::function<int()>& run) {
+  ParseAppFlags(&argc, &argv, usage);
+  FLAGS_logtostderr = true;
+  google::InitGoogleLogging(argv[0]);
+  try {
+    return run();
+  } catch (const InputError& e) {
+    std::cerr << name << ": " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << name << ": error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << name << ": unknown error\n";
+  }
+  return kExitError;
 }
 
 }  // namespace apps

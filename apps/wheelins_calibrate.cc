@@ -69,17 +69,7 @@ int Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  wheelins::apps::ParseAppFlags(&argc, &argv,
-                                "wheelins_calibrate --config FILE [--reference FILE] --output DIR");
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_logtostderr = true;
-  try {
-    return Run();
-  } catch (const wheelins::InputError& e) {
-    std::cerr << "wheelins_calibrate: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "wheelins_calibrate: error: " << e.what() << "\n";
-    return 1;
-  }
+  return wheelins::apps::RunMain(
+      "wheelins_calibrate", "wheelins_calibrate --config FILE [--reference FILE] --output DIR", argc,
+      argv, Run);
 }

@@ -70,49 +70,42 @@ Vec3 ParseVec3(const std::string& s) {
   return v;
 }
 
+// The program (after flag parsing); its exit status.
+int Run() {
+  if (FLAGS_trial.empty() || FLAGS_imu.empty())
+    throw std::invalid_argument("--trial and --imu are required");
+  if (!FLAGS_align_only && FLAGS_output.empty())
+    throw std::invalid_argument("--output is required (or --align_only)");
+  const imp::WidImportOptions options = OptionsFromFlags();
+  const imp::WidImuImport data = imp::ImportWidImu(FLAGS_trial, FLAGS_imu, options);
+  std::cout << imp::Summary(data);
+  if (FLAGS_align_only) return 0;
+
+  imp::WidDatasetOptions out;
+  out.radius = FLAGS_radius;
+  out.trial_label = FLAGS_trial + " " + FLAGS_imu;
+  if (!FLAGS_lever_arm.empty()) out.lever_arm_b = ParseVec3(FLAGS_lever_arm);
+  imp::WidImuImport wheel;
+  if (data.kind == imp::ImuKind::kBody) {
+    imp::WidImportOptions wheel_options = options;
+    wheel_options.kind = imp::ImuKind::kWheel;
+    wheel_options.axle_axis.reset();
+    wheel_options.axle_direction.reset();
+    wheel = imp::ImportWidImu(FLAGS_trial, FLAGS_odometer_imu, wheel_options);
+    std::cout << "odometer from " << FLAGS_odometer_imu << ":\n" << imp::Summary(wheel);
+    out.odometer = &wheel;
+  }
+  const imp::WidDatasetFiles files = imp::WriteWidDataset(data, out, FLAGS_output);
+  std::cout << "wrote " << files.imu << ", " << files.truth
+            << (files.odometer.empty() ? "" : ", " + files.odometer) << ", " << files.config
+            << ", " << files.summary << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  wheelins::apps::ParseAppFlags(&argc, &argv, "wheelins_import_wid --trial DIR --imu IMU2 --output DATASET");
-  FLAGS_logtostderr = true;
-  google::InitGoogleLogging(argv[0]);
-  try {
-    if (FLAGS_trial.empty() || FLAGS_imu.empty())
-      throw std::invalid_argument("--trial and --imu are required");
-    if (!FLAGS_align_only && FLAGS_output.empty())
-      throw std::invalid_argument("--output is required (or --align_only)");
-    const imp::WidImportOptions options = OptionsFromFlags();
-    const imp::WidImuImport data = imp::ImportWidImu(FLAGS_trial, FLAGS_imu, options);
-    std::cout << imp::Summary(data);
-    if (FLAGS_align_only) return 0;
-
-    imp::WidDatasetOptions out;
-    out.radius = FLAGS_radius;
-    out.trial_label = FLAGS_trial + " " + FLAGS_imu;
-    if (!FLAGS_lever_arm.empty()) out.lever_arm_b = ParseVec3(FLAGS_lever_arm);
-    imp::WidImuImport wheel;
-    if (data.kind == imp::ImuKind::kBody) {
-      imp::WidImportOptions wheel_options = options;
-      wheel_options.kind = imp::ImuKind::kWheel;
-      wheel_options.axle_axis.reset();
-      wheel_options.axle_direction.reset();
-      wheel = imp::ImportWidImu(FLAGS_trial, FLAGS_odometer_imu, wheel_options);
-      std::cout << "odometer from " << FLAGS_odometer_imu << ":\n" << imp::Summary(wheel);
-      out.odometer = &wheel;
-    }
-    const imp::WidDatasetFiles files = imp::WriteWidDataset(data, out, FLAGS_output);
-    std::cout << "wrote " << files.imu << ", " << files.truth
-              << (files.odometer.empty() ? "" : ", " + files.odometer) << ", " << files.config
-              << ", " << files.summary << "\n";
-  } catch (const wheelins::InputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  } catch (...) {
-    std::cerr << "error: unknown error\n";
-    return 1;
-  }
-  return 0;
+  return wheelins::apps::RunMain("wheelins_import_wid",
+                                 "wheelins_import_wid --trial DIR --imu IMU2 --output DATASET",
+                                 argc, argv, Run);
 }

@@ -313,20 +313,7 @@ int Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  wheelins::apps::ParseAppFlags(&argc, &argv,
-                                "wheelins_run --config FILE --estimator ekf|smoother|batch --output DIR");
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_logtostderr = true;
-  try {
-    return Run();
-  } catch (const wheelins::InputError& e) {
-    std::cerr << "wheelins_run: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "wheelins_run: error: " << e.what() << "\n";
-    return 1;
-  } catch (...) {
-    std::cerr << "wheelins_run: unknown error\n";
-    return 1;
-  }
+  return wheelins::apps::RunMain(
+      "wheelins_run", "wheelins_run --config FILE --estimator ekf|smoother|batch --output DIR", argc,
+      argv, Run);
 }

@@ -86,7 +86,6 @@ namespace {
 using namespace wheelins;
 using namespace wheelins::evaluation;
 
-constexpr int kExitBadInput = 1;
 constexpr int kExitBadFlags = 2;
 constexpr std::size_t kVectorFields = 3;
 
@@ -242,22 +241,9 @@ int Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  wheelins::apps::ParseAppFlags(
-      &argc, &argv,
+  return wheelins::apps::RunMain(
+      "wheelins_score",
       "wheelins_score --estimate traj.txt --truth truth.txt [flags]: the paper's drift rate, "
-      "RMS, heading and KITTI errors of a trajectory against truth");
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_logtostderr = true;
-  try {
-    return Run();
-  } catch (const wheelins::InputError& e) {
-    std::cerr << "wheelins_score: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "wheelins_score: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (...) {
-    std::cerr << "wheelins_score: unknown error\n";
-    return kExitBadInput;
-  }
+      "RMS, heading and KITTI errors of a trajectory against truth",
+      argc, argv, Run);
 }

@@ -23,38 +23,36 @@ DEFINE_int64(seed, -1, "override the definition's seed (>= 0)");
 DEFINE_bool(no_errors, false, "switch every sensor error off (exact data)");
 DEFINE_double(duration, -1.0, "override the run duration [s] (> 0)");
 
-int main(int argc, char** argv) {
-  wheelins::apps::ParseAppFlags(&argc, &argv,
-                                "Generates a simulated Wheel-INS dataset with exact truth.");
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_logtostderr = true;
+namespace {
+
+int Run() {
   if (FLAGS_config.empty() || FLAGS_output.empty()) {
-    std::fprintf(stderr, "usage: %s --config <simulation.yaml> --output <folder>\n", argv[0]);
+    std::fprintf(stderr, "usage: wheelins_simulate --config <simulation.yaml> --output <folder>\n");
     return 2;
   }
-  try {
-    const auto start = std::chrono::steady_clock::now();
-    wheelins::simulator::SimulationConfig config =
-        wheelins::simulator::LoadSimulationConfig(FLAGS_config);
-    if (FLAGS_seed >= 0) config.seed = static_cast<std::uint64_t>(FLAGS_seed);
-    if (FLAGS_no_errors) config.DisableErrors();
-    if (FLAGS_duration > 0.0) config.speed.duration = FLAGS_duration;
-    const wheelins::simulator::Dataset d = wheelins::simulator::Simulate(config);
-    const double t_sim = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const wheelins::simulator::WrittenFiles files =
-        wheelins::simulator::WriteDataset(config, d, FLAGS_output);
-    const double t_all = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("%s: %zu samples at %g Hz, %.1f s, %.1f m; simulated in %.2f s, written in %.2f s\n",
-                config.name.c_str(), d.wheel.samples.size(), config.imu_rate, d.duration,
-                d.distance, t_sim, t_all - t_sim);
-    std::printf("%zu files, %.1f MB in %s\n", files.paths.size(), files.bytes / 1e6,
-                FLAGS_output.c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "wheelins_simulate: %s\n", e.what());
-    return 1;
-  } catch (...) {
-    std::fprintf(stderr, "wheelins_simulate: unknown error\n");
-    return 1;
-  }
+  const auto start = std::chrono::steady_clock::now();
+  wheelins::simulator::SimulationConfig config =
+      wheelins::simulator::LoadSimulationConfig(FLAGS_config);
+  if (FLAGS_seed >= 0) config.seed = static_cast<std::uint64_t>(FLAGS_seed);
+  if (FLAGS_no_errors) config.DisableErrors();
+  if (FLAGS_duration > 0.0) config.speed.duration = FLAGS_duration;
+  const wheelins::simulator::Dataset d = wheelins::simulator::Simulate(config);
+  const double t_sim = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const wheelins::simulator::WrittenFiles files =
+      wheelins::simulator::WriteDataset(config, d, FLAGS_output);
+  const double t_all = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("%s: %zu samples at %g Hz, %.1f s, %.1f m; simulated in %.2f s, written in %.2f s\n",
+              config.name.c_str(), d.wheel.samples.size(), config.imu_rate, d.duration,
+              d.distance, t_sim, t_all - t_sim);
+  std::printf("%zu files, %.1f MB in %s\n", files.paths.size(), files.bytes / 1e6,
+              FLAGS_output.c_str());
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return wheelins::apps::RunMain("wheelins_simulate",
+                                 "Generates a simulated Wheel-INS dataset with exact truth.", argc,
+                                 argv, Run);
 }

@@ -1,25 +1,37 @@
 // Every program's --help shows its own flags, not glog's (issue 12, failure
-// 6: --help was buried in glog's flags). The programs are run as a user runs
-// them; their paths come from the build (tests/apps.cmake).
+// 6: --help was buried in glog's flags), and every program ends on an error
+// the same way (apps::RunMain): exit status 1 and a message naming the
+// program. The programs are run as a user runs them; their paths come from
+// the build (tests/apps.cmake).
 #include <gtest/gtest.h>
 
 #include <array>
+#include <sys/wait.h>
+
 #include <cstdio>
 #include <string>
 #include <vector>
 
 namespace {
 
-std::string Output(const std::string& command) {
-  std::string out;
+struct Result {
+  std::string output;  // stdout and stderr
+  int status = -1;     // exit status; -1 when killed by a signal
+};
+
+Result Execute(const std::string& command) {
+  Result r;
   FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (!p) return out;
+  if (!p) return r;
   std::array<char, 4096> buf;
   std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  pclose(p);
-  return out;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int raw = pclose(p);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
 }
+
+std::string Output(const std::string& command) { return Execute(command).output; }
 
 struct App {
   const char* path;
@@ -47,6 +59,32 @@ TEST(AppHelp, HelpListsTheProgramsOwnFlagsOnly) {
     EXPECT_NE(Output(std::string(app.path) + " --helpfull").find("-logtostderr"),
               std::string::npos)
         << app.path;
+  }
+}
+
+// An input file that does not exist: each program stops with exit status 1
+// and a message that starts with its own name and names the file.
+TEST(AppErrors, EveryProgramNamesItselfAndTheFile) {
+  const std::string missing = "/nonexistent-wheelins-input/file.yaml";
+  const std::string out = " --output " + ::testing::TempDir() + "app_errors_out";
+  struct Case {
+    const char* name;
+    std::string command;
+  };
+  const std::vector<Case> cases = {
+      {"wheelins_score", std::string(WHEELINS_SCORE_BIN) + " --estimate " + missing + " --truth " + missing},
+      {"wheelins_run", std::string(WHEELINS_RUN_BIN) + " --config " + missing + out},
+      {"wheelins_import_wid",
+       std::string(WHEELINS_IMPORT_WID_BIN) + " --trial /nonexistent-wheelins-input --imu IMU2" + out},
+      {"wheelins_simulate", std::string(WHEELINS_SIMULATE_BIN) + " --config " + missing + out},
+      {"wheelins_calibrate", std::string(WHEELINS_CALIBRATE_BIN) + " --config " + missing + out},
+  };
+  for (const Case& c : cases) {
+    const Result r = Execute(c.command);
+    EXPECT_EQ(r.status, 1) << c.command << ":\n" << r.output;
+    EXPECT_EQ(r.output.rfind(std::string(c.name) + ": ", 0), 0u) << c.command << ":\n" << r.output;
+    EXPECT_NE(r.output.find("/nonexistent-wheelins-input"), std::string::npos)
+        << c.command << ":\n" << r.output;
   }
 }
 
