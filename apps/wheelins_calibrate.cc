@@ -9,13 +9,13 @@
 #include <glog/logging.h>
 
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "app_flags.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/output_file.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/smoother/calibration.h"
 #include "wheelins/smoother/smoother_options.h"
@@ -57,12 +57,10 @@ int Run() {
       run, ekf_options, smoother_options, options, imu,
       FLAGS_reference.empty() ? nullptr : &reference, FLAGS_reference);
   std::filesystem::create_directories(FLAGS_output);
-  const std::string json_path = FLAGS_output + "/calibration.json";
-  std::ofstream json(json_path);
-  json << smoother::CalibrationJson(result);
-  if (!json) throw InputError(json_path, "", "write failed");
+  const std::string json = smoother::CalibrationJson(result);
+  WriteTextFile(FLAGS_output + "/calibration.json", json);  // checked (output_file.h)
   smoother::WriteCalibratedConfig(run, result, FLAGS_output + "/calibrated.yaml");
-  std::cout << smoother::CalibrationJson(result);
+  std::cout << json;
   return 0;
 }
 

@@ -12,3 +12,12 @@ wheelins_test(test_smoother_calibration SOURCES test_smoother_calibration.cc
   PROPERTIES FIXTURES_REQUIRED calibration_smoke)
 target_compile_definitions(test_smoother_calibration PRIVATE
   WHEELINS_CALIBRATION_SMOKE_DIR="${WHEELINS_CALIBRATION_SMOKE_DIR}")
+# The program itself: its outputs written checked (a full disk is an error).
+if(TARGET wheelins_calibrate)
+  wheelins_test(test_calibrate_app SOURCES test_calibrate_app.cc DEPS
+    PROPERTIES FIXTURES_REQUIRED calibration_smoke)
+  target_compile_definitions(test_calibrate_app PRIVATE
+    WHEELINS_CALIBRATION_SMOKE_DIR="${WHEELINS_CALIBRATION_SMOKE_DIR}"
+    WHEELINS_CALIBRATE_BIN="$<TARGET_FILE:wheelins_calibrate>")
+  add_dependencies(test_calibrate_app wheelins_calibrate)
+endif()

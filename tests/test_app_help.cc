@@ -5,33 +5,17 @@
 // the build (tests/apps.cmake).
 #include <gtest/gtest.h>
 
-#include <array>
-#include <sys/wait.h>
-
-#include <cstdio>
 #include <string>
 #include <vector>
 
+#include "support/run_program.h"
+
 namespace {
 
-struct Result {
-  std::string output;  // stdout and stderr
-  int status = -1;     // exit status; -1 when killed by a signal
-};
+using wheelins::test::ProgramResult;
+using wheelins::test::RunProgram;
 
-Result Execute(const std::string& command) {
-  Result r;
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int raw = pclose(p);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
-
-std::string Output(const std::string& command) { return Execute(command).output; }
+std::string Output(const std::string& command) { return RunProgram(command).output; }
 
 struct App {
   const char* path;
@@ -80,7 +64,7 @@ TEST(AppErrors, EveryProgramNamesItselfAndTheFile) {
       {"wheelins_calibrate", std::string(WHEELINS_CALIBRATE_BIN) + " --config " + missing + out},
   };
   for (const Case& c : cases) {
-    const Result r = Execute(c.command);
+    const ProgramResult r = RunProgram(c.command);
     EXPECT_EQ(r.status, 1) << c.command << ":\n" << r.output;
     EXPECT_EQ(r.output.rfind(std::string(c.name) + ": ", 0), 0u) << c.command << ":\n" << r.output;
     EXPECT_NE(r.output.find("/nonexistent-wheelins-input"), std::string::npos)

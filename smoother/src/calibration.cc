@@ -14,6 +14,7 @@
 
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/output_file.h"
 #include "wheelins/core/rotation.h"
 #include "wheelins/factors/cost.h"
 #include "wheelins/factors/wheel_centre_position.h"
@@ -457,14 +458,11 @@ void WriteCalibratedConfig(const RunConfig& run, const CalibrationResult& r,
     if (root["odometer"] && root["odometer"]["path"]) root["odometer"]["path"] = run.odometer_path;
     if (root["output"] && root["output"]["dir"]) root["output"]["dir"] = run.output_dir;
   }
-  std::ofstream out(out_path);
-  if (!out) throw InputError(out_path, "", "cannot write the calibrated config");
-  out << "# " << run.config_path << " with the installation from wheelins_calibrate\n";
   YAML::Emitter em;
   em.SetDoublePrecision(12);
   em << root;
-  out << em.c_str() << "\n";
-  if (!out) throw InputError(out_path, "", "write failed");
+  WriteTextFile(out_path, "# " + run.config_path + " with the installation from wheelins_calibrate\n" +
+                              em.c_str() + "\n");
 }
 
 }  // namespace smoother

@@ -111,7 +111,8 @@ CalibrationResult Calibrate(const RunConfig& run, const ekf::EkfOptions& ekf_opt
 std::string CalibrationJson(const CalibrationResult& result);
 // The input config with the estimates written in, in its own layout (native
 // installation: or original MisalignAngle/WheelLA/Wheel_Radius), its paths
-// made absolute so that the file works from any folder.
+// made absolute so that the file works from any folder. Written checked
+// (WriteTextFile): InputError naming the file and the reason on failure.
 void WriteCalibratedConfig(const RunConfig& run, const CalibrationResult& result,
                            const std::string& out_path);
 
