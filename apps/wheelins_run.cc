@@ -26,6 +26,8 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
@@ -135,60 +137,81 @@ std::string Summary(const RunConfig& run, ekf::Mode mode, const ekf::ErrorStateE
   return os.str();
 }
 
+// The run's truth file for scoring (none: path empty): its description
+// read once (the point it holds, whether it has a heading) and the options
+// of wheelins_score (evaluation::DefaultScoreOptions).
+struct TruthScoring {
+  explicit TruthScoring(const RunConfig& run) : path(run.truth_path) {
+    if (path.empty()) return;
+    description = ReadTruthDescription(path);
+    options = evaluation::DefaultScoreOptions(path, description);
+  }
+  bool enabled() const { return !path.empty(); }
+  std::string path;
+  TruthDescription description;
+  evaluation::ScoreOptions options;
+};
+
 // With a truth file: the scores of the vehicle trajectory, written to
 // scores.json, and their table for the summary (else empty).
-std::string ScoresText(const RunConfig& run, const evaluation::Scores& scores,
+std::string ScoresText(const TruthScoring& truth, const evaluation::Scores& scores,
                        const std::string& label, ekf::Mode mode, const std::string& out_dir) {
-  if (run.truth_path.empty()) return "";
+  if (!truth.enabled()) return "";
   std::string summary = evaluation::FormatTable(scores, label);
   summary += "  (vehicle point of vehicle.txt: " +
              std::string(mode == ekf::Mode::kWheelImu ? "wheel centre" : "odometer point") +
-             ", compared with the truth's " + ReadTruthDescription(run.truth_path).point +
+             ", compared with the truth's " + truth.description.point +
              "; the same figures: wheelins_score --estimate " + out_dir +
-             "/vehicle.txt --estimate_frame vehicle --truth " + run.truth_path + ")\n";
+             "/vehicle.txt --estimate_frame vehicle --truth " + truth.path + ")\n";
   WriteTextFile(out_dir + "/scores.json", evaluation::ToJson(scores, label) + "\n");
   return summary;
 }
 
-// The scores of a trajectory held in memory (batch and window smoothers),
-// with the defaults of wheelins_score too (evaluation::DefaultScoreOptions).
-evaluation::Scores ScoreTrajectory(const RunConfig& run, const Trajectory& vehicle) {
-  const evaluation::ScoreOptions options = evaluation::DefaultScoreOptions(run.truth_path);
-  return evaluation::Score(vehicle, ReadTruthFile(run.truth_path), options);
+// The scores of a trajectory held in memory (the batch smoother).
+evaluation::Scores ScoreTrajectory(const TruthScoring& truth, const Trajectory& vehicle) {
+  return evaluation::Score(vehicle, ReadTruthFile(truth.path), truth.options);
 }
 
-// With a truth file, vehicle epochs scored as they come, against the truth
-// read as needed (evaluation::IncrementalAssociation): memory does not grow
-// with the estimate or the truth, only with the decimated scored epochs
-// (evaluation::kDefaultScoreInterval). An estimate the scoring rejects (e.g.
-// not finite) ends the scoring, not the run; the error is raised by
-// Finish(), after the outputs are written, as for a whole series. Without a
-// truth file Add() does nothing.
+// With a truth file, the vehicle epochs of one or more trajectories of the
+// run (the sliding window: causal and smoothed) scored as they come, against
+// the truth read once, as needed (evaluation::SharedTruthAssociation):
+// memory does not grow with the estimates or the truth, only with the
+// decimated scored epochs (evaluation::kDefaultScoreInterval) and the lag
+// between the trajectories. An estimate the scoring rejects (e.g. not
+// finite) ends the scoring, not the run; the error is raised by Finish(),
+// after the outputs are written, as for a whole series. Without a truth file
+// Add() does nothing.
 class StreamingScore {
  public:
-  explicit StreamingScore(const RunConfig& run) {
-    if (run.truth_path.empty()) return;
-    options_ = evaluation::DefaultScoreOptions(run.truth_path);
-    association_ = std::make_unique<evaluation::IncrementalAssociation>(
-        evaluation::OpenTruthSource(run.truth_path), options_.association);
+  StreamingScore(const TruthScoring& truth, std::size_t trajectories) : truth_(truth) {
+    if (!truth.enabled()) return;
+    association_ = std::make_unique<evaluation::SharedTruthAssociation>(
+        evaluation::OpenTruthSource(truth.path), truth.options.association, trajectories);
   }
   bool enabled() const { return association_ != nullptr; }
-  void Add(const TrajectoryPoint& p) {
+  void Add(std::size_t trajectory, const TrajectoryPoint& p) {
     if (!association_ || error_) return;
     try {
-      association_->Add(p);
+      association_->Add(trajectory, p);
     } catch (const InputError&) {
       error_ = std::current_exception();
     }
   }
-  evaluation::Scores Finish() {
+  // The scores of each trajectory, in order.
+  std::vector<evaluation::Scores> Finish() {
     if (error_) std::rethrow_exception(error_);
-    return evaluation::Score(association_->Finish(), options_);
+    std::vector<evaluation::Association> associations = association_->Finish();
+    VLOG(1) << truth_.path << ": " << association_->truth_records()
+            << " truth records read once, at most " << association_->max_held() << " held";
+    std::vector<evaluation::Scores> scores;
+    for (evaluation::Association& a : associations)
+      scores.push_back(evaluation::Score(std::move(a), truth_.options));
+    return scores;
   }
 
  private:
-  evaluation::ScoreOptions options_;
-  std::unique_ptr<evaluation::IncrementalAssociation> association_;
+  const TruthScoring& truth_;
+  std::unique_ptr<evaluation::SharedTruthAssociation> association_;
   std::exception_ptr error_;
 };
 
@@ -205,15 +228,19 @@ int RunSmoother() {
   const OutputFolderLock lock(out_dir);
   ProgressReporter progress("wheelins_run smoother", ImuRecordsInFile(run.imu),
                             ProgressReporter::ParseStyle(FLAGS_progress));
-  // Both vehicle trajectories scored as they come (StreamingScore).
-  StreamingScore causal(run), smoothed(run);
+  // Both vehicle trajectories scored as they come, against one reading of
+  // the truth (StreamingScore).
+  const TruthScoring truth(run);
+  constexpr std::size_t kCausal = 0, kSmoothed = 1;
+  StreamingScore score(truth, 2);
   const smoother::WindowRunResult r = smoother::RunWindow(
-      root, run, out_dir, &progress, [&](const TrajectoryPoint& p) { causal.Add(p); },
-      [&](const TrajectoryPoint& p) { smoothed.Add(p); });
+      root, run, out_dir, &progress, [&](const TrajectoryPoint& p) { score.Add(kCausal, p); },
+      [&](const TrajectoryPoint& p) { score.Add(kSmoothed, p); });
   std::string summary = r.summary;
-  if (causal.enabled()) {
-    summary += ScoresText(run, causal.Finish(), r.label + " causal", r.mode, out_dir);
-    const evaluation::Scores scores = smoothed.Finish();
+  if (score.enabled()) {
+    const std::vector<evaluation::Scores> both = score.Finish();
+    summary += ScoresText(truth, both[kCausal], r.label + " causal", r.mode, out_dir);
+    const evaluation::Scores& scores = both[kSmoothed];
     summary += evaluation::FormatTable(scores, r.label + " smoothed") +
                "  (smoothed: vehicle_smoothed.txt, scores_smoothed.json)\n";
     WriteTextFile(out_dir + "/scores_smoothed.json",
@@ -255,12 +282,14 @@ int Run() {
   }
   // One run at a time per output folder (output_file.h); held to the end.
   const OutputFolderLock lock(out_dir);
+  const TruthScoring truth(run);
   if (FLAGS_estimator == "batch") {
     const smoother::BatchRunResult batch =
         smoother::RunBatch(run, options, smoother_options, out_dir);
     std::string summary = batch.summary;
-    if (!run.truth_path.empty())
-      summary += ScoresText(run, ScoreTrajectory(run, batch.vehicle), batch.label, batch.mode, out_dir);
+    if (truth.enabled())
+      summary += ScoresText(truth, ScoreTrajectory(truth, batch.vehicle), batch.label, batch.mode,
+                            out_dir);
     std::cout << summary;
     WriteTextFile(out_dir + "/summary.txt", summary);
     return 0;
@@ -276,10 +305,10 @@ int Run() {
     filter.SetOdometer(ReadOdometer(run.odometer_path));
   }
   ekf::RunOutputs outputs(out_dir);
-  StreamingScore score(run);
+  StreamingScore score(truth, 1);
   filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
     outputs.Write(f);
-    score.Add(f.Vehicle());
+    score.Add(0, f.Vehicle());
   });
   ImuSample sample;
   bool after_gap = false;
@@ -298,7 +327,7 @@ int Run() {
   std::string summary =
       Summary(run, mode, filter.ekf(), filter.stats(), seconds, outputs.epochs());
   if (score.enabled()) {
-    summary += ScoresText(run, score.Finish(), "ekf " + ekf::ModeName(mode), mode, out_dir);
+    summary += ScoresText(truth, score.Finish().front(), "ekf " + ekf::ModeName(mode), mode, out_dir);
   }
   std::cout << summary;
   WriteTextFile(out_dir + "/summary.txt", summary);

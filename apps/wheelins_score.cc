@@ -167,8 +167,8 @@ int Run() {
   RequireNotFolder("--truth", FLAGS_truth);
   RequireNotFolder("--config", FLAGS_config);
   // The defaults wheelins_run uses too (evaluation/score.h).
-  ScoreOptions options = DefaultScoreOptions(FLAGS_truth);
   const TruthDescription truth_description = ReadTruthDescription(FLAGS_truth);
+  ScoreOptions options = DefaultScoreOptions(FLAGS_truth, truth_description);
   AssociationOptions& assoc = options.association;
   assoc.estimate_name = FLAGS_estimate;
   assoc.truth_name = FLAGS_truth;

@@ -381,6 +381,59 @@ TEST(EvaluationAssociation, IncrementalEqualsWholeSeries) {
   }
 }
 
+// Two estimates of one run, the second lagging the first by 5 s (the causal
+// and the smoothed trajectory of the sliding window), associated with one
+// truth that extends 20 s past them: each result is the whole-series one,
+// every truth record is read once, and only about the lag of truth is held
+// (not the tail: Finish() reads it in step).
+TEST(EvaluationAssociation, SharedTruthIsReadOnceForTwoEstimates) {
+  const double truth_dt = 0.02, est_dt = 0.01, lag = 5.0, est_end = 40.0;
+  const TruthSeries truth = CircleTruth(truth_dt, 3001);  // 60 s
+  Trajectory ahead, behind;
+  for (int k = 0; k * est_dt <= est_end; ++k) {
+    const double t = k * est_dt;
+    ahead.push_back(VehiclePoint(t, Vec3(0.01 * t, 0.0, 0.0), 0.3 * t));
+    behind.push_back(VehiclePoint(t, Vec3(0.0, -0.02 * t, 0.0), -0.1 * t));
+  }
+  std::size_t reads = 0;
+  SharedTruthAssociation shared(
+      [&](TruthRecord* r) {
+        if (reads >= truth.size()) return false;
+        *r = truth[reads++];
+        return true;
+      },
+      AssociationOptions(), 2);
+  const auto lagging = static_cast<std::size_t>(std::lround(lag / est_dt));
+  for (std::size_t k = 0; k < ahead.size(); ++k) {
+    shared.Add(0, ahead[k]);
+    if (k >= lagging) shared.Add(1, behind[k - lagging]);
+  }
+  for (std::size_t k = ahead.size() - lagging; k < behind.size(); ++k) shared.Add(1, behind[k]);
+  const std::vector<Association> both = shared.Finish();
+  EXPECT_EQ(reads, truth.size());
+  EXPECT_EQ(shared.truth_records(), truth.size());
+  const double held_s = static_cast<double>(shared.max_held()) * truth_dt;
+  EXPECT_LT(held_s, lag + 1.0) << shared.max_held() << " records held";
+  EXPECT_GT(held_s, lag - 1.0) << shared.max_held() << " records held";
+  ASSERT_EQ(both.size(), 2u);
+  const std::vector<const Trajectory*> estimates = {&ahead, &behind};
+  for (std::size_t e = 0; e < 2; ++e) {
+    const Association whole = Associate(*estimates[e], truth);
+    const Association& a = both[e];
+    ASSERT_EQ(a.epochs.size(), whole.epochs.size()) << e;
+    EXPECT_EQ(a.outside_span, whole.outside_span);
+    EXPECT_EQ(a.distance_from_positions, whole.distance_from_positions);
+    for (std::size_t i = 0; i < a.epochs.size(); ++i) {
+      EXPECT_EQ(a.epochs[i].t, whole.epochs[i].t);
+      EXPECT_EQ(a.epochs[i].p_est_n, whole.epochs[i].p_est_n);
+      EXPECT_EQ(a.epochs[i].p_ref_n, whole.epochs[i].p_ref_n);
+      EXPECT_EQ(a.epochs[i].heading_est, whole.epochs[i].heading_est);
+      EXPECT_EQ(a.epochs[i].heading_ref, whole.epochs[i].heading_ref);
+      EXPECT_EQ(a.epochs[i].distance_ref, whole.epochs[i].distance_ref);
+    }
+  }
+}
+
 // min_interval keeps an epoch only when it is at least that far after the
 // last kept one: a 200 Hz estimate over 60 s scored every 0.1 s holds 601
 // epochs, not 12 001, and its scores match the undecimated ones closely.

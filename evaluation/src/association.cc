@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <string>
 #include <utility>
 
@@ -174,6 +175,72 @@ Association IncrementalAssociation::Finish() {
   for (AssociatedEpoch& ep : out_.epochs) ep.distance_ref -= d0;
   path_.clear();
   return std::move(out_);
+}
+
+// The truth records between the slowest and the fastest reader.
+struct SharedTruthAssociation::Buffer {
+  TruthSource source;
+  std::deque<TruthRecord> held;     // records first .. first + held.size() - 1
+  std::size_t first = 0;
+  std::vector<std::size_t> next;    // per reader: the index of its next record
+  bool ended = false;
+  std::size_t max_held = 0;
+
+  bool Read(std::size_t reader, TruthRecord* r) {
+    std::size_t& i = next[reader];
+    if (i == first + held.size()) {
+      TruthRecord record;
+      if (ended || !source(&record)) {
+        ended = true;
+        return false;
+      }
+      held.push_back(record);
+      max_held = std::max(max_held, held.size());
+    }
+    *r = held[i - first];
+    ++i;
+    const std::size_t slowest = *std::min_element(next.begin(), next.end());
+    while (first < slowest) {
+      held.pop_front();
+      ++first;
+    }
+    return true;
+  }
+};
+
+SharedTruthAssociation::SharedTruthAssociation(TruthSource truth, const AssociationOptions& options,
+                                               std::size_t estimates)
+    : buffer_(std::make_unique<Buffer>()) {
+  buffer_->source = std::move(truth);
+  buffer_->next.assign(estimates, 0);
+  for (std::size_t k = 0; k < estimates; ++k) {
+    Buffer* buffer = buffer_.get();  // outlives the associations (members)
+    associations_.push_back(std::make_unique<IncrementalAssociation>(
+        [buffer, k](TruthRecord* r) { return buffer->Read(k, r); }, options));
+  }
+}
+
+SharedTruthAssociation::~SharedTruthAssociation() = default;
+
+void SharedTruthAssociation::Add(std::size_t estimate, const TrajectoryPoint& epoch) {
+  associations_.at(estimate)->Add(epoch);
+}
+
+std::vector<Association> SharedTruthAssociation::Finish() {
+  // The rest of the truth, one record per estimate in turn: nothing piles up.
+  bool more = true;
+  while (more) {
+    more = false;
+    for (auto& a : associations_) more = a->ReadTruth() || more;
+  }
+  std::vector<Association> out;
+  for (auto& a : associations_) out.push_back(a->Finish());
+  return out;
+}
+
+std::size_t SharedTruthAssociation::max_held() const { return buffer_->max_held; }
+std::size_t SharedTruthAssociation::truth_records() const {
+  return buffer_->first + buffer_->held.size();
 }
 
 Association Associate(const Trajectory& estimate, const TruthSeries& truth,

@@ -105,9 +105,13 @@ Scores Score(Association aligned, const ScoreOptions& options) {
 }
 
 ScoreOptions DefaultScoreOptions(const std::string& truth_path) {
+  return DefaultScoreOptions(truth_path, ReadTruthDescription(truth_path));
+}
+
+ScoreOptions DefaultScoreOptions(const std::string& truth_path, const TruthDescription& description) {
   ScoreOptions o;
   o.association.truth_name = truth_path;
-  o.score_heading = ReadTruthDescription(truth_path).has_heading;
+  o.score_heading = description.has_heading;
   // kStart takes the initial heading from the truth: without one, nothing
   // is fitted (the estimate must start in the truth's frame).
   o.alignment = o.score_heading ? AlignmentMode::kStart : AlignmentMode::kNone;

@@ -38,6 +38,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -108,6 +109,7 @@ class IncrementalAssociation {
   Association Finish();
 
  private:
+  friend class SharedTruthAssociation;  // reads the rest of the truth in step
   bool ReadTruth();  // the next record into b_; false at the end
 
   TruthSource truth_;
@@ -124,6 +126,36 @@ class IncrementalAssociation {
   bool have_last_ = false;
   double last_t_ = 0.0;           // last associated epoch
   bool gap_logged_ = false;
+};
+
+// Several estimates of one run (e.g. the causal and the smoothed trajectory
+// of the sliding window) associated with one truth read once: each estimate
+// is an IncrementalAssociation with the same options (so each result is the
+// one a truth of its own gives), fed from one TruthSource. The records
+// between the estimate furthest behind and the one furthest ahead are held
+// (memory grows with that lag, not with the truth), and Finish() reads the
+// rest of the truth for all estimates in step. After an exception from Add()
+// or Finish() the object is only to be destroyed.
+class SharedTruthAssociation {
+ public:
+  SharedTruthAssociation(TruthSource truth, const AssociationOptions& options,
+                         std::size_t estimates);
+  ~SharedTruthAssociation();
+  SharedTruthAssociation(const SharedTruthAssociation&) = delete;
+  SharedTruthAssociation& operator=(const SharedTruthAssociation&) = delete;
+  // The next epoch of estimate `estimate` (< estimates; IncrementalAssociation::Add).
+  void Add(std::size_t estimate, const TrajectoryPoint& epoch);
+  // The associations, in the order of the estimates (IncrementalAssociation::Finish).
+  std::vector<Association> Finish();
+  // Most truth records held at once so far.
+  std::size_t max_held() const;
+  // Truth records read from the source so far.
+  std::size_t truth_records() const;
+
+ private:
+  struct Buffer;
+  std::unique_ptr<Buffer> buffer_;
+  std::vector<std::unique_ptr<IncrementalAssociation>> associations_;
 };
 
 // Pairs every estimate epoch with the truth interpolated at its time.

@@ -13,6 +13,7 @@
 #include "wheelins/evaluation/metrics.h"
 
 namespace wheelins {
+struct TruthDescription;  // wheelins/core/io.h
 namespace evaluation {
 
 struct ScoreOptions {
@@ -41,6 +42,8 @@ constexpr double kDefaultScoreInterval = 0.1;
 // none and heading not scored; epochs decimated by kDefaultScoreInterval.
 // One place, so that the two programs agree.
 ScoreOptions DefaultScoreOptions(const std::string& truth_path);
+// The same for a description already read (ReadTruthDescription(truth_path)).
+ScoreOptions DefaultScoreOptions(const std::string& truth_path, const TruthDescription& description);
 
 // The truth file `path` as a TruthSource (association.h), by ReadTruthFile's
 // rule (wheelins/core/io.h): the project's truth file streamed
