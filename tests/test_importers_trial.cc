@@ -167,6 +167,40 @@ TEST(WidTrialImport, CleanTrialPassesEveryCheck) {
   }
 }
 
+// The dataset's text files on a full disk (each a symlink to /dev/full) and
+// an output folder under a regular file: an InputError naming the file (or
+// folder) and the system's reason, never a silent half-written dataset
+// (config.yaml and import_summary.txt were written unchecked).
+TEST(WidTrialImport, UnwritableOutputIsAnErrorNamingTheFile) {
+  SyntheticTrialOptions o;
+  o.stop_begin = 30.0;
+  const std::string dir = TrialDir("unwritable");
+  WriteSyntheticTrial(dir, kImu, o);
+  const WidImuImport imp = ImportWidImu(dir, kImu);
+  const auto expect_error = [&](const std::string& out, const std::string& named,
+                                const std::string& reason) {
+    try {
+      WriteWidDataset(imp, {}, out);
+      ADD_FAILURE() << out << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
+    }
+  };
+  if (std::filesystem::exists("/dev/full")) {
+    for (const char* name : {"config.yaml", "import_summary.txt"}) {
+      const std::string out = dir + "/full_" + name;
+      std::filesystem::remove_all(out);
+      std::filesystem::create_directories(out);
+      std::filesystem::create_symlink("/dev/full", out + "/" + name);
+      expect_error(out, out + "/" + name, "No space left on device");
+    }
+  }
+  const std::string file = dir + "/a_file";
+  std::ofstream(file) << "not a folder\n";
+  expect_error(file + "/dataset", file + "/dataset", "Not a directory");
+}
+
 // The reference moves 11 m in steps of 4.9 m per 0.2 s while the wheel stands.
 SyntheticTrialOptions JumpingReference() {
   SyntheticTrialOptions o;

@@ -4,12 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/output_file.h"
 
 namespace wheelins {
 namespace importers {
@@ -71,8 +71,7 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
   const double static_end_ref = imp.static_end_sensor + time_offset;
   const double static_duration = std::max(0.0, static_end_ref - start_time);
 
-  std::ofstream c(files.config);
-  if (!c) throw InputError(files.config, "", "cannot write the configuration");
+  std::ostringstream c;
   c << std::setprecision(kPrecision);
   c << "# wheelins run configuration written by wheelins_import_wid (docs/wid.md).\n"
     << "# Source: " << imp.imu_path << " and " << imp.gnss_path
@@ -148,12 +147,10 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
   c << "mechanization:\n"
     << "  earth_rotation: true\n"
     << "  latitude: " << imp.origin.lat * kRadToDeg << "   # [deg] of the first GNSS epoch\n";
-  if (!c) throw InputError(files.config, "", "error while writing the configuration");
-  c.close();
-
-  std::ofstream s(files.summary);
-  if (!s) throw InputError(files.summary, "", "cannot write the summary");
-  s << Summary(imp);
+  // Checked (output_file.h): a full disk or an unwritable folder is an
+  // InputError naming the file and the system's reason.
+  WriteTextFile(files.config, c.str());
+  WriteTextFile(files.summary, Summary(imp));
   return files;
 }
 
