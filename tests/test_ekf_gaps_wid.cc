@@ -1,6 +1,6 @@
-// Issue 12, item 1 on the real WID recordings (../shared/data/wid, or the
-// folder named by WHEELINS_WID_DIR; skipped with a message when absent, as
-// tests/test_importers_wid.cc): cut 0.5, 1.5 and 3 s while driving out of the
+// Issue 12, item 1 on the real WID recordings (tests/support/wid_dir.h:
+// ../shared/data/wid, or the folder named by WHEELINS_WID_DIR; skipped with a
+// message when absent): cut 0.5, 1.5 and 3 s while driving out of the
 // rear hubs (IMU2, IMU4) of trials 02, 04 and 08, imported as
 // wheelins_import_wid does (config written by the importer, nothing tuned),
 // and compare each run with the same run without the cut. The extra
@@ -15,11 +15,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 
 #include "support/gap_runs.h"
+#include "support/wid_dir.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/io.h"
 #include "wheelins/ekf/ekf_options.h"
@@ -30,10 +30,7 @@ namespace wheelins {
 namespace ekf {
 namespace {
 
-std::string WidDir() {
-  const char* env = std::getenv("WHEELINS_WID_DIR");
-  return env ? std::string(env) : std::string(WHEELINS_SOURCE_DIR) + "/../shared/data/wid";
-}
+using test_support::WidDir;
 
 // Bounds (measured at most 1.1 d at the end; a car's hub: tyre, road
 // roughness and the turns of a real drive make the interpolation across the
@@ -47,10 +44,7 @@ constexpr double kMinSpeed = 2.0;   // [m/s] the cut is while driving
 constexpr double kSearchFrom = 0.4; // fraction of the record where the search starts
 
 TEST(EkfGapsWid, GapInRearHubCostsLittleMoreThanTheGapDistanceImplies) {
-  if (!std::filesystem::is_directory(WidDir() + "/trial02")) {
-    GTEST_SKIP() << "WID recordings not found at " << WidDir()
-                 << " (set WHEELINS_WID_DIR; see docs/wid.md for where to get them)";
-  }
+  SKIP_WITHOUT_WID();
   const EkfOptions options;  // the importer writes no ekf section for gaps
   for (const char* trial : {"trial02", "trial04", "trial08"}) {
     for (const char* imu_name : {"IMU2", "IMU4"}) {
