@@ -191,6 +191,9 @@ FaultRun RunWithFault(const Smoke& s, const simulator::Dataset& d, bool inject,
   return r;
 }
 
+// `cause` is in the failure, and so are the factor that cannot be evaluated
+// (its type and time, as the batch smoother names it) and the node's state
+// that holds the NaN; never Ceres' parameter-block address, on one line.
 void ExpectRestart(SlidingWindowSmoother::SolvePhase phase, const std::string& cause) {
   const Smoke s = LoadSmoke("wheelins_test_window_restart");
   const simulator::Dataset d = simulator::Simulate(s.sim);
@@ -204,6 +207,17 @@ void ExpectRestart(SlidingWindowSmoother::SolvePhase phase, const std::string& c
   std::printf("failure: %s\n", f.c_str());
   EXPECT_NE(f.find(GraphTimeString(t_fault)), std::string::npos) << f;
   EXPECT_NE(f.find(cause), std::string::npos) << f;
+  // The IMU factor into the faulty node: "IMU factor t = <a> s .. <t_fault> s".
+  const std::size_t factor = f.find("IMU factor t = ");
+  EXPECT_NE(factor, std::string::npos) << f;
+  EXPECT_NE(f.find(".. " + std::to_string(t_fault) + " s cannot be evaluated", factor),
+            std::string::npos)
+      << f;
+  EXPECT_NE(f.find("the node at " + GraphTimeString(t_fault) + " is not finite after the solve (p_n)"),
+            std::string::npos)
+      << f;
+  EXPECT_EQ(f.find("0x"), std::string::npos) << f;
+  EXPECT_EQ(f.find('\n'), std::string::npos) << f;
   // The run went on: every epoch, finite, as many solves (one per node).
   EXPECT_TRUE(r.finite);
   EXPECT_EQ(r.causal, ref.causal);

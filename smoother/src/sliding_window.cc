@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <unordered_set>
 #include <variant>
@@ -113,6 +114,25 @@ std::vector<double*> SlidingWindowSmoother::Blocks(WNode* n) const {
   Node& x = n->node;
   return {x.p_n, x.q_n_b, x.v_n, x.bg, x.ba, x.sg, x.sa};
 }
+
+namespace {
+// The blocks of Blocks() by name, with their sizes.
+struct NodeBlock {
+  const char* name;
+  int size;
+};
+constexpr NodeBlock kNodeBlocks[] = {{"p_n", 3}, {"q_n_b", 4}, {"v_n", 3}, {"bg", 3},
+                                     {"ba", 3},  {"sg", 3},    {"sa", 3}};
+
+// The first block of `blocks` (in Blocks() order) holding a non-finite value; null if none.
+const char* NonFiniteBlock(const std::vector<double*>& blocks) {
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    for (int k = 0; k < kNodeBlocks[i].size; ++k)
+      if (!std::isfinite(blocks[i][k])) return kNodeBlocks[i].name;
+  }
+  return nullptr;
+}
+}  // namespace
 
 void SlidingWindowSmoother::AddNodeBlocks(WNode* n) {
   smoother::AddNodeBlocks(problem_.get(), &n->node, layout_, quaternion_manifold_.get());
@@ -356,21 +376,15 @@ bool SlidingWindowSmoother::Solve(int max_iterations, std::string* failure) {
   if (summary.termination_type == ceres::FAILURE || !summary.IsSolutionUsable()) {
     cause = "the window solve failed (" +
             std::string(ceres::TerminationTypeToString(summary.termination_type)) +
-            "): " + summary.message;
+            "): " + DescribeSolverMessage(summary.message);
   } else if (!std::isfinite(summary.final_cost)) {
     cause = "the window cost is not finite after the solve";
   }
   for (const auto& n : nodes_) {
-    const Node& x = n->node;
-    bool finite = true;
-    for (const double* b : {x.p_n, x.v_n, x.bg, x.ba, x.sg, x.sa}) {
-      finite = finite && std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]);
-    }
-    for (int k = 0; k < 4; ++k) finite = finite && std::isfinite(x.q_n_b[k]);
-    if (!finite) {
-      // After a failed solve too: names the node that holds the NaN.
-      cause += (cause.empty() ? "" : "; ") + std::string("the node at ") + GraphTimeString(x.t) +
-               " is not finite after the solve";
+    if (const char* block = NonFiniteBlock(Blocks(n.get()))) {
+      // After a failed solve too: names the node (and its state) that holds the NaN.
+      cause += (cause.empty() ? "" : "; ") + std::string("the node at ") +
+               GraphTimeString(n->node.t) + " is not finite after the solve (" + block + ")";
       break;
     }
   }
@@ -379,6 +393,36 @@ bool SlidingWindowSmoother::Solve(int max_iterations, std::string* failure) {
   for (std::size_t i = 0; i < nodes_.size(); ++i) nodes_[i]->node = backup[i];
   *failure = GraphTimeString(t) + ": " + cause + (bad.empty() ? "" : "; " + bad);
   return false;
+}
+
+std::string SlidingWindowSmoother::DescribeSolverMessage(const std::string& message) const {
+  std::string text = message.substr(0, message.find('\n'));
+  if (!text.empty() && text.back() == '.') text.pop_back();  // the caller goes on with "; "
+  // "ParameterBlock: 0x55d0cbe67c30 with size 3 has at least one invalid value."
+  const std::string key = "ParameterBlock: ";
+  const std::size_t at = text.find(key);
+  if (at == std::string::npos) return text;
+  const std::size_t begin = at + key.size();
+  std::size_t end = text.find(' ', begin);
+  if (end == std::string::npos) end = text.size();
+  std::string block = "a node state";
+  try {
+    const auto address = static_cast<std::uintptr_t>(std::stoull(text.substr(begin, end - begin), nullptr, 16));
+    for (const auto& n : nodes_) {
+      const std::vector<double*> blocks = Blocks(n.get());
+      for (std::size_t i = 0; i < blocks.size(); ++i) {
+        if (reinterpret_cast<std::uintptr_t>(blocks[i]) == address)
+          block = std::string(kNodeBlocks[i].name) + " of the node at " + GraphTimeString(n->node.t);
+      }
+    }
+  } catch (const std::exception&) {
+    // Not an address: the generic name.
+  }
+  const std::string size_part = " with size ";
+  std::size_t after = end;
+  if (text.compare(end, size_part.size(), size_part) == 0) after = text.find(' ', end + size_part.size());
+  if (after == std::string::npos) after = text.size();
+  return text.substr(0, at) + block + text.substr(after);
 }
 
 std::string SlidingWindowSmoother::FindBadFactor() const {

@@ -187,7 +187,13 @@ class SlidingWindowSmoother {
   NodeCovariance NewestCovarianceByElimination();
   void EmitSmoothed(const WNode& n);
   void SeedMechanization(const WNode& n, Mechanization* mech) const;
+  // The first factor of the window that cannot be evaluated or has a
+  // non-finite residual, named by its type and time ("" if none).
   std::string FindBadFactor() const;
+  // Ceres' message of a failed solve, its first line, a parameter-block
+  // address in it replaced by the node's state it is ("p_n of the node at
+  // t = ... s").
+  std::string DescribeSolverMessage(const std::string& message) const;
   void AddNodeBlocks(WNode* n);
   // A node at the filter's current state, taking the pending update records
   // and the coning history, its blocks added to the problem.
