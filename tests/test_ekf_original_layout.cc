@@ -73,13 +73,13 @@ struct Result {
   FilterStats stats;
 };
 
-Result RunWithStart(double start_time) {
+Result RunWithStart(double start_time, const EkfOptions& options = EkfOptions()) {
   const Moving& m = MovingFromTheStart();
   RunConfig config = LoadRunConfig(m.original_config);
   EXPECT_TRUE(config.original_layout);
   config.imu.start_time = start_time;
   const ImuData imu = ReadImu(config.imu);
-  WheelInsFilter filter(config, EkfOptions());
+  WheelInsFilter filter(config, options);
   for (std::size_t i = 0; i < imu.samples.size(); ++i) {
     filter.AddImu(imu.samples[i], imu.AfterGap(i));
   }
@@ -102,6 +102,23 @@ TEST(EkfOriginalLayout, StartTimeBeforeTheFirstSampleRuns) {
   EXPECT_FALSE(before.stats.Diverged());
   EXPECT_GT(before.stats.wheel.accepted, 0);
   EXPECT_NEAR(before.stats.distance, m.distance, kMaxDistanceError * m.distance);
+}
+
+// ekf.gap_reacquisition is about gaps: with it off, data that start in
+// motion are still re-acquired from the first window (before: a one-sample
+// "static alignment" of a spinning wheel, its spin taken for a gyro bias:
+// here 16 divergences and 1540 m for 65 m; robot-track1 with starttime at
+// the onset of motion diverged 2 s in, exit status 3).
+TEST(EkfOriginalLayout, MovingStartIsReacquiredWithGapReacquisitionOff) {
+  const Moving& m = MovingFromTheStart();
+  EkfOptions options;
+  options.gap_reacquisition = false;
+  Result r;
+  ASSERT_NO_THROW(r = RunWithStart(m.t_first, options));
+  EXPECT_FALSE(r.stats.Diverged()) << r.stats.divergences.size() << " divergence(s), first at t = "
+                                   << r.stats.divergences.front().t;
+  EXPECT_GT(r.stats.wheel.accepted, 0);
+  EXPECT_NEAR(r.stats.distance, m.distance, kMaxDistanceError * m.distance);
 }
 
 // The shipped tuning of the original program (config/robot.yaml).

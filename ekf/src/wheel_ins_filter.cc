@@ -170,10 +170,13 @@ void WheelInsFilter::Initialize() {
   // stub is the wheel's spin, not a bias, and its specific force is not
   // gravity. The gyro bias starts at zero with the class std, and the
   // attitude and speed are re-acquired from the first window of data as
-  // after a gap (wheel_reacquisition.h).
+  // after a gap (wheel_reacquisition.h). Whatever ekf.gap_reacquisition says
+  // (it chooses how gaps are handled): a one-sample "alignment" of a
+  // spinning wheel is no alternative (its spin taken for a gyro bias: the
+  // smoke route moving from its first sample diverged 16 times, 1540 m
+  // dead-reckoned of its 65).
   const bool moving_start =
-      options_.mode == Mode::kWheelImu && options_.gap_reacquisition &&
-      stats_.alignment.from_static && !stats_.alignment.attitude_from_config &&
+      options_.mode == Mode::kWheelImu && stats_.alignment.from_static && !stats_.alignment.attitude_from_config &&
       stats_.alignment.static_used + kOutputTimeTolerance <
           std::min(config_.initial.static_duration, options_.stationary.window);
   if (moving_start) errors.bg.setZero();

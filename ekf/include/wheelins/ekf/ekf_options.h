@@ -94,6 +94,7 @@ struct EkfOptions {
   // the axle from gravity and the speed from the wheel gyro over
   // `reacquisition.window` seconds (wheel_reacquisition.h) instead of
   // predicting through the gap; false: predict through it (P inflated).
+  // Gaps only: data that start in motion are re-acquired either way.
   bool gap_reacquisition = true;
   ReacquisitionOptions reacquisition;
   // Divergence monitor (divergence_monitor.h); a divergence re-initialises
