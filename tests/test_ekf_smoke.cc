@@ -127,6 +127,40 @@ TEST(EkfSmoke, LeftAxleAndMountingAnglesAreCompensatedFromTheConfig) {
       << "uncompensated " << bad.max_horizontal_error << " m vs compensated " << r.max_horizontal_error;
 }
 
+// A stationarity detector that calls slow rolling "at rest" (thresholds far
+// too loose, as a creeping car or a steered wheel turning at a standstill
+// make a real one do): ZUPT/ZIHR then fail the gate in streaks. Those
+// failures say the decision is wrong, not that P is too small, so they must
+// never inflate P (wheel_ins_filter.h, consistency inflation): WID trial04's
+// front hubs lost their heading that way (yaw-fit final 1.4 -> 5.4 % and
+// 1.6 -> 9.5 %). The run stays as good as with the inflation switched off.
+TEST(EkfSmoke, WrongStationaryDecisionsNeverInflateP) {
+  const test::SmokeDataset d = test::MakeSmokeDataset();
+  const RunConfig config = SmokeConfig(d);
+  EkfOptions loose;
+  loose.stationary.speed_max = 1.0;       // [m/s]
+  loose.stationary.gyro_rms_max = 10.0;   // [rad/s]
+  loose.stationary.accel_std_max = 50.0;  // [m/s^2]
+  EkfOptions loose_no_inflation = loose;
+  loose_no_inflation.inflation_after_rejections = 0;
+  const RunResult r = RunSmoke(d, loose, config);
+  const RunResult reference = RunSmoke(d, loose_no_inflation, config);
+  std::printf("loose detector: ZUPT %lld accepted / %lld rejected / %lld inflated, ZIHR %lld / %lld / "
+              "%lld, max horizontal error %.4f m, heading %.4f deg (inflation off: %.4f m, %.4f deg)\n",
+              static_cast<long long>(r.stats.zupt.accepted), static_cast<long long>(r.stats.zupt.rejected),
+              static_cast<long long>(r.stats.zupt.inflated), static_cast<long long>(r.stats.zihr.accepted),
+              static_cast<long long>(r.stats.zihr.rejected), static_cast<long long>(r.stats.zihr.inflated),
+              r.max_horizontal_error, r.max_heading_error * kRadToDeg, reference.max_horizontal_error,
+              reference.max_heading_error * kRadToDeg);
+  ASSERT_GT(r.stats.zupt.rejected + r.stats.zihr.rejected, 1) << "the wrong decisions must occur";
+  EXPECT_EQ(r.stats.zupt.inflated, 0);
+  EXPECT_EQ(r.stats.zihr.inflated, 0);
+  EXPECT_EQ(r.stats.zupt.max_inflation, 1.0);
+  EXPECT_EQ(r.stats.zihr.max_inflation, 1.0);
+  EXPECT_LE(r.max_horizontal_error, 1.05 * reference.max_horizontal_error + 1e-3);
+  EXPECT_LE(r.max_heading_error, 1.05 * reference.max_heading_error + 1e-4);
+}
+
 }  // namespace
 }  // namespace ekf
 }  // namespace wheelins

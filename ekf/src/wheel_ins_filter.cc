@@ -550,7 +550,7 @@ void WheelInsFilter::FinishReacquisition() {
 }
 
 template <class Model>
-bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts,
+bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts, Inflation inflation,
                                 const Vec3* residual_shift) {
   constexpr int kM = Model::kResidualDim;
   factors::ResidualVector<Model> r;
@@ -581,8 +581,8 @@ bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts,
   UpdateResult res = ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), force ? 0.0 : gate_[kM]);
   // Consistency inflation (header): a streak of gate failures says P is too
   // small for the data, not that the measurements are wrong.
-  const bool inflate = !res.accepted && !force && std::isfinite(res.nis) &&
-                       options_.inflation_after_rejections > 0 &&
+  const bool inflate = inflation == Inflation::kAllowed && !res.accepted && !force &&
+                       std::isfinite(res.nis) && options_.inflation_after_rejections > 0 &&
                        counts->consecutive_rejections + 1 >= options_.inflation_after_rejections;
   if (inflate) {
     const double lambda = ConsistentInflation(MeasVector(r), Hm, MeasCovariance(R));
@@ -640,7 +640,7 @@ void WheelInsFilter::WheelUpdate(double /*t*/) {
   const factors::WheelNhcModel m =
       factors::WheelMeasurement(speed_window_.Mean(), config_, options_.road_slope_std);
   if (!options_.speed_lag_compensation || !velocity_window_.Full()) {
-    ApplyModel(m, &stats_.wheel);
+    ApplyModel(m, &stats_.wheel, Inflation::kAllowed);
     return;
   }
   // The measured speed is the mean over the window, i.e. the speed of about
@@ -663,7 +663,7 @@ void WheelInsFilter::WheelUpdate(double /*t*/) {
       (C_n_v.transpose() * (VehicleVelocity() - velocity_window_.Mean()))(
           factors::WheelNhcModel::kRowSpeed),
       0.0, 0.0);
-  ApplyModel(m, &stats_.wheel, &shift);
+  ApplyModel(m, &stats_.wheel, Inflation::kAllowed, &shift);
 }
 
 void WheelInsFilter::OdometerUpdate(double t) {
@@ -675,14 +675,14 @@ void WheelInsFilter::OdometerUpdate(double t) {
   m.sigma_speed = config_.wheel_speed_std.x();
   m.sigma_lateral = config_.wheel_speed_std.y();
   m.sigma_vertical = config_.wheel_speed_std.z();
-  ApplyModel(m, &stats_.wheel);
+  ApplyModel(m, &stats_.wheel, Inflation::kAllowed);
 }
 
 void WheelInsFilter::StationaryUpdate() {
   if (options_.zupt) {
     factors::ZuptModel m;
     m.sigma = options_.zupt_std;
-    ApplyModel(m, &stats_.zupt);
+    ApplyModel(m, &stats_.zupt, Inflation::kNever);
   }
   // Zero heading rate over the gyro window of the last update_interval
   // seconds (the windows of consecutive updates are disjoint: independent
@@ -695,7 +695,7 @@ void WheelInsFilter::StationaryUpdate() {
     m.window = rate_window_.Span();
     m.arw = config_.imu_noise.arw;
     m.sigma_extra = options_.zihr_rate_std;
-    ApplyModel(m, &stats_.zihr);
+    ApplyModel(m, &stats_.zihr, Inflation::kNever);
   }
   stationary_ = true;
 }

@@ -40,6 +40,8 @@ struct EkfOptions {
   // imu_noise.gs_std: the wheel angle then drifts at s omega_spin): P is
   // multiplied by the factor lambda in [1, max_inflation] that brings the
   // update's NIS down to its dof, and the update is applied (0: never).
+  // Wheel-speed/NHC updates only: ZUPT/ZIHR failures say the stationarity
+  // decision is wrong, not P.
   int inflation_after_rejections = 2;
   double max_inflation = 100.0;  // [-] per inflated update
 

@@ -56,7 +56,14 @@
 // EkfOptions::max_inflation; the fading-memory filter's adaptive factor),
 // and the update is applied: the filter re-opens instead of locking itself
 // out. Counted in UpdateCounts::inflated and logged. A single outlier is
-// still rejected.
+// still rejected. Only wheel-speed/NHC (odometer/NHC) updates inflate: ZUPT
+// and ZIHR are conditional on a stationarity decision, and a streak of
+// their gate failures says that decision is wrong (a steered wheel turned
+// at a standstill, a creeping car), not that P is too small; inflating P
+// by up to 100 there and applying them anyway cost WID trial04 its front
+// hubs' heading (yaw-fit final error 1.4 -> 5.4 % and 1.6 -> 9.5 %) and
+// its ODO/INS run (0.9 -> 9.3 %). They stay rejected (and forced only after
+// max_consecutive_rejections, as every kind).
 // Divergence (divergence_monitor.h: non-finite state, |v| > max_speed,
 // predicted speed off the wheel gyro's by speed_error, a streak of rejected
 // wheel updates): logged as an ERROR with its time, listed in
@@ -190,8 +197,12 @@ class WheelInsFilter {
   // EkfOptions::max_inflation).
   double ConsistentInflation(const MeasVector& r, const MeasJacobian& H,
                              const MeasCovariance& R) const;
+  // Whether a streak of gate failures of an update kind may inflate P
+  // (header: wheel-speed/NHC yes, the stationary ZUPT/ZIHR no).
+  enum class Inflation { kAllowed, kNever };
   template <class Model>
-  bool ApplyModel(const Model& model, UpdateCounts* counts, const Vec3* residual_shift = nullptr);
+  bool ApplyModel(const Model& model, UpdateCounts* counts, Inflation inflation,
+                  const Vec3* residual_shift = nullptr);
   void Emit();
   // After each sample: distance and the epoch callback (none while re-acquiring).
   void EndOfSample(double t);
