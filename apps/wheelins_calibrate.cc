@@ -39,12 +39,13 @@ int Run() {
   }
   using namespace wheelins;
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
-  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother"});
+  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother", "calibration"});
   const ekf::EkfOptions ekf_options = ekf::ReadEkfOptions(root.Child("ekf"));
   const smoother::SmootherOptions smoother_options =
       smoother::ReadSmootherOptions(root.Child("smoother"));
+  smoother::CalibrationOptions options =
+      smoother::ReadCalibrationOptions(root.Child("calibration"));
   root.CheckNoUnknownKeys();
-  smoother::CalibrationOptions options;
   options.estimate_time_offset = FLAGS_estimate_time_offset;
   options.reference_sigma = FLAGS_reference_std;
   if (!(options.reference_sigma > 0.0)) {

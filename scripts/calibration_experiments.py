@@ -1,25 +1,33 @@
 #!/usr/bin/python3
 """Simulated calibration experiments (docs/calibration.md, issue 10).
 
-For each route (robot-track1, car-track3; shortened with --duration), seed and
-installation variant: simulate into /tmp/calib/sim/<case>, write a config with a
-wrong installation (mount 0, lever arm 0, radius +3 %), run wheelins_calibrate
-with the truth file as the wheel-centre reference, compare with the true
-installation, and run the EKF (wheelins_run) with calibrated.yaml and with the
-true config (horizontal final error / distance, scores.json).
+For each route (robot-track1, car-track3; whole, or shortened with
+--short), seed and installation variant: simulate into OUT/<case>/sim, write a
+config with a wrong installation (mount 0, lever arm 0, radius +3 %), run
+wheelins_calibrate with the truth file as the wheel-centre reference, compare
+with the true installation (error / std for the reported, honest, std and for
+the white-noise std), and run the EKF (wheelins_run) with calibrated.yaml, the
+true config and the wrong one (horizontal final error / distance, scores.json).
+The simulated data and the EKF outputs are deleted after each case (--keep
+keeps them).
 
-  /usr/bin/python3 scripts/calibration_experiments.py --build build/calib [--out /tmp/calib/exp]
+  /usr/bin/python3 scripts/calibration_experiments.py --build build/rel [--out /tmp/calib2/exp]
+      [--routes robot-track1,car-track3] [--short] [--no_ekf]
+  # ablation of the car's motion effects (vehicle.slip_gain, route.roughness,
+  # route.nhc, sensor errors) on one car case:
+  /usr/bin/python3 scripts/calibration_experiments.py --build build/rel --ablation [--short]
 """
 import argparse
 import json
 import math
 import os
 import re
+import shutil
 import subprocess
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# (route, duration [s], seed, mount_pitch, mount_heading, lever arm)
+# (route, duration [s] with --short, seed, mount_pitch, mount_heading, lever arm)
 CASES = [
     ("robot-track1", 300, 1, 5.0, -5.0, [-0.015, 0.01, 0.01]),
     ("robot-track1", 300, 2, -5.0, 5.0, [0.02, -0.015, 0.01]),
@@ -31,6 +39,37 @@ CASES = [
     ("car-track3", 600, 3, 1.32, 0.8, [-0.01, 0.01, -0.01]),
     ("car-track3", 600, 4, -3.0, 2.0, [0.01, 0.02, -0.015]),
     ("car-track3", 600, 5, 4.0, 1.0, [-0.02, -0.01, 0.015]),
+]
+
+
+# Ablation variants: (name, [(regex, replacement)] on the simulation
+# definition, extra wheelins_simulate flags).
+ABLATION = [
+    ("base", [], []),
+    ("no_slip", [(r"slip_gain:\s*\S+", "slip_gain: 0")], []),
+    ("no_roughness", [(r"(roughness:\s*\n\s*pitch:)\s*\S+(\s*#[^\n]*)?\n(\s*roll:)\s*\S+",
+                       r"\1 0\n\3 0")], []),
+    ("no_nhc", [(r"(nhc:\s*\n\s*lateral:)\s*\S+(\s*#[^\n]*)?\n(\s*vertical:)\s*\S+",
+                 r"\1 0\n\3 0")], []),
+    ("no_sensor_errors", [], ["--no_errors"]),
+    ("none", [(r"slip_gain:\s*\S+", "slip_gain: 0"),
+              (r"(roughness:\s*\n\s*pitch:)\s*\S+(\s*#[^\n]*)?\n(\s*roll:)\s*\S+", r"\1 0\n\3 0"),
+              (r"(nhc:\s*\n\s*lateral:)\s*\S+(\s*#[^\n]*)?\n(\s*vertical:)\s*\S+", r"\1 0\n\3 0")],
+     ["--no_errors"]),
+]
+# One sensor error type left out of the wheel IMU (docs/datasets.md *_error_terms).
+_TERMS = "bias_turn_on,bias_drift,scale_turn_on,scale_drift,white_noise"
+ABLATION += [
+    ("no_gyro_nonorthogonality", [(r"(wheel_radius:[^\n]*\n\s*sensor: mems)",
+                                   r"\1\n  gyro_error_terms: " + _TERMS)], []),
+    ("no_accel_nonorthogonality", [(r"(wheel_radius:[^\n]*\n\s*sensor: mems)",
+                                    r"\1\n  accel_error_terms: " + _TERMS)], []),
+]
+# Without any of those: the route's hills, the Earth's rotation.
+ABLATION += [
+    ("none_flat", ABLATION[5][1] + [(r"hills:\s*\[(?:[^\]#]|#[^\n]*\n)*\]", "hills: []")], ["--no_errors"]),
+    ("none_no_earth_rotation", ABLATION[5][1] + [(r"earth_rotation:\s*true", "earth_rotation: false")],
+     ["--no_errors"]),
 ]
 
 
@@ -77,65 +116,118 @@ def drift(build, cfg, out):
     return s["horizontal_final_pct"]
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--build", default=os.path.join(ROOT, "build", "calib"))
-    ap.add_argument("--out", default="/tmp/calib/exp")
-    args = ap.parse_args()
-    rows = []
-    for route, duration, seed, pitch, heading, lever in CASES:
-        case = "%s-s%d" % (route, seed)
-        d = os.path.join(args.out, case)
-        os.makedirs(d, exist_ok=True)
-        sim = os.path.join(d, "sim")
-        open(os.path.join(d, "simulation.yaml"), "w").write(definition(route, seed, pitch, heading, lever))
-        subprocess.run([os.path.join(args.build, "apps", "wheelins_simulate"), "--config",
-                        os.path.join(d, "simulation.yaml"), "--output", sim, "--seed", str(seed),
-                        "--duration", str(duration)], check=True, capture_output=True)
-        true_cfg = os.path.join(sim, "wheel_imu.yaml")
-        wrong = os.path.join(sim, "wrong.yaml")
-        wrong_config(true_cfg, wrong)
-        t0 = time.time()
-        subprocess.run([os.path.join(args.build, "apps", "wheelins_calibrate"), "--config", wrong,
-                        "--reference", os.path.join(sim, "truth.txt"), "--output",
-                        os.path.join(d, "cal")], check=True, capture_output=True)
-        seconds = time.time() - t0
-        cal = json.load(open(os.path.join(d, "cal", "calibration.json")))
-        truth = truth_installation(true_cfg)
-        row = {"case": case, "seconds": seconds, "unobservable": cal["unobservable"], "z": {}, "err": {}}
-        for name in ["mount_pitch_deg", "mount_heading_deg", "radius_m"]:
-            e = cal[name] - truth[name]
-            row["err"][name] = e
-            row["z"][name] = e / cal[name + "_std"]
-        for k in range(3):
-            name = "lever_arm_m[%d]" % k
-            e = cal["lever_arm_m"][k] - truth["lever_arm_m"][k]
-            row["err"][name] = e
-            row["z"][name] = e / cal["lever_arm_m_std"][k]
+def run_case(args, case, route, duration, seed, pitch, heading, lever, edits=(), sim_flags=()):
+    d = os.path.join(args.out, case)
+    os.makedirs(d, exist_ok=True)
+    sim = os.path.join(d, "sim")
+    text = definition(route, seed, pitch, heading, lever)
+    for pattern, repl in edits:
+        text, count = re.subn(pattern, repl, text)
+        if count != 1:
+            raise SystemExit("ablation edit %r matched %d times" % (pattern, count))
+    open(os.path.join(d, "simulation.yaml"), "w").write(text)
+    cmd = [os.path.join(args.build, "apps", "wheelins_simulate"), "--config",
+           os.path.join(d, "simulation.yaml"), "--output", sim, "--seed", str(seed)] + list(sim_flags)
+    if args.short:
+        cmd += ["--duration", str(duration)]
+    subprocess.run(cmd, check=True, capture_output=True)
+    true_cfg = os.path.join(sim, "wheel_imu.yaml")
+    wrong = os.path.join(sim, "wrong.yaml")
+    wrong_config(true_cfg, wrong)
+    if args.calibration:  # the calibration: section (docs/config.md)
+        open(wrong, "a").write("\ncalibration:\n" + "".join(
+            "  %s: %s\n" % tuple(kv.split("=")) for kv in args.calibration.split(",")))
+    t0 = time.time()
+    subprocess.run([os.path.join(args.build, "apps", "wheelins_calibrate"), "--config", wrong,
+                    "--reference", os.path.join(sim, "truth.txt"), "--output",
+                    os.path.join(d, "cal")], check=True, capture_output=True)
+    seconds = time.time() - t0
+    cal = json.load(open(os.path.join(d, "cal", "calibration.json")))
+    truth = truth_installation(true_cfg)
+    row = {"case": case, "seconds": seconds, "unobservable": cal["unobservable"], "z": {}, "z_white": {},
+           "err": {}, "std": {}, "hac_bandwidth_s": cal.get("hac_bandwidth_s"),
+           "residuals": cal.get("residuals")}
+    names = cal["parameters"]
+    for i, name in enumerate(names[:6]):
+        if name.startswith("lever_arm_m"):
+            k = int(name[-2])
+            est, std, tru = cal["lever_arm_m"][k], cal["lever_arm_m_std"][k], truth["lever_arm_m"][k]
+        else:
+            est, std, tru = cal[name], cal[name + "_std"], truth[name]
+        e = est - tru
+        row["err"][name] = e
+        row["std"][name] = std
+        row["z"][name] = e / std
+        row["z_white"][name] = e / cal["std_white"][i]
+    if not args.no_ekf:
         row["drift_true"] = drift(args.build, true_cfg, os.path.join(d, "ekf_true"))
         row["drift_cal"] = drift(args.build, os.path.join(d, "cal", "calibrated.yaml"),
                                  os.path.join(d, "ekf_cal"))
         row["drift_wrong"] = drift(args.build, wrong, os.path.join(d, "ekf_wrong"))
-        rows.append(row)
-        print(json.dumps(row), flush=True)
-    json.dump(rows, open(os.path.join(args.out, "results.json"), "w"), indent=1)
-    # Summary.
-    zs = {}
+    if not args.keep:
+        for sub in ["sim", "ekf_true", "ekf_cal", "ekf_wrong"]:
+            shutil.rmtree(os.path.join(d, sub), ignore_errors=True)
+    print(json.dumps(row), flush=True)
+    return row
+
+
+def summary(rows, with_ekf):
+    zs, zw = {}, {}
     for r in rows:
         for n, z in r["z"].items():
             if n not in r["unobservable"]:
                 zs.setdefault(n, []).append(z)
-    print("| parameter | max abs error | RMS error/sigma | max abs error/sigma | n |")
-    print("|---|---|---|---|---|")
+                zw.setdefault(n, []).append(r["z_white"][n])
+    print("| parameter | max abs error | RMS error/sigma | max abs error/sigma | RMS error/sigma_white | n |")
+    print("|---|---|---|---|---|---|")
+    rms = lambda v: math.sqrt(sum(x * x for x in v) / len(v))
     for n, z in zs.items():
         errs = [abs(r["err"][n]) for r in rows if n not in r["unobservable"]]
-        print("| %s | %.4g | %.2f | %.2f | %d |" % (n, max(errs), math.sqrt(sum(x * x for x in z) / len(z)),
-                                                     max(abs(x) for x in z), len(z)))
-    print("| case | calib time [s] | unobservable | EKF final drift true / calibrated / wrong [%] |")
-    print("|---|---|---|---|")
+        print("| %s | %.4g | %.2f | %.2f | %.2f | %d |" % (n, max(errs), rms(z), max(abs(x) for x in z),
+                                                          rms(zw[n]), len(z)))
+    print("| case | calib time [s] | HAC bandwidth [s] | unobservable | lever arm error [mm] (std) |"
+          + (" EKF final drift true / calibrated / wrong [%] |" if with_ekf else ""))
+    print("|---|---|---|---|---|" + ("---|" if with_ekf else ""))
     for r in rows:
-        print("| %s | %.1f | %s | %.3f / %.3f / %.3f |" % (r["case"], r["seconds"], ", ".join(r["unobservable"]),
-                                                            r["drift_true"], r["drift_cal"], r["drift_wrong"]))
+        lever = ", ".join("%.1f (%.1f)" % (1e3 * r["err"]["lever_arm_m[%d]" % k], 1e3 * r["std"]["lever_arm_m[%d]" % k])
+                          for k in range(3))
+        line = "| %s | %.1f | %.1f | %s | %s |" % (r["case"], r["seconds"], r["hac_bandwidth_s"] or 0,
+                                                 ", ".join(r["unobservable"]), lever)
+        if with_ekf:
+            line += " %.3f / %.3f / %.3f |" % (r["drift_true"], r["drift_cal"], r["drift_wrong"])
+        print(line)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", default=os.path.join(ROOT, "build", "rel"))
+    ap.add_argument("--out", default="/tmp/calib2/exp")
+    ap.add_argument("--routes", default="robot-track1,car-track3")
+    ap.add_argument("--short", action="store_true", help="the shortened runs (duration of CASES)")
+    ap.add_argument("--no_ekf", action="store_true")
+    ap.add_argument("--keep", action="store_true")
+    ap.add_argument("--ablation", action="store_true")
+    ap.add_argument("--calibration", default="", help="calibration: keys, e.g. hac_bandwidth=30")
+    ap.add_argument("--ablation_case", default="car-track3:3")
+    ap.add_argument("--variants", default="", help="ablation variants to run (default: all)")
+    args = ap.parse_args()
+    rows = []
+    if args.ablation:
+        route, seed = args.ablation_case.split(":")
+        case = [c for c in CASES if c[0] == route and c[2] == int(seed)][0]
+        for name, edits, flags in ABLATION:
+            if args.variants and name not in args.variants.split(","):
+                continue
+            rows.append(run_case(args, "%s-s%s-%s" % (route, seed, name), *case, edits=edits, sim_flags=flags))
+    else:
+        routes = args.routes.split(",")
+        for c in CASES:
+            if c[0] in routes:
+                rows.append(run_case(args, "%s-s%d" % (c[0], c[2]), *c))
+    os.makedirs(args.out, exist_ok=True)
+    json.dump(rows, open(os.path.join(args.out, "results%s.json" % ("_ablation" if args.ablation else "")), "w"),
+              indent=1)
+    summary(rows, not args.no_ekf)
 
 
 if __name__ == "__main__":

@@ -21,3 +21,6 @@ if(TARGET wheelins_calibrate)
     WHEELINS_CALIBRATE_BIN="$<TARGET_FILE:wheelins_calibrate>")
   add_dependencies(test_calibrate_app wheelins_calibrate)
 endif()
+# The HAC covariance of the calibration (smoother/hac_covariance.h).
+wheelins_test(test_smoother_hac_covariance SOURCES test_smoother_hac_covariance.cc
+  DEPS smoother_calibration smoother)

@@ -312,6 +312,22 @@ void BatchSmoother::AddFactors() {
   }
 }
 
+std::vector<BatchSmoother::FactorTag> BatchSmoother::factor_tags() const {
+  std::vector<FactorTag> tags;
+  tags.reserve(factors_.size());
+  for (const FactorInfo& f : factors_) {
+    const auto it = std::lower_bound(nodes_.begin(), nodes_.end(), f.t,
+                                     [](const Node& n, double t) { return n.t < t; });
+    FactorTag tag;
+    tag.id = f.id;
+    tag.kind = f.kind;
+    tag.node = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
+        it - nodes_.begin(), static_cast<std::ptrdiff_t>(nodes_.size()) - 1));
+    tags.push_back(tag);
+  }
+  return tags;
+}
+
 void BatchSmoother::CheckFactors(const char* when) const {
   std::vector<double> residuals;
   for (const FactorInfo& f : factors_) {

@@ -20,6 +20,7 @@
 #include "wheelins/factors/wheel_centre_position.h"
 #include "wheelins/importers/wheel_geometry.h"
 #include "wheelins/smoother/batch_smoother.h"
+#include "wheelins/smoother/hac_covariance.h"
 
 namespace wheelins {
 namespace smoother {
@@ -30,6 +31,9 @@ constexpr double kDegToRad = M_PI / 180.0;
 // The yaw check needs a horizontal extent to mean anything.
 constexpr double kMinYawFitExtent = 2.0;  // [m] rms distance from the centroid
 constexpr char kTruthMagic[] = "# wheelins-truth";
+// A speed window shorter than any sample interval: the EKF takes the latest
+// sample (docs/config.md, updates.speed_window).
+constexpr double kLatestSampleWindow = 1e-9;  // [s]
 
 // Prior (x - x0) / sigma on an N-vector block.
 template <int N>
@@ -108,6 +112,19 @@ WheelInstallation ClosedFormGuess(const RunConfig& run, const ImuData& imu, std:
 
 }  // namespace
 
+CalibrationOptions ReadCalibrationOptions(const ConfigReader& c) {
+  constexpr double kMaxBandwidth = 1.0e6;  // [s]
+  CalibrationOptions o;
+  o.covariance = c.Choice("covariance", "hac", {"hac", "white"}) == "hac" ? CovarianceModel::kHac
+                                                                            : CovarianceModel::kWhite;
+  o.hac_bandwidth_s = c.Number("hac_bandwidth", o.hac_bandwidth_s, 0.0, kMaxBandwidth);
+  o.speed_window_s = c.Number("speed_window", o.speed_window_s, 0.0, kMaxBandwidth);
+  constexpr double kMaxNonorthogonality = 10.0;  // [deg]
+  o.gyro_nonorthogonality_deg = c.Number("gyro_nonorthogonality", o.gyro_nonorthogonality_deg,
+                                         0.0, kMaxNonorthogonality);
+  return o;
+}
+
 TruthSeries ReadWheelCentreReference(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "", "cannot open the reference file");
@@ -149,6 +166,9 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
   }
   // Step 1.
   RunConfig run = run_in;
+  // The factors' rotation from the latest gyro sample, not a window average
+  // (calibration.h step 2).
+  run.speed_window = opt.speed_window_s > 0.0 ? opt.speed_window_s : kLatestSampleWindow;
   res.guess = opt.closed_form_guess ? ClosedFormGuess(run_in, imu, &res.notes) : run_in.installation;
   run.installation = res.guess;
   const double nominal_radius = run.installation.wheel_radius;
@@ -193,16 +213,19 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
   ceres::Problem& P = *smoother.problem();
   std::vector<Node>& nodes = smoother.mutable_nodes();
   res.nodes = nodes.size();
-  P.AddResidualBlock(BlockPrior<3>::Create(res.guess.lever_arm_b,
-                                           Vec3::Constant(opt.prior_lever_arm_std)),
-                     nullptr, blocks.lever_arm_b);
-  P.AddResidualBlock(
+  std::vector<ceres::ResidualBlockId> calibration_priors;
+  calibration_priors.push_back(P.AddResidualBlock(
+      BlockPrior<3>::Create(res.guess.lever_arm_b, Vec3::Constant(opt.prior_lever_arm_std)),
+      nullptr, blocks.lever_arm_b));
+  calibration_priors.push_back(P.AddResidualBlock(
       BlockPrior<2>::Create(Eigen::Vector2d(res.guess.mount_pitch, res.guess.mount_heading),
                             Eigen::Vector2d::Constant(opt.prior_mount_std_deg * kDegToRad)),
-      nullptr, blocks.mount);
-  P.AddResidualBlock(BlockPrior<1>::Create(Eigen::Matrix<double, 1, 1>(1.0),
-                                           Eigen::Matrix<double, 1, 1>(opt.prior_radius_scale_std)),
-                     nullptr, blocks.radius_scale);
+      nullptr, blocks.mount));
+  calibration_priors.push_back(P.AddResidualBlock(
+      BlockPrior<1>::Create(Eigen::Matrix<double, 1, 1>(1.0),
+                            Eigen::Matrix<double, 1, 1>(opt.prior_radius_scale_std)),
+      nullptr, blocks.radius_scale));
+  std::vector<std::pair<std::size_t, ceres::ResidualBlockId>> reference_blocks;
   // Step 3.
   double origin[3] = {0, 0, 0};
   double time_offset[1] = {0.0};
@@ -210,6 +233,7 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
     std::vector<std::pair<std::size_t, factors::WheelCentrePositionModel>> matched;
     Eigen::Vector3d sum_offset = Eigen::Vector3d::Zero();
     std::vector<Eigen::Vector2d> run_h, ref_h;
+    double path = 0.0;  // [m] the reference's, for the yaw check
     for (std::size_t i = 0; i < nodes.size(); ++i) {
       factors::WheelCentrePositionModel m;
       if (!Interpolate(*reference, nodes[i].t, &m.p_ref_n, &m.v_ref_n)) continue;
@@ -217,8 +241,12 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
       const NavState nav = nodes[i].Nav();
       const Vec3 wheel = nav.p_n + nav.q_n_b.toRotationMatrix() * res.guess.lever_arm_b;
       sum_offset += m.p_ref_n - wheel;
-      run_h.push_back(wheel.head<2>());
-      ref_h.push_back(m.p_ref_n.head<2>());
+      if (!ref_h.empty()) path += (m.p_ref_n.head<2>() - ref_h.back()).norm();
+      // The initial run drifts in heading: the yaw check uses its start.
+      if (path <= opt.yaw_fit_distance) {
+        run_h.push_back(wheel.head<2>());
+        ref_h.push_back(m.p_ref_n.head<2>());
+      }
       matched.emplace_back(i, m);
     }
     res.reference_nodes = static_cast<int>(matched.size());
@@ -251,8 +279,8 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
         std::ostringstream os;
         os.precision(2);
         os << std::fixed << "the reference's horizontal axes are rotated by "
-           << res.yaw_misfit_deg << " deg against the run's (fit over " << matched.size()
-           << " nodes; more than " << opt.max_yaw_misfit_deg
+           << res.yaw_misfit_deg << " deg against the run's (fit over the first " << run_h.size()
+           << " nodes, " << std::min(path, opt.yaw_fit_distance) << " m; more than " << opt.max_yaw_misfit_deg
            << " deg): the reference must be in local NED axes (north, east, down)";
         throw InputError(reference_file, "", os.str());
       }
@@ -260,14 +288,16 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
     Eigen::Map<Vec3>{origin} = sum_offset / static_cast<double>(matched.size());
     for (auto& [i, m] : matched) {
       Node& n = nodes[i];
-      P.AddResidualBlock(factors::ReferencePositionCost::Create(m, run.installation), nullptr,
-                         n.p_n, n.q_n_b, n.v_n, n.bg, n.sg, blocks.lever_arm_b, blocks.mount,
-                         blocks.radius_scale, origin, time_offset);
+      reference_blocks.emplace_back(
+          i, P.AddResidualBlock(factors::ReferencePositionCost::Create(m, run.installation),
+                                nullptr, n.p_n, n.q_n_b, n.v_n, n.bg, n.sg, blocks.lever_arm_b,
+                                blocks.mount, blocks.radius_scale, origin, time_offset));
     }
     if (opt.estimate_time_offset) {
-      P.AddResidualBlock(BlockPrior<1>::Create(Eigen::Matrix<double, 1, 1>(0.0),
-                                               Eigen::Matrix<double, 1, 1>(opt.prior_time_offset_std)),
-                         nullptr, time_offset);
+      calibration_priors.push_back(P.AddResidualBlock(
+          BlockPrior<1>::Create(Eigen::Matrix<double, 1, 1>(0.0),
+                                Eigen::Matrix<double, 1, 1>(opt.prior_time_offset_std)),
+          nullptr, time_offset));
     } else {
       P.SetParameterBlockConstant(time_offset);
     }
@@ -283,28 +313,34 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
   const auto t_cov = std::chrono::steady_clock::now();
   const bool with_td = reference != nullptr && opt.estimate_time_offset;
   const int n = kCalInstallationSize + (with_td ? 1 : 0);
-  std::vector<const double*> cov_blocks = {blocks.mount, blocks.lever_arm_b, blocks.radius_scale};
+  std::vector<double*> cov_blocks = {blocks.mount, blocks.lever_arm_b, blocks.radius_scale};
   if (with_td) cov_blocks.push_back(time_offset);
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::SPARSE_QR;
-  co.num_threads = smoother_options.threads;
-  ceres::Covariance cov(co);
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (const double* a : cov_blocks) {
-    for (const double* b : cov_blocks) pairs.emplace_back(a, b);
+  std::vector<EpochResidualBlock> tagged;
+  for (const BatchSmoother::FactorTag& f : smoother.factor_tags()) {
+    tagged.push_back({f.id, f.kind == "prior" ? -1 : static_cast<int>(f.node), f.kind});
   }
-  if (!cov.Compute(pairs, &P)) {
+  for (ceres::ResidualBlockId id : calibration_priors) tagged.push_back({id, -1, "prior"});
+  for (const auto& [node, id] : reference_blocks) tagged.push_back({id, static_cast<int>(node), "reference"});
+  HacOptions ho;
+  ho.threads = smoother_options.threads;
+  ho.bandwidth = opt.hac_bandwidth_s / run.update_interval;
+  HacResult hac;
+  try {
+    hac = ComputeHacCovariance(&P, cov_blocks, tagged, nodes.size(), ho);
+  } catch (const std::runtime_error& e) {
     throw InputError(run.config_path, "",
-                     "the covariance of the calibration blocks cannot be computed (the "
-                     "information is rank deficient at the solution)");
+                     std::string("the covariance of the calibration blocks cannot be computed (") +
+                         e.what() + "; the information is rank deficient at the solution)");
   }
-  Eigen::MatrixXd C(n, n);
-  {
-    std::vector<double> full(static_cast<std::size_t>(n * n));
-    cov.GetCovarianceMatrix(cov_blocks, full.data());
-    C = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-        full.data(), n, n);
-  }
+  res.covariance_model = opt.covariance == CovarianceModel::kHac ? "hac" : "white";
+  res.hac_bandwidth_s = hac.bandwidth * run.update_interval;
+  res.residual_kinds = hac.kinds;
+  Eigen::MatrixXd C = opt.covariance == CovarianceModel::kHac ? hac.hac : hac.model;
+  // The gyro's axis non-orthogonality tilts the spin axis it measures: a
+  // mount error the data cannot tell from the mount (step 4).
+  const double s_n = opt.gyro_nonorthogonality_deg * kDegToRad;
+  C(kCalMountPitch, kCalMountPitch) += s_n * s_n;
+  C(kCalMountHeading, kCalMountHeading) += s_n * s_n;
   res.covariance_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_cov).count();
   // Units: rad -> deg, scale -> radius [m].
@@ -319,6 +355,7 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
       blocks.lever_arm_b[2], blocks.radius_scale[0], Eigen::VectorXd::Constant(n - 6, time_offset[0]);
   res.value = res.value.cwiseProduct(unit);
   res.std = C.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseProduct(unit);
+  res.std_white = hac.model.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseProduct(unit);
   const Eigen::VectorXd sd = C.diagonal().cwiseMax(1e-300).cwiseSqrt();
   res.correlation = sd.cwiseInverse().asDiagonal() * C * sd.cwiseInverse().asDiagonal();
   res.installation = run.installation;
@@ -395,6 +432,19 @@ std::string CalibrationJson(const CalibrationResult& r) {
   os << ",\n";
   scalar("radius_m", kCalRadius);
   if (n > kCalTimeOffset) scalar("time_offset_s", kCalTimeOffset);
+  os << "  \"std_white\": ";
+  JsonArray(os, r.std_white, 0, static_cast<int>(r.std_white.size()));
+  os << ",\n  \"covariance\": \"" << r.covariance_model << "\",\n";
+  os << "  \"hac_bandwidth_s\": " << r.hac_bandwidth_s << ",\n";
+  os << "  \"residuals\": {";
+  for (std::size_t i = 0; i < r.residual_kinds.size(); ++i) {
+    const ResidualKindStats& k = r.residual_kinds[i];
+    os << (i ? ",\n    " : "\n    ") << "\"" << k.kind << "\": {\"blocks\": " << k.blocks
+       << ", \"mean_square\": " << k.mean_square << ", \"dof_fraction\": " << k.dof_fraction
+       << ", \"lag1_correlation\": " << k.lag1_correlation << ", \"from_residuals\": "
+       << (k.from_residuals ? "true" : "false") << "}";
+  }
+  os << "},\n";
   os << "  \"parameters\": [";
   for (int i = 0; i < n; ++i) os << (i ? ", " : "") << "\"" << r.names[static_cast<std::size_t>(i)] << "\"";
   os << "],\n  \"correlation\": [";
@@ -458,6 +508,8 @@ void WriteCalibratedConfig(const RunConfig& run, const CalibrationResult& r,
     if (root["odometer"] && root["odometer"]["path"]) root["odometer"]["path"] = run.odometer_path;
     if (root["output"] && root["output"]["dir"]) root["output"]["dir"] = run.output_dir;
   }
+  // wheelins_run does not know the calibration's own section.
+  if (root["calibration"]) root.remove("calibration");
   YAML::Emitter em;
   em.SetDoublePrecision(12);
   em << root;

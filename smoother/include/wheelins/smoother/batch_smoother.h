@@ -56,6 +56,9 @@
 namespace ceres {
 class Manifold;
 class Problem;
+namespace internal {
+class ResidualBlock;
+}
 }
 
 namespace wheelins {
@@ -148,6 +151,16 @@ class BatchSmoother {
   // and installation blocks after Build (nullptr before).
   void SetInstallationBlocks(InstallationBlocks* blocks) { installation_blocks_ = blocks; }
   ceres::Problem* problem() { return problem_.get(); }
+  // The graph's factors after Build, for the calibration's covariance of
+  // correlated residuals (calibration.h): the residual block, its kind
+  // ("prior", "IMU", "IMU error", the measurement model's name) and its node
+  // (an interval factor: the interval's first node).
+  struct FactorTag {
+    ceres::internal::ResidualBlock* id = nullptr;
+    std::string kind;
+    std::size_t node = 0;
+  };
+  std::vector<FactorTag> factor_tags() const;
 
  private:
   struct Measurement;

@@ -11,18 +11,47 @@
 //     angles from the gyro's spin axis, the lever arm in the wheel plane from
 //     the centripetal acceleration; the radius is the config's.
 //  2. The batch graph with the guess as the run's installation (EKF front
-//     end, nodes, IMU factors) and the installation blocks free, each with a
+//     end, nodes, IMU factors) and the installation blocks free. The wheel
+//     factors take the gyro of the latest sample at each update
+//     (speed_window_s = 0; the run's updates.speed_window, 0.1 s by default,
+//     stays for wheelins_run): a window average of the wheel gyro keeps the
+//     spin (along the axle) but averages the vehicle's yaw and roll rates,
+//     which rotate with the wheel, towards zero and turns them about the
+//     axle, so the term omega x l^b loses the yaw rate x axle lever arm that
+//     makes the axle component observable. Evidence (docs/calibration.md):
+//     car-track3, 600 s, no sensor errors, slip, roughness or NHC wander:
+//     axle lever-arm error 7.3 mm with the 0.1-s window, 0.17 mm with the
+//     latest sample. Each block has a
 //     weak prior about the guess (CalibrationOptions: prior_*), so that a
 //     direction the data cannot see stays at the guess instead of making
 //     the problem singular.
 //  3. With a reference: the reference interpolated (linearly) at each node
 //     inside its span; the horizontal yaw between the initial run's wheel
-//     centre and the reference is fitted first and a misfit beyond
-//     max_yaw_misfit_deg is refused (axes not NED).
-//  4. Solve; ceres::Covariance of the calibration blocks (the navigation
-//     states marginalised: the covariance block of the full problem is the
-//     inverse of the Schur complement of the information).
-//  5. Observability: the marginal information I = Cov^-1 minus the priors'
+//     centre and the reference is fitted first, over the reference's first
+//     yaw_fit_distance metres (the initial run's heading drifts: on a 600-s
+//     car run with a 5 deg mount the whole-run fit gave 10.7 deg), and a
+//     misfit beyond max_yaw_misfit_deg is refused (axes not NED).
+//  4. Solve; the covariance of the calibration blocks with the navigation
+//     states marginalised (the k x k block of the full problem's inverse
+//     information). CalibrationOptions::covariance chooses:
+//       kHac (default, "honest"): the HAC sandwich of hac_covariance.h --
+//         the residuals' own level and their correlation over the nodes
+//         (Newey-West, Bartlett kernel, Andrews' bandwidth unless
+//         hac_bandwidth_s is set), since wheel slip, road roughness and
+//         NHC wander make the wheel/NHC residuals far from white;
+//       kWhite: the inverse Gauss-Newton information (ceres::Covariance's
+//         numbers), right only for white noise at the configured level.
+//     Both are reported (std, std_white). To the mount angles' variance
+//     the chosen covariance adds gyro_nonorthogonality_deg^2: the gyro's
+//     axis non-orthogonality N (not a state) tilts the spin axis it measures
+//     by N's entries in the axle's column, an error of the mount that no
+//     amount of data removes (evidence: car-track3, 600 s, the simulator's
+//     MEMS N of 0.05 deg std: mount heading error -0.057 deg at a noise std
+//     of 0.013 deg; 0.003 deg with N left out of the samples). Default
+//     0.05 deg (typical consumer MEMS after a factory calibration); enter
+//     the datasheet's cross-axis sensitivity (e.g. 1 % = 0.57 deg) or 0.
+//  5. Observability: the marginal information I = Cov^-1 (the chosen
+//     covariance) minus the priors'
 //     information is the data's information D; in prior-whitened units
 //     W = Sp^1/2 D Sp^1/2 (Sp the prior covariance), an eigenvalue
 //     lambda < unobservable_ratio means that the data tell less than
@@ -45,10 +74,13 @@
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/core/types.h"
 #include "wheelins/ekf/ekf_options.h"
+#include "wheelins/smoother/hac_covariance.h"
 #include "wheelins/smoother/smoother_options.h"
 
 namespace wheelins {
 namespace smoother {
+
+enum class CovarianceModel { kHac, kWhite };
 
 struct CalibrationOptions {
   bool estimate_time_offset = false;
@@ -58,10 +90,20 @@ struct CalibrationOptions {
   double prior_radius_scale_std = 0.1;  // [-] about 1 (the config's radius)
   double prior_time_offset_std = 1.0;   // [s] about 0
   double max_yaw_misfit_deg = 10.0;     // [deg] reference axes vs the run's n
+  double yaw_fit_distance = 200.0;      // [m] of the reference's path used for the yaw check
   double unobservable_ratio = 10.0;     // [-] data / prior information (step 5)
   int min_reference_nodes = 10;         // nodes inside the reference span
   bool closed_form_guess = true;        // step 1 (false: the config's installation)
+  CovarianceModel covariance = CovarianceModel::kHac;  // step 4
+  double hac_bandwidth_s = 0.0;  // [s] Bartlett bandwidth; <= 0: Andrews' plug-in (step 4)
+  double speed_window_s = 0.0;   // [s] gyro window of the wheel factors; 0: the latest sample (step 2)
+  double gyro_nonorthogonality_deg = 0.05;  // [deg] std per axis pair, added to the mount (step 4)
 };
+
+// The `calibration:` section of a run config (docs/config.md): covariance
+// (hac | white), hac_bandwidth [s], speed_window [s], gyro_nonorthogonality
+// [deg]. The other options are the app's flags.
+CalibrationOptions ReadCalibrationOptions(const ConfigReader& section);
 
 // Parameter indices of the calibration vector (CalibrationResult).
 constexpr int kCalMountPitch = 0;
@@ -81,7 +123,10 @@ struct CalibrationResult {
   // Names ("mount_pitch_deg", ..., "lever_arm_m[0]", "radius_m",
   // "time_offset_s"), values and std in those units, correlation.
   std::vector<std::string> names;
-  Eigen::VectorXd value, std;
+  Eigen::VectorXd value, std;  // std: the chosen covariance (step 4)
+  Eigen::VectorXd std_white;   // the white-noise (Gauss-Newton) std, for comparison
+  double hac_bandwidth_s = 0.0;      // bandwidth used [s]
+  std::vector<ResidualKindStats> residual_kinds;  // mean square, lag-1 correlation
   Eigen::MatrixXd correlation;
   Eigen::VectorXd information_eigenvalues;  // of W (step 5), ascending
   std::vector<std::string> unobservable;
@@ -89,6 +134,7 @@ struct CalibrationResult {
   double yaw_misfit_deg = 0.0;  // step 3 (0 without a reference)
   int reference_nodes = 0;
   bool with_reference = false;
+  std::string covariance_model;  // "hac" or "white" (step 4)
   std::string notes;  // what the data cannot see (self-calibration)
   double solve_seconds = 0.0, covariance_seconds = 0.0;
   std::size_t nodes = 0;
