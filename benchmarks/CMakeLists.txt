@@ -11,3 +11,10 @@ add_executable(bench_smoother bench_smoother_preint.cc bench_smoother_window.cc 
 target_link_libraries(bench_smoother PRIVATE smoother wheelins_core benchmark::benchmark glog::glog)
 target_compile_options(bench_smoother PRIVATE ${WHEELINS_WARNINGS})
 target_compile_definitions(bench_smoother PRIVATE WHEELINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# bench_calibrate: wheelins_calibrate's module on the whole car route, file in,
+# files out (docs/calibration.md "Speed").
+add_executable(bench_calibrate bench_calibrate.cc)
+target_link_libraries(bench_calibrate PRIVATE smoother_calibration smoother wheelins_core
+                      benchmark::benchmark glog::glog)
+target_compile_options(bench_calibrate PRIVATE ${WHEELINS_WARNINGS})
+target_compile_definitions(bench_calibrate PRIVATE WHEELINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -16,6 +16,9 @@ keeps them).
   # ablation of the car's motion effects (vehicle.slip_gain, route.roughness,
   # route.nhc, sensor errors) on one car case:
   /usr/bin/python3 scripts/calibration_experiments.py --build build/rel --ablation [--short]
+  # WID (real data): import the hub IMUs (IMU3, IMU4) and their radial IMUs of
+  # each trial, self-calibrate, compare with the importer's estimates:
+  /usr/bin/python3 scripts/calibration_experiments.py --build build/rel --wid trial02,trial04,trial08
 """
 import argparse
 import json
@@ -107,13 +110,41 @@ def truth_installation(cfg):
             "lever_arm_m": lever, "radius_m": num("wheel_radius")}
 
 
-def drift(build, cfg, out):
+EKF_SCORES = ["horizontal_final_pct", "horizontal_rms_m", "drift_mean_pct"]
+
+
+def ekf_scores(build, cfg, out):
+    """wheelins_run's scores.json (EKF_SCORES); nan when it fails (e.g. the EKF
+    diverges with the wrong installation)."""
     p = subprocess.run([os.path.join(build, "apps", "wheelins_run"), "--config", cfg, "--output", out,
                         "--progress", "off"], capture_output=True)
-    if p.returncode != 0:  # e.g. the EKF diverges with the wrong installation
-        return float("nan")
+    if p.returncode != 0:
+        return {k: float("nan") for k in EKF_SCORES}
     s = json.load(open(os.path.join(out, "scores.json")))
-    return s["horizontal_final_pct"]
+    return {k: s[k] for k in EKF_SCORES}
+
+
+def drift(build, cfg, out):
+    return ekf_scores(build, cfg, out)["horizontal_final_pct"]
+
+
+def ekf_only(args, case, route, duration, seed, pitch, heading, lever):
+    """Simulates the case again (deterministic) and runs the EKF with the true
+    config and the calibrated.yaml an earlier run left in OUT/<case>/cal."""
+    d = os.path.join(args.out, case)
+    sim = os.path.join(d, "sim")
+    cmd = [os.path.join(args.build, "apps", "wheelins_simulate"), "--config",
+           os.path.join(d, "simulation.yaml"), "--output", sim, "--seed", str(seed)]
+    if args.short:
+        cmd += ["--duration", str(duration)]
+    subprocess.run(cmd, check=True, capture_output=True)
+    row = {"case": case, "ekf": {name: ekf_scores(args.build, cfg, os.path.join(d, "ekf_" + name)) for name, cfg in
+                                 [("true", os.path.join(sim, "wheel_imu.yaml")),
+                                  ("cal", os.path.join(d, "cal", "calibrated.yaml"))]}}
+    for sub in ["sim", "ekf_true", "ekf_cal"]:
+        shutil.rmtree(os.path.join(d, sub), ignore_errors=True)
+    print(json.dumps(row), flush=True)
+    return row
 
 
 def run_case(args, case, route, duration, seed, pitch, heading, lever, edits=(), sim_flags=()):
@@ -144,7 +175,8 @@ def run_case(args, case, route, duration, seed, pitch, heading, lever, edits=(),
     seconds = time.time() - t0
     cal = json.load(open(os.path.join(d, "cal", "calibration.json")))
     truth = truth_installation(true_cfg)
-    row = {"case": case, "seconds": seconds, "unobservable": cal["unobservable"], "z": {}, "z_white": {},
+    row = {"case": case, "seconds": seconds, "unobservable": cal["unobservable"],
+           "weakly_determined": cal["weakly_determined"], "z": {}, "z_white": {},
            "err": {}, "std": {}, "hac_bandwidth_s": cal.get("hac_bandwidth_s"),
            "residuals": cal.get("residuals")}
     names = cal["parameters"]
@@ -157,13 +189,15 @@ def run_case(args, case, route, duration, seed, pitch, heading, lever, edits=(),
         e = est - tru
         row["err"][name] = e
         row["std"][name] = std
+        if name == "radius_m":
+            row["radius_m"] = tru
         row["z"][name] = e / std
         row["z_white"][name] = e / cal["std_white"][i]
     if not args.no_ekf:
-        row["drift_true"] = drift(args.build, true_cfg, os.path.join(d, "ekf_true"))
-        row["drift_cal"] = drift(args.build, os.path.join(d, "cal", "calibrated.yaml"),
-                                 os.path.join(d, "ekf_cal"))
-        row["drift_wrong"] = drift(args.build, wrong, os.path.join(d, "ekf_wrong"))
+        row["ekf"] = {name: ekf_scores(args.build, cfg, os.path.join(d, "ekf_" + name)) for name, cfg in
+                      [("true", true_cfg), ("cal", os.path.join(d, "cal", "calibrated.yaml")), ("wrong", wrong)]}
+        for name in ["true", "cal", "wrong"]:
+            row["drift_" + name] = row["ekf"][name]["horizontal_final_pct"]
     if not args.keep:
         for sub in ["sim", "ekf_true", "ekf_cal", "ekf_wrong"]:
             shutil.rmtree(os.path.join(d, sub), ignore_errors=True)
@@ -171,31 +205,92 @@ def run_case(args, case, route, duration, seed, pitch, heading, lever, edits=(),
     return row
 
 
+def weak(r, n):
+    """The tool's weakly_determined (calibration.weak_*_std defaults), recomputed
+    from the std for results written before the tool reported it."""
+    if "weakly_determined" in r:
+        return n in r["weakly_determined"]
+    limit = 0.001 if n.startswith("lever") else (0.1 if n.startswith("mount") else 0.00033 * r.get("radius_m", 0.1))
+    return r["std"][n] > limit
+
+
 def summary(rows, with_ekf):
-    zs, zw = {}, {}
+    zs, zw, listed_err = {}, {}, {}
+    for r in rows:
+        for n in r["z"]:
+            if n not in r["unobservable"] and not weak(r, n):
+                listed_err.setdefault(n, []).append(abs(r["err"][n]))
     for r in rows:
         for n, z in r["z"].items():
             if n not in r["unobservable"]:
                 zs.setdefault(n, []).append(z)
                 zw.setdefault(n, []).append(r["z_white"][n])
-    print("| parameter | max abs error | RMS error/sigma | max abs error/sigma | RMS error/sigma_white | n |")
-    print("|---|---|---|---|---|---|")
+    print("| parameter | max abs error | max abs error, not listed weak (n) | RMS error/sigma | "
+          "max abs error/sigma | RMS error/sigma_white | n |")
+    print("|---|---|---|---|---|---|---|")
     rms = lambda v: math.sqrt(sum(x * x for x in v) / len(v))
     for n, z in zs.items():
         errs = [abs(r["err"][n]) for r in rows if n not in r["unobservable"]]
-        print("| %s | %.4g | %.2f | %.2f | %.2f | %d |" % (n, max(errs), rms(z), max(abs(x) for x in z),
-                                                          rms(zw[n]), len(z)))
-    print("| case | calib time [s] | HAC bandwidth [s] | unobservable | lever arm error [mm] (std) |"
+        le = listed_err.get(n, [])
+        print("| %s | %.4g | %s | %.2f | %.2f | %.2f | %d |" % (
+            n, max(errs), ("%.4g (%d)" % (max(le), len(le))) if le else "- (0)", rms(z), max(abs(x) for x in z),
+            rms(zw[n]), len(z)))
+    print("| case | calib time [s] | HAC bandwidth [s] | unobservable; weakly determined | lever arm error [mm] (std) |"
           + (" EKF final drift true / calibrated / wrong [%] |" if with_ekf else ""))
     print("|---|---|---|---|---|" + ("---|" if with_ekf else ""))
     for r in rows:
         lever = ", ".join("%.1f (%.1f)" % (1e3 * r["err"]["lever_arm_m[%d]" % k], 1e3 * r["std"]["lever_arm_m[%d]" % k])
                           for k in range(3))
-        line = "| %s | %.1f | %.1f | %s | %s |" % (r["case"], r["seconds"], r["hac_bandwidth_s"] or 0,
-                                                 ", ".join(r["unobservable"]), lever)
+        line = "| %s | %.1f | %.1f | %s; %s | %s |" % (r["case"], r["seconds"], r["hac_bandwidth_s"] or 0,
+                                                     ", ".join(r["unobservable"]),
+                                                     ", ".join(n for n in r["z"] if weak(r, n)), lever)
         if with_ekf:
             line += " %.3f / %.3f / %.3f |" % (r["drift_true"], r["drift_cal"], r["drift_wrong"])
         print(line)
+
+
+WID_IMUS = ["IMU3", "IMU4", "IMU3_radial", "IMU4_radial"]
+
+
+def wid_importer_estimates(summary):
+    text = open(summary).read()
+    m = re.search(r"mount angles\s+pitch (\S+) deg, heading (\S+) deg", text)
+    lever = re.search(r"lever arm\s+l_b = \[([^\]]*)\]", text)
+    radius = re.search(r"radius\s+implied (\S+) m", text)
+    return {"mount": [float(m.group(1)), float(m.group(2))],
+            "lever": [float(x) for x in lever.group(1).split()] if lever else None,
+            "radius": float(radius.group(1))}
+
+
+def run_wid(args):
+    print("| trial / IMU | mount pitch / heading [deg]: calibrated (std) | spin-axis estimate | "
+          "lever arm [m]: calibrated (std) | centripetal fit | radius [m]: calibrated (std) | "
+          "implied by the GNSS distance | unobservable | time [s] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    rows = []
+    for trial in args.wid.split(","):
+        for imu in WID_IMUS:
+            d = os.path.join(args.out, "wid", "%s_%s" % (trial, imu))
+            subprocess.run([os.path.join(args.build, "apps", "wheelins_import_wid"), "--trial",
+                            os.path.join(args.wid_dir, trial), "--imu", imu, "--output", d],
+                           check=True, capture_output=True)
+            imp = wid_importer_estimates(os.path.join(d, "import_summary.txt"))
+            t0 = time.time()
+            subprocess.run([os.path.join(args.build, "apps", "wheelins_calibrate"), "--config",
+                            os.path.join(d, "config.yaml"), "--output", os.path.join(d, "cal")],
+                           check=True, capture_output=True)
+            seconds = time.time() - t0
+            cal = json.load(open(os.path.join(d, "cal", "calibration.json")))
+            guess = cal["guess"]["lever_arm_m"]
+            vec = lambda v: "[" + ", ".join("%.4f" % x for x in v) + "]"
+            print("| %s %s | %.3f / %.3f (%.2f / %.2f) | %.3f / %.3f | %s (%s) | %s | %.4f (%.4f) | %.4f | %s | %.1f |" % (
+                trial, imu, cal["mount_pitch_deg"], cal["mount_heading_deg"], cal["mount_pitch_deg_std"],
+                cal["mount_heading_deg_std"], imp["mount"][0], imp["mount"][1], vec(cal["lever_arm_m"]),
+                vec(cal["lever_arm_m_std"]), vec(guess), cal["radius_m"], cal["radius_m_std"], imp["radius"],
+                ", ".join(cal["unobservable"]), seconds), flush=True)
+            rows.append({"trial": trial, "imu": imu, "importer": imp, "calibration": cal})
+            os.remove(os.path.join(d, "imu.bin"))
+    json.dump(rows, open(os.path.join(args.out, "results_wid.json"), "w"), indent=1)
 
 
 def main():
@@ -210,7 +305,19 @@ def main():
     ap.add_argument("--calibration", default="", help="calibration: keys, e.g. hac_bandwidth=30")
     ap.add_argument("--ablation_case", default="car-track3:3")
     ap.add_argument("--variants", default="", help="ablation variants to run (default: all)")
+    ap.add_argument("--ekf_only", action="store_true",
+                    help="simulate again and run the EKF with the true config and OUT/<case>/cal/calibrated.yaml")
+    ap.add_argument("--summary", default="", help="print the tables of a results*.json again")
+    ap.add_argument("--wid", default="", help="WID trials, e.g. trial02,trial04,trial08")
+    ap.add_argument("--wid_dir", default="/work/shared/data/wid")
     args = ap.parse_args()
+    if args.wid:
+        run_wid(args)
+        return
+    if args.summary:
+        rows = json.load(open(args.summary))
+        summary(rows, "drift_true" in rows[0])
+        return
     rows = []
     if args.ablation:
         route, seed = args.ablation_case.split(":")
@@ -223,7 +330,18 @@ def main():
         routes = args.routes.split(",")
         for c in CASES:
             if c[0] in routes:
-                rows.append(run_case(args, "%s-s%d" % (c[0], c[2]), *c))
+                rows.append((ekf_only if args.ekf_only else run_case)(args, "%s-s%d" % (c[0], c[2]), *c))
+    if args.ekf_only:
+        print("| case | EKF true / calibrated: final [%] | horizontal RMS [m] | drift mean [%] |")
+        print("|---|---|---|---|")
+        for r in rows:
+            t, c = r["ekf"]["true"], r["ekf"]["cal"]
+            print("| %s | %.3f / %.3f | %.2f / %.2f (%+.0f %%) | %.3f / %.3f (%+.0f %%) |" % (
+                r["case"], t["horizontal_final_pct"], c["horizontal_final_pct"], t["horizontal_rms_m"],
+                c["horizontal_rms_m"], 100 * (c["horizontal_rms_m"] / t["horizontal_rms_m"] - 1),
+                t["drift_mean_pct"], c["drift_mean_pct"], 100 * (c["drift_mean_pct"] / t["drift_mean_pct"] - 1)))
+        json.dump(rows, open(os.path.join(args.out, "results_ekf.json"), "w"), indent=1)
+        return
     os.makedirs(args.out, exist_ok=True)
     json.dump(rows, open(os.path.join(args.out, "results%s.json" % ("_ablation" if args.ablation else "")), "w"),
               indent=1)

@@ -83,6 +83,11 @@ TEST(FactorsKinematics, WheelNhcLevelAssumptionOnASlope) {
     const Vec3 expected(motion.speed * (std::cos(theta) - 1.0), 0.0,
                         -motion.speed * std::sin(theta));
     EXPECT_LT((r - expected).norm(), kZeroResidualTol * motion.speed) << "case " << k;
+    // In the wheel plane the speed row is exact on the slope.
+    m.speed_in_wheel_plane = true;
+    ASSERT_TRUE(EvaluateResidual(m, s.x, s.e, s.inst, &r));
+    EXPECT_LT(std::abs(r[WheelNhcModel::kRowSpeed]), kZeroResidualTol * motion.speed) << "case " << k;
+    EXPECT_NEAR(r[WheelNhcModel::kRowVertical], expected.z(), kZeroResidualTol * motion.speed);
   }
 }
 

@@ -260,6 +260,10 @@ TEST(FactorsWheelNhc, JacobiansNumericAndCeres) {
     WheelNhcModel raw = m;
     raw.gyro_compensation = false;
     CheckModel(raw, s, s.label + " raw-gyro speed");
+    // Speed in the wheel plane (updates.wheel_speed_in_wheel_plane).
+    WheelNhcModel plane = m;
+    plane.speed_in_wheel_plane = true;
+    CheckModel(plane, s, s.label + " wheel-plane speed");
   }
   g_worst.Print("WheelNhcModel");
 }

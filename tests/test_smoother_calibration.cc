@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "wheelins/core/config.h"
@@ -82,6 +84,43 @@ TEST(SmootherCalibration, RecoversInstallationWithReference) {
   EXPECT_NEAR(back.installation.mount_pitch, r.installation.mount_pitch, 1e-9);
   EXPECT_NEAR((back.installation.lever_arm_b - r.installation.lever_arm_b).norm(), 0.0, 1e-9);
   EXPECT_EQ(back.imu.path, f.run.imu.path);
+}
+
+// The calibration: section (docs/config.md) is read, checked and left out of
+// calibrated.yaml (wheelins_run does not know it).
+TEST(SmootherCalibration, CalibrationSectionIsReadAndNotWrittenBack) {
+  const Fixture f = Load();
+  std::ifstream in(kDir + "/wheel_imu.yaml");
+  const std::string base((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string path = kDir + "/calibration_section.yaml";
+  std::ofstream(path) << base
+                      << "\ncalibration:\n  covariance: white\n  speed_window: 0.1\n"
+                         "  gyro_nonorthogonality: 0\n  weak_lever_arm_std: 0.0001\n";
+  const ConfigReader root = ConfigReader::Load(path);
+  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother", "calibration"});
+  const CalibrationOptions o = ReadCalibrationOptions(root.Child("calibration"));
+  root.CheckNoUnknownKeys();
+  EXPECT_EQ(o.covariance, CovarianceModel::kWhite);
+  EXPECT_DOUBLE_EQ(o.speed_window_s, 0.1);
+  const CalibrationResult r =
+      Calibrate(run, ekf::EkfOptions(), SmootherOptions(), o, f.imu, &f.truth, "truth.txt");
+  EXPECT_EQ(r.covariance_model, "white");
+  for (int i = 0; i < r.std.size(); ++i) EXPECT_DOUBLE_EQ(r.std[i], r.std_white[i]);
+  // Every observable lever-arm component has a std above 0.1 mm here.
+  for (int k = 0; k < 3; ++k) {
+    const std::string name = r.names[static_cast<std::size_t>(kCalLever + k)];
+    if (!Listed(r, name)) {
+      EXPECT_NE(std::find(r.weakly_determined.begin(), r.weakly_determined.end(), name),
+                r.weakly_determined.end())
+          << name;
+    }
+  }
+  const std::string out = kDir + "/calibration_section_calibrated.yaml";
+  WriteCalibratedConfig(run, r, out);
+  EXPECT_NO_THROW(LoadRunConfig(out, {"ekf", "smoother"}));
+
+  std::ofstream(path) << base << "\ncalibration:\n  covariance: bogus\n";
+  EXPECT_THROW(ReadCalibrationOptions(ConfigReader::Load(path).Child("calibration")), InputError);
 }
 
 TEST(SmootherCalibration, SelfCalibrationSeesTheRadiusOnlyWeakly) {

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "wheelins/core/error.h"
@@ -119,7 +120,11 @@ CalibrationOptions ReadCalibrationOptions(const ConfigReader& c) {
                                                                             : CovarianceModel::kWhite;
   o.hac_bandwidth_s = c.Number("hac_bandwidth", o.hac_bandwidth_s, 0.0, kMaxBandwidth);
   o.speed_window_s = c.Number("speed_window", o.speed_window_s, 0.0, kMaxBandwidth);
+  o.speed_in_wheel_plane = c.Bool("speed_in_wheel_plane", o.speed_in_wheel_plane);
   constexpr double kMaxNonorthogonality = 10.0;  // [deg]
+  o.weak_lever_arm_std = c.Number("weak_lever_arm_std", o.weak_lever_arm_std, 0.0, 1.0);
+  o.weak_mount_std_deg = c.Number("weak_mount_std", o.weak_mount_std_deg, 0.0, 90.0);
+  o.weak_radius_std = c.Number("weak_radius_std", o.weak_radius_std, 0.0, 1.0);
   o.gyro_nonorthogonality_deg = c.Number("gyro_nonorthogonality", o.gyro_nonorthogonality_deg,
                                          0.0, kMaxNonorthogonality);
   return o;
@@ -169,6 +174,7 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
   // The factors' rotation from the latest gyro sample, not a window average
   // (calibration.h step 2).
   run.speed_window = opt.speed_window_s > 0.0 ? opt.speed_window_s : kLatestSampleWindow;
+  run.wheel_speed_in_wheel_plane = opt.speed_in_wheel_plane;
   res.guess = opt.closed_form_guess ? ClosedFormGuess(run_in, imu, &res.notes) : run_in.installation;
   run.installation = res.guess;
   const double nominal_radius = run.installation.wheel_radius;
@@ -387,6 +393,18 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
   for (int i = 0; i < n; ++i) {
     if (flagged[static_cast<std::size_t>(i)]) res.unobservable.push_back(res.names[static_cast<std::size_t>(i)]);
   }
+  // Weakly determined (step 6): observable, but the honest std exceeds the
+  // accuracy threshold.
+  {
+    Eigen::VectorXd limit = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+    limit[kCalMountPitch] = limit[kCalMountHeading] = opt.weak_mount_std_deg;
+    limit.segment<3>(kCalLever).setConstant(opt.weak_lever_arm_std);
+    limit[kCalRadius] = opt.weak_radius_std * nominal_radius;
+    for (int i = 0; i < n; ++i) {
+      if (flagged[static_cast<std::size_t>(i)] || !(res.std[i] > limit[i])) continue;
+      res.weakly_determined.push_back(res.names[static_cast<std::size_t>(i)]);
+    }
+  }
   if (static_cast<int>(res.unobservable.size()) >= kCalInstallationSize) {
     throw InputError(run.config_path, "",
                      "nothing observable: the data's information on every calibration parameter "
@@ -457,6 +475,10 @@ std::string CalibrationJson(const CalibrationResult& r) {
   os << ",\n  \"unobservable\": [";
   for (std::size_t i = 0; i < r.unobservable.size(); ++i) {
     os << (i ? ", " : "") << "\"" << r.unobservable[i] << "\"";
+  }
+  os << "],\n  \"weakly_determined\": [";
+  for (std::size_t i = 0; i < r.weakly_determined.size(); ++i) {
+    os << (i ? ", " : "") << "\"" << r.weakly_determined[i] << "\"";
   }
   os << "],\n";
   os << "  \"initial_cost\": " << r.initial_cost << ",\n";

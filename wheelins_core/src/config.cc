@@ -597,6 +597,8 @@ void ReadNative(const ConfigReader& root, RunConfig* cfg) {
   }
   cfg->wheel_speed_gyro_compensation =
       upd.Bool("wheel_speed_gyro_compensation", cfg->wheel_speed_gyro_compensation);
+  cfg->wheel_speed_in_wheel_plane =
+      upd.Bool("wheel_speed_in_wheel_plane", cfg->wheel_speed_in_wheel_plane);
 }
 
 // The original Wheel-INS layout (i2Nav-WHU/Wheel-INS config/*.yaml). All the

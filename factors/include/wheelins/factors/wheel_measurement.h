@@ -31,6 +31,7 @@ inline WheelNhcModel WheelMeasurement(const Vec3& gyro_raw_mean_b, const RunConf
   m.sigma_lateral = config.wheel_speed_std.y();
   m.sigma_vertical = config.wheel_speed_std.z();
   m.gyro_compensation = config.wheel_speed_gyro_compensation;
+  m.speed_in_wheel_plane = config.wheel_speed_in_wheel_plane;
   m.road_slope_std = road_slope_std;
   m.speed_for_noise = config.installation.WheelSpeed(gyro_raw_mean_b);
   return m;

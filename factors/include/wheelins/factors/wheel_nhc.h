@@ -40,6 +40,16 @@
 // slope is correlated over a hill, not white: this is an honest envelope of
 // its size, not a model of its time structure (docs/models.md).
 //
+// Speed in the wheel plane (speed_in_wheel_plane; updates.
+// wheel_speed_in_wheel_plane, default false = the paper's row above): the
+// wheel rolls in its own plane, so r k_r omega is the wheel centre's speed in
+// that plane, whatever the slope. With it the speed row is
+//   sign(v_x) sqrt(v_x^2 + v_z^2) - v     (v_wheel_v = [v_x, v_y, v_z]),
+// exact on a slope (the V (1 - cos theta) above is gone, and with it the
+// speed row's slope noise), v_x below kMinPlaneSpeed falling back to v_x
+// (the square root has no derivative at rest). The lateral and vertical
+// rows are unchanged.
+//
 // The vehicle frame C_v_n. The paper sets psi_v = psi_b - 90 deg with
 // roll = pitch = 0; that is exact only when the IMU x axis is a right-pointing
 // axle (C_w_b = I). The general choice used here: the axle is the one
@@ -87,6 +97,8 @@ struct WheelNhcModel {
   bool gyro_compensation = true;   // speed from the corrected (true) or raw (false) gyro
   double road_slope_std = 0.0;     // s [rad]: unmodelled road pitch (0: level roads)
   double speed_for_noise = 0.0;    // V [m/s]: |measured speed| the slope noise scales with
+  bool speed_in_wheel_plane = false;  // speed row in the wheel plane (header)
+  static constexpr double kMinPlaneSpeed = 1e-3;  // [m/s] below: the level row
 
   template <typename T>
   bool operator()(const ModelState<T>& x, const ModelInstallation<T>& inst, T* residual) const {
@@ -102,7 +114,15 @@ struct WheelNhcModel {
                           : BodyRateWrtNav(Vec3T<T>(gyro_raw_b.cast<T>()), x.C_n_b, omega_ie_n);
     const T speed =
         T(AxleSign(inst.nominal.axle)) * inst.wheel_radius() * (C_w_b * omega_spin_b).x();
-    residual[kRowSpeed] = v_wheel_v.x() - speed;
+    T forward = v_wheel_v.x();
+    if (speed_in_wheel_plane) {
+      using std::sqrt;
+      const T plane2 = v_wheel_v.x() * v_wheel_v.x() + v_wheel_v.z() * v_wheel_v.z();
+      if (plane2 > T(kMinPlaneSpeed * kMinPlaneSpeed)) {
+        forward = (v_wheel_v.x() < T(0.0) ? T(-1.0) : T(1.0)) * sqrt(plane2);
+      }
+    }
+    residual[kRowSpeed] = forward - speed;
     residual[kRowLateral] = v_wheel_v.y();
     residual[kRowVertical] = v_wheel_v.z();
     return true;
@@ -112,7 +132,7 @@ struct WheelNhcModel {
   Vec3 Sigmas() const {
     const double V = std::abs(speed_for_noise);
     const double slope_vertical = V * std::sin(road_slope_std);
-    const double slope_speed = V * (1.0 - std::cos(road_slope_std));
+    const double slope_speed = speed_in_wheel_plane ? 0.0 : V * (1.0 - std::cos(road_slope_std));
     return Vec3(std::hypot(sigma_speed, slope_speed), sigma_lateral,
                 std::hypot(sigma_vertical, slope_vertical));
   }

@@ -21,7 +21,12 @@
 //     makes the axle component observable. Evidence (docs/calibration.md):
 //     car-track3, 600 s, no sensor errors, slip, roughness or NHC wander:
 //     axle lever-arm error 7.3 mm with the 0.1-s window, 0.17 mm with the
-//     latest sample. Each block has a
+//     latest sample. The speed row compares the wheel speed with the wheel
+//     centre's speed in the wheel plane (speed_in_wheel_plane, wheel_nhc.h;
+//     the run's updates.wheel_speed_in_wheel_plane stays for wheelins_run):
+//     the paper's level row is short by V (1 - cos theta) on a slope, which
+//     biased the radius low (whole car-track3 with its hills: -0.05 %,
+//     4-5 sigma). Each block has a
 //     weak prior about the guess (CalibrationOptions: prior_*), so that a
 //     direction the data cannot see stays at the guess instead of making
 //     the problem singular.
@@ -58,6 +63,14 @@
 //     unobservable_ratio times what the prior says in that direction; the
 //     parameters with a squared component > kUnobservableComponent in such
 //     an eigenvector are listed as unobservable.
+//  6. Weakly determined: a parameter not unobservable whose (honest) std
+//     exceeds weak_lever_arm_std / weak_mount_std_deg / weak_radius_std
+//     (defaults: a third of 3 mm, 0.1 deg, a third of 0.1 % -- the accuracy
+//     asked of a calibration, so that the estimate's 3-sigma interval
+//     cannot guarantee it) is listed in weakly_determined. The rule uses only
+//     the reported std, never the truth; it is meaningful because the std
+//     are checked honest (docs/calibration.md). E.g. the axle lever arm on
+//     the whole robot-track1 (984 s): std 8.7 mm in every seed.
 // Errors (InputError): a reference that does not overlap the IMU span, a
 // yaw misfit, a recording where the wheel never spins (nothing observable)
 // or where every calibration parameter comes out unobservable.
@@ -97,12 +110,19 @@ struct CalibrationOptions {
   CovarianceModel covariance = CovarianceModel::kHac;  // step 4
   double hac_bandwidth_s = 0.0;  // [s] Bartlett bandwidth; <= 0: Andrews' plug-in (step 4)
   double speed_window_s = 0.0;   // [s] gyro window of the wheel factors; 0: the latest sample (step 2)
+  bool speed_in_wheel_plane = true;  // the wheel factors' speed row in the wheel plane (step 2)
   double gyro_nonorthogonality_deg = 0.05;  // [deg] std per axis pair, added to the mount (step 4)
+  // Step 6: an observable parameter whose std exceeds these is listed as
+  // weakly determined.
+  double weak_lever_arm_std = 0.001;  // [m] per component
+  double weak_mount_std_deg = 0.1;    // [deg]
+  double weak_radius_std = 0.00033;   // [-] relative to the radius
 };
 
 // The `calibration:` section of a run config (docs/config.md): covariance
 // (hac | white), hac_bandwidth [s], speed_window [s], gyro_nonorthogonality
-// [deg]. The other options are the app's flags.
+// [deg], weak_lever_arm_std [m], weak_mount_std [deg], weak_radius_std [-].
+// The other options are the app's flags.
 CalibrationOptions ReadCalibrationOptions(const ConfigReader& section);
 
 // Parameter indices of the calibration vector (CalibrationResult).
@@ -130,6 +150,7 @@ struct CalibrationResult {
   Eigen::MatrixXd correlation;
   Eigen::VectorXd information_eigenvalues;  // of W (step 5), ascending
   std::vector<std::string> unobservable;
+  std::vector<std::string> weakly_determined;  // step 6
   double initial_cost = 0.0, final_cost = 0.0;
   double yaw_misfit_deg = 0.0;  // step 3 (0 without a reference)
   int reference_nodes = 0;

@@ -88,6 +88,10 @@ struct RunConfig {
   // The gyro wheel speed uses the bias/scale-corrected gyro (true) or the raw
   // gyro (false); original key ifCompVel (factors/wheel_nhc.h).
   bool wheel_speed_gyro_compensation = true;
+  // The speed row compares the wheel speed with the wheel centre's speed in
+  // the wheel plane (true) or with its level-frame forward component (false,
+  // the paper's); factors/wheel_nhc.h. wheelins_calibrate sets it true.
+  bool wheel_speed_in_wheel_plane = false;
 };
 
 // Typed, unit-aware access to one YAML mapping, with errors that name the
