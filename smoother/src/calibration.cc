@@ -120,7 +120,9 @@ CalibrationOptions ReadCalibrationOptions(const ConfigReader& c) {
                                                                             : CovarianceModel::kWhite;
   o.hac_bandwidth_s = c.Number("hac_bandwidth", o.hac_bandwidth_s, 0.0, kMaxBandwidth);
   o.speed_window_s = c.Number("speed_window", o.speed_window_s, 0.0, kMaxBandwidth);
-  o.speed_in_wheel_plane = c.Bool("speed_in_wheel_plane", o.speed_in_wheel_plane);
+  const std::string plane = c.Choice("speed_in_wheel_plane", "auto", {"auto", "true", "false"});
+  o.speed_in_wheel_plane = plane == "auto" ? WheelPlaneSpeed::kAuto
+                                           : (plane == "true" ? WheelPlaneSpeed::kOn : WheelPlaneSpeed::kOff);
   constexpr double kMaxNonorthogonality = 10.0;  // [deg]
   o.weak_lever_arm_std = c.Number("weak_lever_arm_std", o.weak_lever_arm_std, 0.0, 1.0);
   o.weak_mount_std_deg = c.Number("weak_mount_std", o.weak_mount_std_deg, 0.0, 90.0);
@@ -174,7 +176,11 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
   // The factors' rotation from the latest gyro sample, not a window average
   // (calibration.h step 2).
   run.speed_window = opt.speed_window_s > 0.0 ? opt.speed_window_s : kLatestSampleWindow;
-  run.wheel_speed_in_wheel_plane = opt.speed_in_wheel_plane;
+  // The wheel-plane speed needs the vertical velocity, which only a
+  // reference determines (step 2).
+  run.wheel_speed_in_wheel_plane = opt.speed_in_wheel_plane == WheelPlaneSpeed::kAuto
+                                       ? reference != nullptr
+                                       : opt.speed_in_wheel_plane == WheelPlaneSpeed::kOn;
   res.guess = opt.closed_form_guess ? ClosedFormGuess(run_in, imu, &res.notes) : run_in.installation;
   run.installation = res.guess;
   const double nominal_radius = run.installation.wheel_radius;

@@ -26,7 +26,11 @@
 //     the run's updates.wheel_speed_in_wheel_plane stays for wheelins_run):
 //     the paper's level row is short by V (1 - cos theta) on a slope, which
 //     biased the radius low (whole car-track3 with its hills: -0.05 %,
-//     4-5 sigma). Each block has a
+//     4-5 sigma). By default (kAuto) only with a reference: the row needs
+//     the vertical velocity, which without one only the weak vertical NHC
+//     row constrains (WID trial04 IMU4_radial, self-calibrated: no
+//     convergence in 100 iterations with it, 16 with the level row). Each
+//     block has a
 //     weak prior about the guess (CalibrationOptions: prior_*), so that a
 //     direction the data cannot see stays at the guess instead of making
 //     the problem singular.
@@ -94,6 +98,8 @@ namespace wheelins {
 namespace smoother {
 
 enum class CovarianceModel { kHac, kWhite };
+// The wheel factors' speed row in the wheel plane: kAuto = with a reference.
+enum class WheelPlaneSpeed { kAuto, kOn, kOff };
 
 struct CalibrationOptions {
   bool estimate_time_offset = false;
@@ -110,7 +116,7 @@ struct CalibrationOptions {
   CovarianceModel covariance = CovarianceModel::kHac;  // step 4
   double hac_bandwidth_s = 0.0;  // [s] Bartlett bandwidth; <= 0: Andrews' plug-in (step 4)
   double speed_window_s = 0.0;   // [s] gyro window of the wheel factors; 0: the latest sample (step 2)
-  bool speed_in_wheel_plane = true;  // the wheel factors' speed row in the wheel plane (step 2)
+  WheelPlaneSpeed speed_in_wheel_plane = WheelPlaneSpeed::kAuto;  // step 2
   double gyro_nonorthogonality_deg = 0.05;  // [deg] std per axis pair, added to the mount (step 4)
   // Step 6: an observable parameter whose std exceeds these is listed as
   // weakly determined.

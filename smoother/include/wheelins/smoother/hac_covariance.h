@@ -17,13 +17,19 @@
 // estimate error is dtheta = U^T e with U = J X (one row per residual) and e
 // the whitened noise. Its covariance U^T Cov(e) U is estimated from the
 // residuals r at the solution, grouped into epochs (nodes) t:
-//   s_t = sum of U_b^T r_b over the residual blocks b of epoch t   (k-vector)
+//   s_t = sum of c_k U_b^T r_b over the residual blocks b of epoch t (k-vector)
 //   G_l = sum_t s_t s_{t-l}^T
-//   Cov_hac = P + c (G_0 + sum_{l=1}^{L} (1 - l / S) (G_l + G_l^T)),  L < S
-// where the priors (epoch < 0; not data, no residual statistics) keep their
-// stated covariance P = sum U_b^T U_b, and c = n / (n - p) is the usual
-// small-sample (HC1) correction for the p free parameters fitted to the n
-// residuals (the residuals at the solution are smaller than the noise).
+//   Cov_hac = P + G_0 + sum_{l=1}^{L} (1 - l / S) (G_l + G_l^T),  L < S.
+// c_k = sqrt(n_k / (n_k - tr_k)) rescales the residuals of factor kind k
+// (e.g. "wheel-speed/NHC", "reference") by their residual degrees of
+// freedom: tr_k is the trace of the hat matrix J H^-1 J^T over the kind's
+// n_k rows (Hutchinson's estimator, HacOptions::trace_probes Rademacher
+// probes of a fixed seed), the part of the noise the fitted parameters
+// absorb, so that the residuals at the solution are not taken for the
+// (larger) noise. A kind with (n_k - tr_k) / n_k < min_dof_fraction (the
+// IMU and IMU-error process factors: almost all absorbed, their residuals
+// say nothing about the noise) and the priors (epoch < 0; not data) keep
+// their stated covariance, P = sum U_b^T U_b over those blocks.
 // Summing within an epoch keeps the correlation between the factors of one
 // node (wheel speed, NHC, IMU, reference); the lags keep their correlation
 // over time. The bandwidth S [epochs] is fixed (HacOptions::bandwidth > 0)

@@ -90,7 +90,8 @@ struct RunConfig {
   bool wheel_speed_gyro_compensation = true;
   // The speed row compares the wheel speed with the wheel centre's speed in
   // the wheel plane (true) or with its level-frame forward component (false,
-  // the paper's); factors/wheel_nhc.h. wheelins_calibrate sets it true.
+  // the paper's); factors/wheel_nhc.h. wheelins_calibrate sets it true with a
+  // reference (calibration.speed_in_wheel_plane).
   bool wheel_speed_in_wheel_plane = false;
 };
 
