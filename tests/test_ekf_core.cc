@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
+#include "support/ekf_core_inputs.h"
 #include "wheelins/ekf/chi_square.h"
 #include "wheelins/ekf/error_state_ekf.h"
 
@@ -25,25 +26,8 @@ using factors::kVel;
 
 constexpr double kDt = 0.005;  // 200 Hz
 
-ImuNoise TestNoise() {
-  ImuNoise n;
-  n.arw = 0.24 * kDegPerSqrtHourToRadPerSqrtSec;
-  n.vrw = 3.0 * kMPerSecPerSqrtHourToMPerSecPerSqrtSec;
-  n.gb_std = 200.0 * kDegPerHourToRadPerSec;
-  n.ab_std = 0.01;
-  n.gs_std = 1000.0 * kPpm;
-  n.as_std = 1000.0 * kPpm;
-  n.corr_time = 1800.0;
-  return n;
-}
-
-Covariance RandomCovariance(std::mt19937* rng) {
-  std::normal_distribution<double> nd;
-  Eigen::Matrix<double, kStateMax, kStateMax> A;
-  for (int i = 0; i < kStateMax; ++i)
-    for (int j = 0; j < kStateMax; ++j) A(i, j) = 0.1 * nd(*rng);
-  return A * A.transpose() + 1e-3 * Covariance::Identity();
-}
+using testsupport::RandomCovariance;
+using testsupport::TestNoise;
 
 NavState MovingState() {
   NavState s;

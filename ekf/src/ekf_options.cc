@@ -117,6 +117,7 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
       s.Number("road_slope_std", o.road_slope_std * kRadToDeg, 0.0, kMaxSlopeDeg) * kDegToRad;
 
   o.speed_lag_compensation = s.Bool("speed_lag_compensation", o.speed_lag_compensation);
+  o.first_estimate_jacobians = s.Bool("first_estimate_jacobians", o.first_estimate_jacobians);
   o.gap_reacquisition = s.Bool("gap_reacquisition", o.gap_reacquisition);
   o.reacquisition.window =
       s.Number("reacquisition_window", o.reacquisition.window, kMinReacquisitionWindow, kMaxWindow);

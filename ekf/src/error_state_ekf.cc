@@ -211,6 +211,24 @@ void ErrorStateEkf::ResetImuErrors(const ImuErrors& errors, const InitialStd& st
   ZeroOutsideLayout();
 }
 
+void ErrorStateEkf::TransportAfterCorrection(const Vec3& dp_n, const Vec3& dv_n) {
+  // T = I + E, E(pos, att) = -[dp x], E(vel, att) = -[dv x] (header).
+  // Row operations P <- T P (the attitude rows are unchanged), then column
+  // operations P <- P T^T.
+  const int n = layout_.dim;
+  const Mat3 E_pa = -Skew<double>(dp_n);
+  const Mat3 E_va = -Skew<double>(dv_n);
+  const Eigen::Matrix<double, kBlock, Eigen::Dynamic, 0, kBlock, kStateMax> att_rows =
+      P_.block(kAtt, 0, kBlock, n);
+  P_.block(kPos, 0, kBlock, n).noalias() += E_pa * att_rows;
+  P_.block(kVel, 0, kBlock, n).noalias() += E_va * att_rows;
+  const Eigen::Matrix<double, Eigen::Dynamic, kBlock, 0, kStateMax, kBlock> att_cols =
+      P_.block(0, kAtt, n, kBlock);
+  P_.block(0, kPos, n, kBlock).noalias() += att_cols * E_pa.transpose();
+  P_.block(0, kVel, n, kBlock).noalias() += att_cols * E_va.transpose();
+  P_ = (0.5 * (P_ + P_.transpose())).eval();
+}
+
 void ErrorStateEkf::AddVariance(int index, const Vec3& variance) {
   if (index + kBlock > layout_.dim) return;
   for (int i = 0; i < kBlock; ++i) P_(index + i, index + i) += variance(i);
@@ -255,6 +273,9 @@ UpdateResult ErrorStateEkf::Update(const MeasVector& r, const MeasJacobian& H_in
 
   const Eigen::VectorXd dx_layout = dx.head(n);
   factors::ApplyCorrection(dx_layout, layout_, &nav_, &errors_);
+  if (first_estimate_jacobians_) {
+    TransportAfterCorrection(dx.segment<kBlock>(kPos), dx.segment<kBlock>(kVel));
+  }
   result.accepted = true;
   return result;
 }

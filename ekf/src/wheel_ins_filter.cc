@@ -97,6 +97,7 @@ WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& option
     config_.initial.static_duration = kOriginalAlignmentDuration;
   }
   ekf_ = std::make_unique<ErrorStateEkf>(config_.mechanization, config_.imu_noise, layout_);
+  ekf_->set_first_estimate_jacobians(options_.first_estimate_jacobians);
   for (int m = 1; m <= kMaxMeasurementDim; ++m) gate_[m] = options_.GateThreshold(m);
 }
 

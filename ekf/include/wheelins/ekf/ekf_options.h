@@ -92,6 +92,11 @@ struct EkfOptions {
   // comparison with the velocity at the update time.
   bool speed_lag_compensation = true;
 
+  // First-estimate transition out of every update (error_state_ekf.h): keeps
+  // the unobservable heading direction out of the filter's information.
+  // docs/ekf.md "First-estimate Jacobians".
+  bool first_estimate_jacobians = false;
+
   // Wheel-IMU mode: after a gap in the data, re-acquire the attitude about
   // the axle from gravity and the speed from the wheel gyro over
   // `reacquisition.window` seconds (wheel_reacquisition.h) instead of

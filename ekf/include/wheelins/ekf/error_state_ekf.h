@@ -64,6 +64,27 @@
 //   K = P H^T S^-1,   dx = -K r,
 //   P <- (I - K H) P (I - K H)^T + K R K^T   (Joseph form), then
 //   P <- (P + P^T) / 2, and x <- x (+) dx (factors::ApplyCorrection).
+// First-estimate transition (optional, set_first_estimate_jacobians; off by
+// default, docs/ekf.md "First-estimate Jacobians"). A rotation of the whole
+// navigation solution by theta about the vertical u (the heading, which no
+// wheel, NHC, ZUPT or ZIHR update observes) is, in this error state, the
+// direction
+//   N(x) = [u x p^n; u x v^n; u; 0]   (dr, dv, phi; IMU errors 0),
+// and every H of the model layer annihilates N(x_hat) at the estimate it is
+// evaluated at (the residuals are invariant to that rotation). Phi maps
+// N(x_k) to N(x_k+1) along the nominal trajectory (first order in dt). An
+// update moves p and v by dx_p, dx_v, so the transition that follows it
+// starts from N(x_k|k), not from the N(x_k|k-1) that H_k annihilated: the
+// filter gains information along a direction the data do not observe (the
+// EKF inconsistency of Huang, Mourikis and Roumeliotis). The first-estimate
+// transition evaluates the transition out of an update epoch at the
+// prior estimate x_k|k-1 (what H_k used), which in these coordinates is
+// Phi_FEJ = Phi(x_k|k) T_k with
+//   T_k = I + E,  E(pos, att) = -[dx_p x],  E(vel, att) = -[dx_v x]
+// (T_k N(x_k|k-1) = N(x_k|k) exactly; it is the Jacobian from the
+// right-invariant error [dr + p x phi; dv + v x phi; phi] at x_k|k-1 to the
+// error at x_k|k). It is applied to P right after the update:
+// P <- T_k P T_k^T (the state correction itself is unchanged).
 // States outside the layout (15: no scale factors; 9: no IMU errors) are
 // kept at zero variance and zero driving noise, which is algebraically the
 // same as leaving them out: their rows of P, K and dx stay exactly zero.
@@ -146,6 +167,11 @@ class ErrorStateEkf {
   // P <- factor P (factor >= 1: covariance inflation, wheel_ins_filter.h
   // "consistency inflation").
   void ScaleCovariance(double factor) { P_ *= factor; }
+  // The first-estimate transition of the header comment (default false).
+  void set_first_estimate_jacobians(bool on) { first_estimate_jacobians_ = on; }
+  // P <- T P T^T with T of the header comment for the corrections dp^n, dv^n
+  // (public for its test).
+  void TransportAfterCorrection(const Vec3& dp_n, const Vec3& dv_n);
 
   // Replaces the nominal state (e.g. for tests); P is kept.
   void SetNav(const NavState& nav) { nav_ = nav; }
@@ -176,6 +202,7 @@ class ErrorStateEkf {
   Covariance P_ = Covariance::Zero();
   ImuSample corrected_;
   std::int64_t covariance_repairs_ = 0;
+  bool first_estimate_jacobians_ = false;
 };
 
 }  // namespace ekf
