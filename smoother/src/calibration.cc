@@ -363,8 +363,9 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
                "lever_arm_m[2]", "radius_m"};
   if (with_td) res.names.push_back("time_offset_s");
   res.value.resize(n);
-  res.value << blocks.mount[0], blocks.mount[1], blocks.lever_arm_b[0], blocks.lever_arm_b[1],
-      blocks.lever_arm_b[2], blocks.radius_scale[0], Eigen::VectorXd::Constant(n - 6, time_offset[0]);
+  res.value << blocks.mount[factors::kMountPitch], blocks.mount[factors::kMountHeading],
+      blocks.lever_arm_b[0], blocks.lever_arm_b[1], blocks.lever_arm_b[2], blocks.radius_scale[0],
+      Eigen::VectorXd::Constant(n - kCalInstallationSize, time_offset[0]);
   res.value = res.value.cwiseProduct(unit);
   res.std = C.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseProduct(unit);
   res.std_white = hac.model.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseProduct(unit);
@@ -381,7 +382,7 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
   Eigen::VectorXd prior_sd(n);
   prior_sd << opt.prior_mount_std_deg * kDegToRad, opt.prior_mount_std_deg * kDegToRad,
       Vec3::Constant(opt.prior_lever_arm_std), opt.prior_radius_scale_std,
-      Eigen::VectorXd::Constant(n - 6, opt.prior_time_offset_std);
+      Eigen::VectorXd::Constant(n - kCalInstallationSize, opt.prior_time_offset_std);
   const Eigen::MatrixXd I = (0.5 * (C + C.transpose())).inverse();
   const Eigen::MatrixXd D = I - Eigen::MatrixXd(prior_sd.cwiseInverse().cwiseAbs2().asDiagonal());
   const Eigen::MatrixXd W = prior_sd.asDiagonal() * D * prior_sd.asDiagonal();
