@@ -13,6 +13,8 @@
 
 #include "wheelins/core/geodesy.h"
 #include "wheelins/core/io.h"
+#include "support/run_program.h"
+#include "support/test_temp_path.h"
 
 #ifndef WHEELINS_SCORE_BIN
 #error "WHEELINS_SCORE_BIN (path of wheelins_score) must be defined"
@@ -29,9 +31,8 @@ constexpr double kWheelRadius = 0.3;             // [m]
 constexpr double kScaleError = 0.01;
 constexpr double kPercent = 100.0;
 
-std::string TempPath(const std::string& name) {
-  return ::testing::TempDir() + "wheelins_score_" + name;
-}
+// Files of the running test alone (tests run in parallel processes).
+std::string TempPath(const std::string& name) { return test::TestTempPath(name); }
 
 TruthSeries StraightTruth() {
   TruthSeries truth(kRecords);
@@ -66,22 +67,10 @@ Trajectory ScaledImuEstimate(const TruthSeries& truth) {
   return est;
 }
 
-struct RunResult {
-  int status = -1;
-  std::string output;
-};
+using RunResult = test::ProgramResult;
 
 RunResult RunScore(const std::string& args) {
-  const std::string log = TempPath("log.txt");
-  const std::string cmd = std::string(WHEELINS_SCORE_BIN) + " " + args + " > " + log + " 2>&1";
-  RunResult r;
-  const int raw = std::system(cmd.c_str());
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
-  return r;
+  return test::RunProgram(std::string(WHEELINS_SCORE_BIN) + " " + args);
 }
 
 double JsonNumber(const std::string& path, const std::string& key) {

@@ -11,13 +11,14 @@
 
 #include "wheelins/core/io.h"
 #include "wheelins/evaluation/score.h"
+#include "support/run_program.h"
+#include "support/test_temp_path.h"
 
 namespace wheelins {
 namespace {
 
-std::string TempPath(const std::string& name) {
-  return ::testing::TempDir() + "wheelins_score_labels_" + name;
-}
+// Files of the running test alone (tests run in parallel processes).
+std::string TempPath(const std::string& name) { return test::TestTempPath(name); }
 
 // An antenna track with a course over ground that is not a heading: the
 // estimate's attitude is 60 deg off it.
@@ -53,14 +54,9 @@ std::string WriteDescribedTruth(const TruthSeries& truth) {
 }
 
 std::string RunScore(const std::string& args) {
-  const std::string log = TempPath("log.txt");
-  const int raw =
-      std::system((std::string(WHEELINS_SCORE_BIN) + " " + args + " > " + log + " 2>&1").c_str());
-  EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0) << args;
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  const test::ProgramResult r = test::RunProgram(std::string(WHEELINS_SCORE_BIN) + " " + args);
+  EXPECT_EQ(r.status, 0) << args << ":\n" << r.output;
+  return r.output;
 }
 
 TEST(ScoreLabels, AntennaTruthWithoutHeading) {
