@@ -19,6 +19,11 @@ namespace apps {
 // parses the flags (removing them from argv). --help exits as gflags does.
 void ParseAppFlags(int* argc, char*** argv, const std::string& usage);
 
+// The help of each program's --progress flag (wheelins/core/progress.h).
+constexpr const char* kProgressFlagHelp =
+    "progress on stderr (wheelins/core/progress.h): auto (a bar with ETA on a terminal, else a "
+    "line every 10 %; a solver: a line per iteration), bar, lines, off";
+
 // Exit status of a program ended by an exception (bad input or any error).
 constexpr int kExitError = 1;
 

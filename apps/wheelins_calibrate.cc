@@ -16,6 +16,7 @@
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/output_file.h"
+#include "wheelins/core/progress.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/smoother/calibration.h"
 #include "wheelins/smoother/smoother_options.h"
@@ -29,6 +30,7 @@ DEFINE_bool(estimate_time_offset, false,
             "also estimate the reference clock's offset (reference time + t_d = IMU time)");
 DEFINE_double(reference_std, 0.02, "reference position noise per axis [m]");
 DEFINE_string(output, "", "output folder (calibration.json, calibrated.yaml)");
+DEFINE_string(progress, "auto", wheelins::apps::kProgressFlagHelp);
 
 namespace {
 
@@ -53,10 +55,18 @@ int Run() {
   }
   TruthSeries reference;
   if (!FLAGS_reference.empty()) reference = smoother::ReadWheelCentreReference(FLAGS_reference);
+  const ProgressReporter::Style style = ProgressReporter::ParseStyle(FLAGS_progress);
   const ImuData imu = ReadImu(run.imu);
+  // The EKF front end over the samples, then a line per solver iteration.
+  ProgressReporter front_end("wheelins_calibrate front end", static_cast<double>(imu.samples.size()),
+                             style);
+  smoother::BatchProgress progress;
+  progress.front_end = &front_end;
+  progress.solve_lines = style == ProgressReporter::Style::kOff ? nullptr : &std::cerr;
+  progress.label = "wheelins_calibrate";
   const smoother::CalibrationResult result = smoother::Calibrate(
       run, ekf_options, smoother_options, options, imu,
-      FLAGS_reference.empty() ? nullptr : &reference, FLAGS_reference);
+      FLAGS_reference.empty() ? nullptr : &reference, FLAGS_reference, progress);
   std::filesystem::create_directories(FLAGS_output);
   const std::string json = smoother::CalibrationJson(result);
   WriteTextFile(FLAGS_output + "/calibration.json", json);  // checked (output_file.h)

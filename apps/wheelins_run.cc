@@ -47,8 +47,7 @@ DEFINE_string(estimator, "ekf",
               "estimator: ekf, or batch (the full-batch smoother, smoother/batch_smoother.h), or "
               "smoother (the sliding window, smoother/sliding_window.h)");
 DEFINE_string(output, "", "output folder (default: the config's output folder)");
-DEFINE_string(progress, "auto", "progress on stderr (wheelins/core/progress.h): auto (a bar with ETA "
-                                "on a terminal, else a line every 10 %), bar, lines, off");
+DEFINE_string(progress, "auto", wheelins::apps::kProgressFlagHelp);
 
 namespace {
 
@@ -284,8 +283,14 @@ int Run() {
   const OutputFolderLock lock(out_dir);
   const TruthScoring truth(run);
   if (FLAGS_estimator == "batch") {
+    const ProgressReporter::Style style = ProgressReporter::ParseStyle(FLAGS_progress);
+    ProgressReporter front_end("wheelins_run batch front end", ImuRecordsInFile(run.imu), style);
+    smoother::BatchProgress progress;
+    progress.front_end = &front_end;
+    progress.solve_lines = style == ProgressReporter::Style::kOff ? nullptr : &std::cerr;
+    progress.label = "wheelins_run batch";
     const smoother::BatchRunResult batch =
-        smoother::RunBatch(run, options, smoother_options, out_dir);
+        smoother::RunBatch(run, options, smoother_options, out_dir, progress);
     std::string summary = batch.summary;
     if (truth.enabled())
       summary += ScoresText(truth, ScoreTrajectory(truth, batch.vehicle), batch.label, batch.mode,

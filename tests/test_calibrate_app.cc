@@ -36,11 +36,12 @@ std::string OutputDir(const std::string& name) {
   return dir;
 }
 
-// glog's INFO and WARNING lines off: the output is the JSON (or the error).
-ProgramResult Calibrate(const std::string& out_dir) {
+// glog's INFO and WARNING lines and the progress off: the output is the
+// JSON (or the error).
+ProgramResult Calibrate(const std::string& out_dir, const std::string& progress = "off") {
   return RunProgram(std::string(WHEELINS_CALIBRATE_BIN) + " --config " + kDir +
                     "/wheel_imu.yaml --reference " + kDir + "/truth.txt --output " + out_dir +
-                    " --minloglevel=2");
+                    " --minloglevel=2 --progress " + progress);
 }
 
 TEST(CalibrateApp, PrintsTheJsonItWrites) {
@@ -51,6 +52,23 @@ TEST(CalibrateApp, PrintsTheJsonItWrites) {
   EXPECT_NE(json.find("\"radius_m\""), std::string::npos) << json;
   EXPECT_EQ(r.output, json);
   EXPECT_NE(ReadAll(out + "/calibrated.yaml").find("wheel_radius"), std::string::npos);
+}
+
+// A progress line on long data: the front end's, then one per iteration of
+// the solve and one when it ends (batch_smoother.h BatchProgress).
+TEST(CalibrateApp, ProgressLinesForTheFrontEndAndEachIteration) {
+  const std::string out = OutputDir("progress");
+  const ProgramResult r = Calibrate(out, "lines");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* part :
+       {"wheelins_calibrate front end: done, ", "wheelins_calibrate solve: pass 1, iteration 0 (at most ",
+        "(initial)", "wheelins_calibrate solve: pass 1, iteration 1 ", "wheelins_calibrate solve: pass 1 done: ",
+        ", CONVERGENCE, "}) {
+    EXPECT_NE(r.output.find(part), std::string::npos) << part << " in:\n" << r.output;
+  }
+  const ProgramResult bad = Calibrate(out, "sometimes");
+  EXPECT_EQ(bad.status, kExitError) << bad.output;
+  EXPECT_NE(bad.output.find("sometimes"), std::string::npos) << bad.output;
 }
 
 // Each output file in turn a symlink to /dev/full: exit 1 naming the file

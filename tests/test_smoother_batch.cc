@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 
 #include "wheelins/core/config.h"
@@ -333,7 +334,8 @@ TEST(SmootherBatch, MarginalStdNeverAboveTheEkfsAndEqualAtTheLastNode) {
 
 // wheelins_run --estimator batch writes the EKF's files, one row per IMU
 // sample from the initialisation on, from a native and an original-layout
-// config.
+// config, and reports its progress (the front end's lines, a line per
+// solver iteration, one per pass).
 TEST(SmootherBatch, RunBatchWritesTheOutputsForBothLayouts) {
   const Written w = Simulate("smoke", /*errors=*/true, 5, "smoke_layouts");
   for (const char* file : {"wheel_imu.yaml", "wheelins_original.yaml"}) {
@@ -344,8 +346,23 @@ TEST(SmootherBatch, RunBatchWritesTheOutputsForBothLayouts) {
     root.CheckNoUnknownKeys();
     const std::string out = w.dir + "/out_" + file;
     std::filesystem::remove_all(out);
-    const BatchRunResult r = RunBatch(run, eo, so, out);
+    std::ostringstream lines;
+    ProgressReporter front_end("test front end", 1.0, ProgressReporter::Style::kLines, &lines);
+    BatchProgress progress;
+    progress.front_end = &front_end;
+    progress.solve_lines = &lines;
+    progress.label = "test";
+    const BatchRunResult r = RunBatch(run, eo, so, out, progress);
     EXPECT_NE(r.summary.find("termination: CONVERGENCE"), std::string::npos) << r.summary;
+    const std::string p = lines.str();
+    EXPECT_NE(p.find("test front end: done"), std::string::npos) << p;
+    EXPECT_NE(p.find("test solve: pass 1, iteration 0 (at most " +
+                     std::to_string(so.max_iterations) + "): cost "),
+              std::string::npos)
+        << p;
+    EXPECT_NE(p.find("test solve: pass 1, iteration 1 "), std::string::npos) << p;
+    EXPECT_NE(p.find("test solve: pass 1 done: "), std::string::npos) << p;
+    EXPECT_NE(p.find(", CONVERGENCE, "), std::string::npos) << p;
     EXPECT_NE(r.summary.find("iterations"), std::string::npos);
     ASSERT_GT(r.vehicle.size(), 1000u);
     for (const char* f : {"traj.txt", "traj_tum.txt", "vehicle.txt", "vehicle_tum.txt",

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
+#include <memory>
 #include <sstream>
 #include <unordered_map>
 #include <variant>
@@ -41,6 +43,54 @@ constexpr double kPriorVarianceFloor = 1e-18;
 // The quaternion tangent of ceres::EigenQuaternionManifold is phi / 2.
 constexpr double kPhiPerQuatTangent = 2.0;
 constexpr int kBlock = 3;
+
+// BatchProgress::solve_lines: one line per iteration of a pass (rate
+// limited by solve_line_seconds), the end of the pass by Done().
+class SolveProgressLines : public ceres::IterationCallback {
+ public:
+  SolveProgressLines(const BatchProgress& progress, int pass, int max_iterations)
+      : progress_(progress), pass_(pass), max_iterations_(max_iterations) {}
+
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    const bool due = s.iteration == 0 ||
+                     s.cumulative_time_in_seconds - last_line_ >= progress_.solve_line_seconds;
+    if (!due) return ceres::SOLVER_CONTINUE;
+    last_line_ = s.cumulative_time_in_seconds;
+    std::ostringstream os;
+    os << progress_.label << " solve: pass " << pass_ << ", iteration " << s.iteration
+       << " (at most " << max_iterations_ << "): cost " << std::scientific << std::setprecision(6)
+       << s.cost << std::defaultfloat;
+    if (s.iteration == 0) {
+      os << " (initial)";
+    } else if (s.step_is_successful) {
+      // cost_change = previous cost - this cost.
+      const double before = s.cost + s.cost_change;
+      os << " (" << std::setprecision(3) << (before > 0.0 ? -100.0 * s.cost_change / before : 0.0)
+         << " %)";
+    } else {
+      os << " (step rejected)";
+    }
+    os << ", " << ProgressReporter::FormatDuration(s.cumulative_time_in_seconds) << "\n";
+    *progress_.solve_lines << os.str() << std::flush;
+    return ceres::SOLVER_CONTINUE;
+  }
+
+  void Done(const ceres::Solver::Summary& summary) const {
+    std::ostringstream os;
+    os << progress_.label << " solve: pass " << pass_ << " done: "
+       << static_cast<int>(summary.iterations.size()) - 1 << " iterations, cost " << std::scientific
+       << std::setprecision(6) << summary.initial_cost << " -> " << summary.final_cost
+       << std::defaultfloat << ", " << ceres::TerminationTypeToString(summary.termination_type)
+       << ", " << ProgressReporter::FormatDuration(summary.total_time_in_seconds) << "\n";
+    *progress_.solve_lines << os.str() << std::flush;
+  }
+
+ private:
+  const BatchProgress& progress_;
+  int pass_;
+  int max_iterations_;
+  double last_line_ = 0.0;
+};
 
 }  // namespace
 
@@ -157,7 +207,9 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
   });
   for (std::size_t i = 0; i < imu_->samples.size(); ++i) {
     filter.AddImu(imu_->samples[i], imu_->AfterGap(i));
+    if (progress_.front_end != nullptr) progress_.front_end->Update(static_cast<double>(i + 1));
   }
+  if (progress_.front_end != nullptr) progress_.front_end->Finish();
   filter.Finish();
   ekf_stats_ = filter.stats();
   for (Node& n : nodes_) n.sample = SampleAt(n.t);
@@ -371,7 +423,14 @@ const SolveReport& BatchSmoother::Solve() {
                           ")";
   for (int pass = 0; pass <= options_.max_reintegrations; ++pass) {
     ceres::Solver::Summary summary;
-    ceres::Solve(so, problem_.get(), &summary);
+    ceres::Solver::Options pass_options = so;
+    std::unique_ptr<SolveProgressLines> lines;
+    if (progress_.solve_lines != nullptr) {
+      lines = std::make_unique<SolveProgressLines>(progress_, pass + 1, so.max_num_iterations);
+      pass_options.callbacks.push_back(lines.get());
+    }
+    ceres::Solve(pass_options, problem_.get(), &summary);
+    if (lines) lines->Done(summary);
     ++report_.passes;
     report_.iterations += static_cast<int>(summary.iterations.size()) - 1;
     if (pass == 0) report_.initial_cost = summary.initial_cost;
@@ -597,10 +656,12 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, doubl
 }  // namespace
 
 BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options,
-                        const SmootherOptions& options, const std::string& out_dir) {
+                        const SmootherOptions& options, const std::string& out_dir,
+                        const BatchProgress& progress) {
   const auto t_start = std::chrono::steady_clock::now();
   const ImuData imu = ReadImu(run.imu);
   BatchSmoother smoother(run, ekf_options, options);
+  smoother.SetProgress(progress);
   OdoSeries odo;
   if (smoother.mode() == ekf::Mode::kOdoIns && !run.odometer_path.empty()) {
     odo = ReadOdometer(run.odometer_path);

@@ -164,7 +164,8 @@ TruthSeries ReadWheelCentreReference(const std::string& path) {
 CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_options,
                             const SmootherOptions& smoother_options,
                             const CalibrationOptions& opt, const ImuData& imu,
-                            const TruthSeries* reference, const std::string& reference_file) {
+                            const TruthSeries* reference, const std::string& reference_file,
+                            const BatchProgress& progress) {
   CalibrationResult res;
   res.with_reference = reference != nullptr;
   if (ekf::ResolveMode(ekf_options, run_in) != ekf::Mode::kWheelImu) {
@@ -215,6 +216,7 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
   SmootherOptions so = smoother_options;
   so.covariance = false;  // node marginals not needed
   BatchSmoother smoother(run, ekf_options, so);
+  smoother.SetProgress(progress);
   InstallationBlocks blocks;
   Eigen::Map<Vec3>(blocks.lever_arm_b) = res.guess.lever_arm_b;
   blocks.mount[factors::kMountPitch] = res.guess.mount_pitch;

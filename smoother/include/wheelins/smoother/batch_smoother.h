@@ -43,11 +43,13 @@
 
 #include <functional>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "wheelins/core/config.h"
 #include "wheelins/core/imu_checks.h"
+#include "wheelins/core/progress.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
@@ -123,6 +125,22 @@ struct SolveReport {
   std::string brief;            // Ceres' BriefReport of the last pass
 };
 
+// Progress of Build and Solve on long data (wheelins_run --estimator
+// batch, wheelins_calibrate). `front_end` (wheelins/core/progress.h) gets
+// Update(samples done) while the EKF front end runs and Finish() after it;
+// `solve_lines` one line per solver iteration, at most every
+// `solve_line_seconds` (iteration 0, the initial cost, always), and one when
+// each pass ends:
+//   calibration solve: pass 1, iteration 7 (at most 100): cost 1.234568e+04 (-0.123 %), 12.4 s
+//   calibration solve: pass 1 done: 9 iterations, cost 5.6e+05 -> 1.2e+04, CONVERGENCE, 15.1 s
+// Both may be null (no progress).
+struct BatchProgress {
+  ProgressReporter* front_end = nullptr;
+  std::ostream* solve_lines = nullptr;
+  std::string label = "batch";
+  double solve_line_seconds = 0.0;  // [s] 0: every iteration
+};
+
 class BatchSmoother {
  public:
   BatchSmoother(const RunConfig& run, const ekf::EkfOptions& ekf_options,
@@ -135,6 +153,8 @@ class BatchSmoother {
   // Checks every factor at the current node values, optimises, re-integrates
   // and computes the marginal std. Throws InputError on failure.
   const SolveReport& Solve();
+  // Set before Build (the front end) or Solve (the iteration lines).
+  void SetProgress(const BatchProgress& progress) { progress_ = progress; }
   // The output epochs at the IMU rate, t0 to the end of the data.
   void Epochs(const std::function<void(const ekf::OutputEpoch&)>& sink) const;
 
@@ -192,6 +212,7 @@ class BatchSmoother {
   SolveReport report_;
   ekf::FilterStats ekf_stats_;
   InstallationBlocks* installation_blocks_ = nullptr;
+  BatchProgress progress_;
 };
 
 // wheelins_run --estimator batch: with the run config (native or original
@@ -206,7 +227,8 @@ struct BatchRunResult {
   ekf::Mode mode = ekf::Mode::kWheelImu;
 };
 BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options,
-                        const SmootherOptions& options, const std::string& out_dir);
+                        const SmootherOptions& options, const std::string& out_dir,
+                        const BatchProgress& progress = BatchProgress());
 
 }  // namespace smoother
 }  // namespace wheelins

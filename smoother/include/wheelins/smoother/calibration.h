@@ -91,6 +91,7 @@
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/core/types.h"
 #include "wheelins/ekf/ekf_options.h"
+#include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/hac_covariance.h"
 #include "wheelins/smoother/smoother_options.h"
 
@@ -174,11 +175,13 @@ struct CalibrationResult {
 TruthSeries ReadWheelCentreReference(const std::string& path);
 
 // Steps 1-5. `reference` may be null (self-calibration); `reference_file`
-// names it in messages.
+// names it in messages. `progress`: the front end's and the solve's progress
+// (batch_smoother.h BatchProgress; none by default).
 CalibrationResult Calibrate(const RunConfig& run, const ekf::EkfOptions& ekf_options,
                             const SmootherOptions& smoother_options,
                             const CalibrationOptions& options, const ImuData& imu,
-                            const TruthSeries* reference, const std::string& reference_file);
+                            const TruthSeries* reference, const std::string& reference_file,
+                            const BatchProgress& progress = BatchProgress());
 
 // DIR/calibration.json (docs/calibration.md).
 std::string CalibrationJson(const CalibrationResult& result);
