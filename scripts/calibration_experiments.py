@@ -16,6 +16,10 @@ keeps them).
   # ablation of the car's motion effects (vehicle.slip_gain, route.roughness,
   # route.nhc, sensor errors) on one car case:
   /usr/bin/python3 scripts/calibration_experiments.py --build build/rel --ablation [--short]
+  # the EKF with the true and the calibrated installation again, the calibrated
+  # mount against the gyro's apparent spin axis, and the EKF's drift with the
+  # true installation moved K times by half the calibrated std:
+  /usr/bin/python3 scripts/calibration_experiments.py --build build/rel --out OUT --ekf_only [--sensitivity K]
   # WID (real data): import the hub IMUs (IMU3, IMU4) and their radial IMUs of
   # each trial, self-calibrate, compare with the importer's estimates:
   /usr/bin/python3 scripts/calibration_experiments.py --build build/rel --wid trial02,trial04,trial08
@@ -24,6 +28,7 @@ import argparse
 import json
 import math
 import os
+import random
 import re
 import shutil
 import subprocess
@@ -128,9 +133,52 @@ def drift(build, cfg, out):
     return ekf_scores(build, cfg, out)["horizontal_final_pct"]
 
 
+def gyro_apparent_mount(sim):
+    """The mount angles [deg] of the gyro's apparent spin axis: the true axle
+    a^b = C_w^b e_x seen through the simulated gyro's realised scale and
+    non-orthogonality, a' = (I + diag(s) + N) a (sensor_truth.yaml), with the
+    mount read back as C_b^w = Rz(psi) Ry(theta) C_b^w0 (conventions.h):
+    a^w0 = C_b^w0 a' = (cos th cos psi, -sin psi, sin th cos psi)."""
+    truth = open(os.path.join(sim, "sensor_truth.yaml")).read()
+    gyro = truth.split("wheel_imu:")[1].split("body_imu:")[0].split("gyro:")[1].split("accel:")[0]
+    N = json.loads(re.search(r"nonorthogonality:\s*(\[\[.*?\]\])", gyro).group(1))
+    scale = [1e-6 * x for x in json.loads(re.search(r"scale:\s*(\[[^\]]*\])", gyro).group(1))]
+    inst = open(os.path.join(sim, "wheel_imu.yaml")).read().split("\ninstallation:")[1]
+    C = json.loads(re.search(r"C_w0_b:\s*(\[\[.*?\]\])", inst).group(1))  # C_w0_b: b -> w0
+    th = math.radians(float(re.search(r"mount_pitch:\s*(\S+)", inst).group(1)))
+    ps = math.radians(float(re.search(r"mount_heading:\s*(\S+)", inst).group(1)))
+    a_w0 = [math.cos(th) * math.cos(ps), -math.sin(ps), math.sin(th) * math.cos(ps)]
+    a_b = [sum(C[r][c] * a_w0[r] for r in range(3)) for c in range(3)]  # C_w0_b^T a^w0
+    m = [[(1.0 + scale[r] if r == c else 0.0) + N[r][c] for c in range(3)] for r in range(3)]
+    ap_b = [sum(m[r][c] * a_b[c] for c in range(3)) for r in range(3)]
+    ap = [sum(C[r][c] * ap_b[c] for c in range(3)) for r in range(3)]
+    norm = math.sqrt(sum(x * x for x in ap))
+    ap = [x / norm for x in ap]
+    return math.degrees(math.atan2(ap[2], ap[0])), math.degrees(-math.asin(ap[1]))
+
+
+def perturbed_config(true_cfg, path, rng, std):
+    """The true config with its mount and wheel-plane lever arm moved by
+    Gaussian draws of std (deg, m) (the axle component and radius kept)."""
+    text = open(true_cfg).read()
+    inst = text[text.index("\ninstallation:"):]
+    num = lambda k: float(re.search(k + r":\s*(\S+)", inst).group(1))
+    lever = [float(x) for x in re.search(r"lever_arm:\s*\[([^\]]*)\]", inst).group(1).split(",")]
+    lever = [lever[0]] + [x + rng.gauss(0.0, s) for x, s in zip(lever[1:], std["lever"])]
+    new = re.sub(r"mount_pitch:\s*\S+", "mount_pitch: %.9f" % (num("mount_pitch") + rng.gauss(0.0, std["pitch"])), inst)
+    new = re.sub(r"mount_heading:\s*\S+", "mount_heading: %.9f" % (num("mount_heading") + rng.gauss(0.0, std["heading"])), new)
+    new = re.sub(r"lever_arm:\s*\[[^\]]*\]", "lever_arm: [%.9f, %.9f, %.9f]" % tuple(lever), new)
+    open(path, "w").write(text.replace(inst, new))
+
+
 def ekf_only(args, case, route, duration, seed, pitch, heading, lever):
     """Simulates the case again (deterministic) and runs the EKF with the true
-    config and the calibrated.yaml an earlier run left in OUT/<case>/cal."""
+    config and the calibrated.yaml an earlier run left in OUT/<case>/cal;
+    compares the calibrated mount with the gyro's apparent spin axis; with
+    --sensitivity K, also runs the EKF K times with the true installation moved
+    by half the calibration's reported std (mount, wheel-plane lever arm): how
+    much the EKF's drift changes for installations the calibration cannot tell
+    from the truth."""
     d = os.path.join(args.out, case)
     sim = os.path.join(d, "sim")
     cmd = [os.path.join(args.build, "apps", "wheelins_simulate"), "--config",
@@ -138,10 +186,26 @@ def ekf_only(args, case, route, duration, seed, pitch, heading, lever):
     if args.short:
         cmd += ["--duration", str(duration)]
     subprocess.run(cmd, check=True, capture_output=True)
+    true_cfg = os.path.join(sim, "wheel_imu.yaml")
     row = {"case": case, "ekf": {name: ekf_scores(args.build, cfg, os.path.join(d, "ekf_" + name)) for name, cfg in
-                                 [("true", os.path.join(sim, "wheel_imu.yaml")),
-                                  ("cal", os.path.join(d, "cal", "calibrated.yaml"))]}}
-    for sub in ["sim", "ekf_true", "ekf_cal"]:
+                                 [("true", true_cfg), ("cal", os.path.join(d, "cal", "calibrated.yaml"))]}}
+    cal = json.load(open(os.path.join(d, "cal", "calibration.json")))
+    truth = truth_installation(true_cfg)
+    ap = gyro_apparent_mount(sim)
+    row["mount_err"] = [cal["mount_pitch_deg"] - truth["mount_pitch_deg"],
+                        cal["mount_heading_deg"] - truth["mount_heading_deg"]]
+    row["apparent_err"] = [ap[0] - truth["mount_pitch_deg"], ap[1] - truth["mount_heading_deg"]]
+    if args.sensitivity:
+        rng = random.Random(seed)
+        std = {"pitch": 0.5 * cal["mount_pitch_deg_std"], "heading": 0.5 * cal["mount_heading_deg_std"],
+               "lever": [0.5 * x for x in cal["lever_arm_m_std"][1:]]}
+        drifts = []
+        for k in range(args.sensitivity):
+            path = os.path.join(sim, "perturbed.yaml")
+            perturbed_config(true_cfg, path, rng, std)
+            drifts.append(ekf_scores(args.build, path, os.path.join(d, "ekf_perturbed"))["drift_mean_pct"])
+        row["perturbed_drift_mean_pct"] = drifts
+    for sub in ["sim", "ekf_true", "ekf_cal", "ekf_perturbed"]:
         shutil.rmtree(os.path.join(d, sub), ignore_errors=True)
     print(json.dumps(row), flush=True)
     return row
@@ -249,6 +313,38 @@ def summary(rows, with_ekf):
         print(line)
 
 
+def ekf_summary(rows):
+    """The --ekf_only tables: the EKF with the true and the calibrated
+    installation (and the spread over --sensitivity draws), the calibrated
+    mount against the gyro's apparent spin axis."""
+    sens = "perturbed_drift_mean_pct" in rows[0]
+    print("| case | EKF true / calibrated: final [%] | horizontal RMS [m] | drift mean [%] |"
+          + (" drift mean, true installation moved by sigma/2: mean (sd) [min, max] [%] |" if sens else ""))
+    print("|---|---|---|---|" + ("---|" if sens else ""))
+    for r in rows:
+        t, c = r["ekf"]["true"], r["ekf"]["cal"]
+        line = "| %s | %.3f / %.3f | %.2f / %.2f (%+.0f %%) | %.3f / %.3f (%+.0f %%) |" % (
+            r["case"], t["horizontal_final_pct"], c["horizontal_final_pct"], t["horizontal_rms_m"],
+            c["horizontal_rms_m"], 100 * (c["horizontal_rms_m"] / t["horizontal_rms_m"] - 1),
+            t["drift_mean_pct"], c["drift_mean_pct"], 100 * (c["drift_mean_pct"] / t["drift_mean_pct"] - 1))
+        if sens:
+            v = r["perturbed_drift_mean_pct"]
+            mean = sum(v) / len(v)
+            sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (len(v) - 1))
+            line += " %.3f (%.3f, %.0f %%) [%.3f, %.3f] |" % (mean, sd, 100 * sd / mean, min(v), max(v))
+        print(line)
+    tot = lambda k: sum(r["ekf"][k]["drift_mean_pct"] for r in rows)
+    print("sum of the drift means: true %.3f, calibrated %.3f (%+.0f %%)" % (
+        tot("true"), tot("cal"), 100 * (tot("cal") / tot("true") - 1)))
+    if "mount_err" in rows[0]:
+        print("| case | mount error pitch / heading [deg] | gyro's apparent axis - truth [deg] | error - apparent [deg] |")
+        print("|---|---|---|---|")
+        for r in rows:
+            e, a = r["mount_err"], r["apparent_err"]
+            print("| %s | %+.4f / %+.4f | %+.4f / %+.4f | %+.4f / %+.4f |" % (
+                r["case"], e[0], e[1], a[0], a[1], e[0] - a[0], e[1] - a[1]))
+
+
 WID_IMUS = ["IMU3", "IMU4", "IMU3_radial", "IMU4_radial"]
 
 
@@ -307,6 +403,8 @@ def main():
     ap.add_argument("--variants", default="", help="ablation variants to run (default: all)")
     ap.add_argument("--ekf_only", action="store_true",
                     help="simulate again and run the EKF with the true config and OUT/<case>/cal/calibrated.yaml")
+    ap.add_argument("--sensitivity", type=int, default=0,
+                    help="with --ekf_only: EKF runs with the true installation moved by half the calibrated std")
     ap.add_argument("--summary", default="", help="print the tables of a results*.json again")
     ap.add_argument("--wid", default="", help="WID trials, e.g. trial02,trial04,trial08")
     ap.add_argument("--wid_dir", default="/work/shared/data/wid")
@@ -316,7 +414,10 @@ def main():
         return
     if args.summary:
         rows = json.load(open(args.summary))
-        summary(rows, "drift_true" in rows[0])
+        if "perturbed_drift_mean_pct" in rows[0] or "mount_err" in rows[0]:
+            ekf_summary(rows)
+        else:
+            summary(rows, "drift_true" in rows[0])
         return
     rows = []
     if args.ablation:
@@ -332,15 +433,8 @@ def main():
             if c[0] in routes:
                 rows.append((ekf_only if args.ekf_only else run_case)(args, "%s-s%d" % (c[0], c[2]), *c))
     if args.ekf_only:
-        print("| case | EKF true / calibrated: final [%] | horizontal RMS [m] | drift mean [%] |")
-        print("|---|---|---|---|")
-        for r in rows:
-            t, c = r["ekf"]["true"], r["ekf"]["cal"]
-            print("| %s | %.3f / %.3f | %.2f / %.2f (%+.0f %%) | %.3f / %.3f (%+.0f %%) |" % (
-                r["case"], t["horizontal_final_pct"], c["horizontal_final_pct"], t["horizontal_rms_m"],
-                c["horizontal_rms_m"], 100 * (c["horizontal_rms_m"] / t["horizontal_rms_m"] - 1),
-                t["drift_mean_pct"], c["drift_mean_pct"], 100 * (c["drift_mean_pct"] / t["drift_mean_pct"] - 1)))
         json.dump(rows, open(os.path.join(args.out, "results_ekf.json"), "w"), indent=1)
+        ekf_summary(rows)
         return
     os.makedirs(args.out, exist_ok=True)
     json.dump(rows, open(os.path.join(args.out, "results%s.json" % ("_ablation" if args.ablation else "")), "w"),
