@@ -113,6 +113,13 @@ void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, cons
   const double T = noise_.corr_time;
   const double gm_decay = std::exp(-dt / T);  // exact Phi of each GM block
   const int n = layout_.dim;
+  // The Gauss-Markov states (bg, ba, sg, sa) are contiguous, so each decay
+  // is one block of rows and one of columns: [gm_first, gm_end).
+  static_assert(kBa == kBg + kBlock && kSg == kBa + kBlock && kSa == kSg + kBlock,
+                "the Gauss-Markov blocks are contiguous (factors/error_state.h)");
+  const int gm_first = bias ? kBg : kSg;
+  const int gm_end = scale ? kSa + kBlock : kBa + kBlock;
+  const bool gm = bias || scale;
 
   // Row operations: P <- Phi P. Each new row block uses only old rows below
   // it, so the order pos, vel, att, then the GM rows is safe in place.
@@ -130,14 +137,7 @@ void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, cons
     if (coupling) d.noalias() += F_ang * P_.block(kNg, 0, kNgDim, n);
     rows(kAtt) += dt * d;
   }
-  if (bias) {
-    rows(kBg) *= gm_decay;
-    rows(kBa) *= gm_decay;
-  }
-  if (scale) {
-    rows(kSg) *= gm_decay;
-    rows(kSa) *= gm_decay;
-  }
+  if (gm) P_.block(gm_first, 0, gm_end - gm_first, n) *= gm_decay;
 
   // Column operations: P <- P Phi^T (the transposed blocks).
   auto cols = [this, n](int index) { return P_.block(0, index, n, kBlock); };
@@ -156,14 +156,7 @@ void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, cons
     if (coupling) d.noalias() += P_.block(0, kNg, n, kNgDim) * F_ang.transpose();
     cols(kAtt) += dt * d;
   }
-  if (bias) {
-    cols(kBg) *= gm_decay;
-    cols(kBa) *= gm_decay;
-  }
-  if (scale) {
-    cols(kSg) *= gm_decay;
-    cols(kSa) *= gm_decay;
-  }
+  if (gm) P_.block(0, gm_first, n, gm_end - gm_first) *= gm_decay;
 
   // Q_d = G q G^T dt (diagonal blocks only, see the header).
   const double q_vel = noise_.vrw * noise_.vrw * dt;
