@@ -439,6 +439,12 @@ void JsonArray(std::ostringstream& os, const Eigen::VectorXd& v, int from, int c
   for (int i = 0; i < count; ++i) os << (i ? ", " : "") << v[from + i];
   os << "]";
 }
+// ["a", "b"] (the names are plain identifiers, nothing to escape).
+void JsonStrings(std::ostringstream& os, const std::vector<std::string>& v) {
+  os << "[";
+  for (std::size_t i = 0; i < v.size(); ++i) os << (i ? ", " : "") << "\"" << v[i] << "\"";
+  os << "]";
+}
 }  // namespace
 
 std::string CalibrationJson(const CalibrationResult& r) {
@@ -472,24 +478,20 @@ std::string CalibrationJson(const CalibrationResult& r) {
        << (k.from_residuals ? "true" : "false") << "}";
   }
   os << "},\n";
-  os << "  \"parameters\": [";
-  for (int i = 0; i < n; ++i) os << (i ? ", " : "") << "\"" << r.names[static_cast<std::size_t>(i)] << "\"";
-  os << "],\n  \"correlation\": [";
+  os << "  \"parameters\": ";
+  JsonStrings(os, r.names);
+  os << ",\n  \"correlation\": [";
   for (int i = 0; i < n; ++i) {
     os << (i ? ",\n    " : "\n    ");
     JsonArray(os, r.correlation.row(i).transpose(), 0, n);
   }
   os << "],\n  \"information_eigenvalues\": ";
   JsonArray(os, r.information_eigenvalues, 0, static_cast<int>(r.information_eigenvalues.size()));
-  os << ",\n  \"unobservable\": [";
-  for (std::size_t i = 0; i < r.unobservable.size(); ++i) {
-    os << (i ? ", " : "") << "\"" << r.unobservable[i] << "\"";
-  }
-  os << "],\n  \"weakly_determined\": [";
-  for (std::size_t i = 0; i < r.weakly_determined.size(); ++i) {
-    os << (i ? ", " : "") << "\"" << r.weakly_determined[i] << "\"";
-  }
-  os << "],\n";
+  os << ",\n  \"unobservable\": ";
+  JsonStrings(os, r.unobservable);
+  os << ",\n  \"weakly_determined\": ";
+  JsonStrings(os, r.weakly_determined);
+  os << ",\n";
   os << "  \"initial_cost\": " << r.initial_cost << ",\n";
   os << "  \"final_cost\": " << r.final_cost << ",\n";
   os << "  \"with_reference\": " << (r.with_reference ? "true" : "false") << ",\n";
