@@ -10,7 +10,10 @@
 // traj_tum.txt, vehicle.txt, vehicle_tum.txt, imuerror.txt, std.txt, and a
 // summary printed and written to summary.txt (plus scores.json when the
 // config names a truth file: the paper's drift rate and heading errors of
-// the vehicle trajectory, evaluation/score.h).
+// the vehicle trajectory, evaluation/score.h). Every estimator also writes
+// events.csv: the run's gaps, divergences, re-acquisitions, window restarts
+// and graph splits with their times (wheelins/core/run_events.h), listed in
+// the summary and counted in scores.json.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
@@ -35,6 +38,7 @@
 #include "wheelins/core/io.h"
 #include "wheelins/core/output_file.h"
 #include "wheelins/core/progress.h"
+#include "wheelins/core/run_events.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
@@ -151,10 +155,19 @@ struct TruthScoring {
   evaluation::ScoreOptions options;
 };
 
-// With a truth file: the scores of the vehicle trajectory, written to
-// scores.json, and their table for the summary (else empty).
+// The run's events (wheelins/core/run_events.h): written to events.csv in
+// the output folder, and their lines for the summary.
+std::string EventsText(const RunEvents& events, const std::string& out_dir) {
+  WriteRunEvents(out_dir + "/" + kRunEventsFile, events);
+  return FormatRunEvents(events);
+}
+
+// With a truth file: the scores of the vehicle trajectory and the run's
+// events, written to scores.json, and the scores' table for the summary
+// (else empty).
 std::string ScoresText(const TruthScoring& truth, const evaluation::Scores& scores,
-                       const std::string& label, ekf::Mode mode, const std::string& out_dir) {
+                       const std::string& label, ekf::Mode mode, const std::string& out_dir,
+                       const RunEvents& events) {
   if (!truth.enabled()) return "";
   std::string summary = evaluation::FormatTable(scores, label);
   summary += "  (vehicle point of vehicle.txt: " +
@@ -162,7 +175,7 @@ std::string ScoresText(const TruthScoring& truth, const evaluation::Scores& scor
              ", compared with the truth's " + truth.description.point +
              "; the same figures: wheelins_score --estimate " + out_dir +
              "/vehicle.txt --estimate_frame vehicle --truth " + truth.path + ")\n";
-  WriteTextFile(out_dir + "/scores.json", evaluation::ToJson(scores, label) + "\n");
+  WriteTextFile(out_dir + "/scores.json", evaluation::ToJson(scores, label, &events) + "\n");
   return summary;
 }
 
@@ -235,15 +248,15 @@ int RunSmoother() {
   const smoother::WindowRunResult r = smoother::RunWindow(
       root, run, out_dir, &progress, [&](const TrajectoryPoint& p) { score.Add(kCausal, p); },
       [&](const TrajectoryPoint& p) { score.Add(kSmoothed, p); });
-  std::string summary = r.summary;
+  std::string summary = r.summary + EventsText(r.events, out_dir);
   if (score.enabled()) {
     const std::vector<evaluation::Scores> both = score.Finish();
-    summary += ScoresText(truth, both[kCausal], r.label + " causal", r.mode, out_dir);
+    summary += ScoresText(truth, both[kCausal], r.label + " causal", r.mode, out_dir, r.events);
     const evaluation::Scores& scores = both[kSmoothed];
     summary += evaluation::FormatTable(scores, r.label + " smoothed") +
                "  (smoothed: vehicle_smoothed.txt, scores_smoothed.json)\n";
     WriteTextFile(out_dir + "/scores_smoothed.json",
-                  evaluation::ToJson(scores, r.label + " smoothed") + "\n");
+                  evaluation::ToJson(scores, r.label + " smoothed", &r.events) + "\n");
   }
   std::cout << summary;
   WriteTextFile(out_dir + "/summary.txt", summary);
@@ -291,10 +304,10 @@ int Run() {
     progress.label = "wheelins_run batch";
     const smoother::BatchRunResult batch =
         smoother::RunBatch(run, options, smoother_options, out_dir, progress);
-    std::string summary = batch.summary;
+    std::string summary = batch.summary + EventsText(batch.events, out_dir);
     if (truth.enabled())
       summary += ScoresText(truth, ScoreTrajectory(truth, batch.vehicle), batch.label, batch.mode,
-                            out_dir);
+                            out_dir, batch.events);
     std::cout << summary;
     WriteTextFile(out_dir + "/summary.txt", summary);
     return 0;
@@ -329,10 +342,13 @@ int Run() {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
+  const RunEvents events = MergeRunEvents(filter.stats().events, {});  // in time order
   std::string summary =
-      Summary(run, mode, filter.ekf(), filter.stats(), seconds, outputs.epochs());
+      Summary(run, mode, filter.ekf(), filter.stats(), seconds, outputs.epochs()) +
+      EventsText(events, out_dir);
   if (score.enabled()) {
-    summary += ScoresText(truth, score.Finish().front(), "ekf " + ekf::ModeName(mode), mode, out_dir);
+    summary += ScoresText(truth, score.Finish().front(), "ekf " + ekf::ModeName(mode), mode,
+                          out_dir, events);
   }
   std::cout << summary;
   WriteTextFile(out_dir + "/summary.txt", summary);

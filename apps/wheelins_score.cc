@@ -4,7 +4,7 @@
 //
 //   wheelins_score --estimate traj.txt --truth truth.txt [--align start]
 //                  [--estimate_frame imu --config run.yaml] [--json out.json]
-//                  [--csv table.csv --label run1]
+//                  [--csv table.csv --label run1] [--events auto|none|events.csv]
 //
 // Files (readers of wheelins/core/io.h, docs/formats.md):
 //   --estimate_format auto|traj|tum: auto reads the first data line: 10
@@ -33,6 +33,11 @@
 //            mounting angles.
 //   vehicle  the attitude is the vehicle's C_n_v (or a body IMU aligned
 //            with the vehicle).
+// Run events (--events, wheelins/core/run_events.h): the run's gaps,
+//   divergences, re-acquisitions, window restarts and graph splits with
+//   their times, from wheelins_run's events.csv (auto: the one in the folder
+//   of --estimate, when there is one), are printed after the table and put
+//   into --json as "events" (counts by kind and the list).
 // Exit status: 0 on success, 1 on bad input (the message names the file,
 // the record and the key), 2 on bad flags.
 #include <gflags/gflags.h>
@@ -52,6 +57,7 @@
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/output_file.h"
+#include "wheelins/core/run_events.h"
 #include "wheelins/evaluation/score.h"
 
 DEFINE_string(estimate, "", "trajectory to score (Wheel-INS traj.txt or TUM)");
@@ -80,6 +86,9 @@ DEFINE_double(min_interval, wheelins::evaluation::kDefaultScoreInterval,
 DEFINE_string(json, "", "write the figures as JSON to this file");
 DEFINE_string(csv, "", "append a row of figures to this CSV file (header if new)");
 DEFINE_string(label, "", "name of the run in the outputs (default: the estimate path)");
+DEFINE_string(events, "auto",
+              "the run's events file (wheelins_run's events.csv) put into --json: auto = "
+              "events.csv next to --estimate when there is one | none | a path");
 
 namespace {
 
@@ -158,6 +167,22 @@ void RequireNotFolder(const std::string& flag, const std::string& path) {
   }
 }
 
+// The events file of --events ("" for none).
+std::string EventsPath() {
+  if (FLAGS_events == "none") return "";
+  if (FLAGS_events != "auto") {
+    RequireNotFolder("--events", FLAGS_events);
+    if (!std::filesystem::exists(FLAGS_events)) {
+      throw InputError("--events", "", "'" + FLAGS_events + "' does not exist");
+    }
+    return FLAGS_events;
+  }
+  const std::filesystem::path next_to =
+      std::filesystem::path(FLAGS_estimate).parent_path() / kRunEventsFile;
+  std::error_code ec;
+  return std::filesystem::is_regular_file(next_to, ec) ? next_to.string() : "";
+}
+
 int Run() {
   if (FLAGS_estimate.empty() || FLAGS_truth.empty()) {
     std::cerr << "wheelins_score: --estimate and --truth are required (--help)\n";
@@ -216,6 +241,8 @@ int Run() {
   const TruthSeries truth = ReadTruthFile(FLAGS_truth);
   const Scores scores = Score(estimate, truth, options);
   const std::string label = FLAGS_label.empty() ? FLAGS_estimate : FLAGS_label;
+  const std::string events_path = EventsPath();
+  const RunEvents events = events_path.empty() ? RunEvents() : ReadRunEvents(events_path);
 
   std::cout << FormatTable(scores, label);
   std::cout << "  (estimate frame " << FLAGS_estimate_frame << ", compared with the truth's "
@@ -224,7 +251,11 @@ int Run() {
             << (assoc.lever_arm_x.isZero() ? "" : ", estimate moved by the lever arm") << ")\n";
 
   // Checked writes (output_file.h): a full disk is an error naming the file.
-  if (!FLAGS_json.empty()) WriteTextFile(FLAGS_json, ToJson(scores, label) + "\n");
+  if (!events_path.empty()) std::cout << "  (" << events_path << ")\n" << FormatRunEvents(events);
+  if (!FLAGS_json.empty()) {
+    WriteTextFile(FLAGS_json,
+                  ToJson(scores, label, events_path.empty() ? nullptr : &events) + "\n");
+  }
   if (!FLAGS_csv.empty()) {
     bool need_header = true;
     {

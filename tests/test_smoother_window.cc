@@ -148,6 +148,7 @@ TEST(SlidingWindow, GapLongerThanTheWindow) {
 // ends as accurate as the same run without the fault.
 struct FaultRun {
   WindowStats stats;
+  RunEvents events;
   std::size_t causal = 0, smoothed = 0;
   bool finite = true;
   double max_error = 0.0;  // [m] horizontal, causal, against the truth
@@ -188,6 +189,7 @@ FaultRun RunWithFault(const Smoke& s, const simulator::Dataset& d, bool inject,
   window.Finish();
   EXPECT_EQ(injected, inject);
   r.stats = window.stats();
+  r.events = window.events();
   return r;
 }
 
@@ -218,6 +220,17 @@ void ExpectRestart(SlidingWindowSmoother::SolvePhase phase, const std::string& c
       << f;
   EXPECT_EQ(f.find("0x"), std::string::npos) << f;
   EXPECT_EQ(f.find('\n'), std::string::npos) << f;
+  // The restart is a run event at the failed node's time, with the failure
+  // as its detail (wheelins_run: summary.txt, events.csv, scores.json).
+  std::size_t restarts = 0;
+  for (const RunEvent& e : r.events) {
+    if (e.kind != RunEventKind::kRestart) continue;
+    ++restarts;
+    EXPECT_NEAR(e.t, t_fault, kTimeTolerance);
+    EXPECT_EQ(e.detail, f);
+  }
+  EXPECT_EQ(restarts, 1u);
+  for (const RunEvent& e : ref.events) EXPECT_NE(e.kind, RunEventKind::kRestart);
   // The run went on: every epoch, finite, as many solves (one per node).
   EXPECT_TRUE(r.finite);
   EXPECT_EQ(r.causal, ref.causal);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <Eigen/Cholesky>
@@ -44,6 +45,33 @@ constexpr double kOutputTimeTolerance = 1e-9;  // [s]
 
 Vec3 Or(double configured, double fallback) {
   return Vec3::Constant(configured >= 0.0 ? configured : fallback);
+}
+
+// Run-event details (wheelins/core/run_events.h), times to the microsecond.
+std::string Fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+constexpr int kEventDecimals = 6;
+
+// The monitor's value with its unit (divergence_monitor.h, DivergenceEvent).
+std::string DivergenceValueText(DivergenceReason reason, double value) {
+  switch (reason) {
+    case DivergenceReason::kImpossibleSpeed: return " (|v| " + Fixed(value, 3) + " m/s)";
+    case DivergenceReason::kSpeedError: return " (by " + Fixed(value, 3) + " m/s)";
+    case DivergenceReason::kRejectionStreak: return " (" + Fixed(value, 0) + " updates)";
+    case DivergenceReason::kNonFinite:
+    case DivergenceReason::kNone: break;
+  }
+  return "";
+}
+
+RunEvent GapEvent(const ImuSample& after, const char* handling) {
+  return {after.t, RunEventKind::kGap,
+          "IMU gap of " + Fixed(after.dt, kEventDecimals) + " s (" +
+              Fixed(after.t - after.dt, kEventDecimals) + " .. " + Fixed(after.t, kEventDecimals) +
+              " s), " + handling};
 }
 
 }  // namespace
@@ -298,6 +326,7 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
   if (after_gap && options_.mode == Mode::kWheelImu && options_.gap_reacquisition) {
     ++stats_.gaps;
     stats_.gap_time += raw.dt;
+    stats_.events.push_back(GapEvent(raw, "re-acquired"));
     LOG(WARNING) << "IMU gap of " << raw.dt << " s before t = " << raw.t
                  << " s: the wheel angle is lost; re-acquiring the attitude about the axle from "
                     "gravity and the speed from the wheel gyro over the next "
@@ -314,6 +343,7 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
   if (after_gap) {
     ++stats_.gaps;
     stats_.gap_time += raw.dt;
+    stats_.events.push_back(GapEvent(raw, "predicted across"));
     LOG(WARNING) << "IMU gap of " << raw.dt << " s before t = " << raw.t
                  << " s: prediction only across it, windows cleared";
     speed_window_.Clear();
@@ -435,6 +465,9 @@ void WheelInsFilter::ReportDivergence(double t, DivergenceReason reason, double 
   e.reason = reason;
   e.value = value;
   stats_.divergences.push_back(e);
+  stats_.events.push_back({t, RunEventKind::kDivergence,
+                           DivergenceReasonName(reason) + DivergenceValueText(reason, value) +
+                               "; IMU errors reset, re-initialised"});
   LOG(ERROR) << "EKF DIVERGENCE at t = " << t << " s (" << DivergenceReasonName(reason) << ", "
              << value << "): re-initialising from the wheel gyro speed and gravity over the next "
              << options_.reacquisition.window << " s, IMU errors reset, P opened";
@@ -535,6 +568,12 @@ void WheelInsFilter::FinishReacquisition() {
       LogSO3(Mat3(C_before_pred.transpose() * C_n_b)).dot(inst.axle_b());
   ekf_->ResetNavigation(nav, P_pp, var_v.asDiagonal(), var_att.asDiagonal());
   ++stats_.reacquisitions;
+  stats_.events.push_back(
+      {nav.t, RunEventKind::kReacquisition,
+       std::string(reacq_.divergence ? "after a divergence"
+                                     : "after a gap of " + Fixed(gap, kEventDecimals) + " s") +
+           ", speed " + Fixed(speed, 3) + " m/s" +
+           (fix.ok ? "" : ", too few samples: predicted attitude")});
   LOG(WARNING) << "t = " << nav.t << " s: re-acquired over " << buffer.back().t - nav.t << " s ("
                << buffer.size() << " samples" << (fix.ok ? "" : ", too few: predicted attitude")
                << "): speed " << speed << " m/s, wheel angle moved by " << angle_change * kRadToDeg

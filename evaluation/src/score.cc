@@ -194,7 +194,7 @@ std::string FormatTable(const Scores& s, const std::string& label) {
   return o.str();
 }
 
-std::string ToJson(const Scores& s, const std::string& label) {
+std::string ToJson(const Scores& s, const std::string& label, const RunEvents* events) {
   std::ostringstream o;
   o << "{\"label\": " << JsonString(label) << ", \"alignment\": "
     << JsonString(AlignmentModeName(s.alignment.mode));
@@ -217,7 +217,9 @@ std::string ToJson(const Scores& s, const std::string& label) {
       << ", \"segments\": " << le.segments << ", \"translation_pct\": " << t
       << ", \"rotation_deg_per_100m\": " << r << "}";
   }
-  o << "]}";
+  o << "]";
+  if (events != nullptr) o << ", \"events\": " << RunEventsJson(*events);
+  o << "}";
   return o.str();
 }
 

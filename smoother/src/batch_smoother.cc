@@ -681,6 +681,7 @@ BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options
   result.summary = BatchSummary(smoother, options, seconds, outputs.epochs());
   result.label = "batch " + ekf::ModeName(smoother.mode());
   result.mode = smoother.mode();
+  result.events = smoother.events();
   return result;
 }
 

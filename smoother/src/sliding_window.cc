@@ -448,6 +448,7 @@ void SlidingWindowSmoother::Restart(const ekf::WheelInsFilter& f, const std::str
                << "; the window restarts from the EKF front end's state and covariance";
   stats_.failures.push_back(failure);
   ++stats_.restarts;
+  AddEvent(f.ekf().nav().t, RunEventKind::kRestart, failure);
   // Every node leaves (as it is: restored to its last good values); the
   // newest one's measurements start the new window.
   std::vector<ekf::UpdateRecord> records = std::move(nodes_.back()->records);
@@ -882,6 +883,7 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
       WindowSummary(smoother, options, window, seconds, outputs.epochs(), smoothed.rows());
   result.label = "smoother " + ekf::ModeName(smoother.mode());
   result.mode = smoother.mode();
+  result.events = smoother.events();
   return result;
 }
 

@@ -88,6 +88,7 @@
 #include <variant>
 
 #include "wheelins/core/config.h"
+#include "wheelins/core/run_events.h"
 #include "wheelins/factors/odo_nhc.h"
 #include "wheelins/factors/wheel_nhc.h"
 #include "wheelins/factors/zihr.h"
@@ -127,6 +128,12 @@ struct FilterStats {
   std::int64_t stationary_epochs = 0;  // update epochs found stationary
   std::int64_t reacquisitions = 0;  // re-initialisations after a gap or a divergence
   std::vector<DivergenceEvent> divergences;  // detected by the monitor (each recovered)
+  // Every gap, divergence and re-acquisition with its time, in time order
+  // (wheelins/core/run_events.h): gap at the first sample after it, detail
+  // "IMU gap of <dt> s (<t - dt> .. <t> s)"; divergence at the sample that
+  // showed it, detail the reason and value; re-acquisition at the epoch it
+  // re-initialised, detail what it followed and the speed found.
+  RunEvents events;
   bool Diverged() const { return !divergences.empty(); }
   double distance = 0.0;            // travelled by the wheel centre / odometer point [m]
   AlignmentResult alignment;

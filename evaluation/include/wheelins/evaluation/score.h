@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "wheelins/core/run_events.h"
 #include "wheelins/evaluation/alignment.h"
 #include "wheelins/evaluation/association.h"
 #include "wheelins/evaluation/metrics.h"
@@ -76,8 +77,11 @@ std::string FormatTable(const Scores& scores, const std::string& label);
 // One JSON object with the figures in the paper's units, keys with unit
 // suffixes (drift_mean_pct, heading_rms_deg, ...), the K drift rates
 // (drift_rates_pct) and the KITTI figures per length (kitti_per_length);
-// invalid figures are null.
-std::string ToJson(const Scores& scores, const std::string& label);
+// invalid figures are null. With `events` (the run's, wheelins/core/
+// run_events.h) an "events" key holds their counts by kind and their list
+// with times (RunEventsJson).
+std::string ToJson(const Scores& scores, const std::string& label,
+                   const RunEvents* events = nullptr);
 // CSV: a header line and one row per call with the same keys as ToJson
 // (invalid figures empty), for batch tables.
 std::string CsvHeader();

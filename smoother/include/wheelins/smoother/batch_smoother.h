@@ -50,6 +50,7 @@
 #include "wheelins/core/config.h"
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/core/progress.h"
+#include "wheelins/core/run_events.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
@@ -164,6 +165,16 @@ class BatchSmoother {
   const GraphCounts& counts() const { return counts_; }
   const SolveReport& report() const { return report_; }
   const ekf::FilterStats& ekf_stats() const { return ekf_stats_; }
+  // The run's events (wheelins/core/run_events.h) in time order: the EKF
+  // front end's gaps, divergences and re-acquisitions and the graph's own
+  // (AddEvent: a split where a gap cannot be bridged).
+  RunEvents events() const { return MergeRunEvents(ekf_stats_.events, events_); }
+  // Records an event of the graph (e.g. AddEvent(t, RunEventKind::kSplit,
+  // "IMU gap of 4.000 s: two chains")); listed in summary.txt, events.csv
+  // and scores.json by wheelins_run.
+  void AddEvent(double t, RunEventKind kind, std::string detail) {
+    events_.push_back({t, kind, std::move(detail)});
+  }
   ekf::Mode mode() const { return ekf_options_.mode; }
   const RunConfig& run() const { return run_; }
   // Calibration hook (calibration.h): set before Build; the blocks must
@@ -211,6 +222,7 @@ class BatchSmoother {
   GraphCounts counts_;
   SolveReport report_;
   ekf::FilterStats ekf_stats_;
+  RunEvents events_;  // the graph's own (AddEvent)
   InstallationBlocks* installation_blocks_ = nullptr;
   BatchProgress progress_;
 };
@@ -225,6 +237,7 @@ struct BatchRunResult {
   Trajectory vehicle;
   std::string label;  // "batch wheel_imu"
   ekf::Mode mode = ekf::Mode::kWheelImu;
+  RunEvents events;  // BatchSmoother::events()
 };
 BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options,
                         const SmootherOptions& options, const std::string& out_dir,

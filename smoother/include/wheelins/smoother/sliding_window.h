@@ -64,6 +64,7 @@
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/core/mechanization.h"
 #include "wheelins/core/progress.h"
+#include "wheelins/core/run_events.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
@@ -167,6 +168,14 @@ class SlidingWindowSmoother {
 
   const WindowStats& stats() const { return stats_; }
   const ekf::FilterStats& ekf_stats() const;
+  // The run's events (wheelins/core/run_events.h) in time order: the EKF
+  // front end's gaps, divergences and re-acquisitions and the window's own:
+  // each restart (at the epoch of the node that failed, detail the failure)
+  // and what AddEvent records (a split where a gap cannot be bridged).
+  RunEvents events() const { return MergeRunEvents(ekf_stats().events, events_); }
+  void AddEvent(double t, RunEventKind kind, std::string detail) {
+    events_.push_back({t, kind, std::move(detail)});
+  }
   ekf::Mode mode() const { return ekf_options_.mode; }
   const RunConfig& run() const { return run_; }
 
@@ -234,6 +243,7 @@ class SlidingWindowSmoother {
   NodeSink node_sink_;
   SolveHook solve_hook_;
   WindowStats stats_;
+  RunEvents events_;  // the window's own (AddEvent)
 };
 
 // wheelins_run --estimator smoother: reads the config (sections `ekf` and
@@ -248,6 +258,7 @@ struct WindowRunResult {
   std::string summary;
   std::string label;            // "smoother wheel_imu"
   ekf::Mode mode = ekf::Mode::kWheelImu;
+  RunEvents events;             // SlidingWindowSmoother::events()
 };
 using VehicleSink = std::function<void(const TrajectoryPoint&)>;
 WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
