@@ -1,10 +1,14 @@
 """The workflow end to end on the smoke dataset (one seed): the Wheel-INS EKF,
-the ODO/INS baseline and a variant that fails (an invalid ekf.state_dim).
+the ODO/INS baseline, a variant that fails (an invalid ekf.state_dim) and one
+whose divergence monitor fires (ekf.divergence.speed_error 0.05 m/s: the
+EKF diverges and recovers, wheelins_run exits 3).
 
 Checks: the report is complete (tables, every <img> of index.html a PNG that
 exists); the failing job is reported by name with its log while the others
-finish; the rows agree with the runs' own scores; re-running plans nothing,
-and a changed override redoes only its job."""
+finish; the rows agree with the runs' own scores; the diverged run is
+scored, its events counted by kind in results.csv and marked in results.md
+and index.html with their times; re-running plans nothing, and a changed
+override redoes only its job."""
 import csv
 import json
 import os
@@ -24,11 +28,13 @@ estimators:
     variants:
       default: {}
       broken: {ekf: {state_dim: 7}}
+      touchy: {ekf: {divergence: {speed_error: 0.05}}}
   odo_ins: {run: ekf, input: body, overrides: {ekf: {mode: odo_ins}}}
 metrics: [drift_mean_pct, heading_rms_deg, final_pct, horizontal_rms_m, wall_s, samples_per_s]
 """
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 BROKEN = "smoke/ekf/broken/seed_7"
+TOUCHY = "smoke/ekf/touchy/seed_7"
 
 
 class EndToEnd(unittest.TestCase):
@@ -58,10 +64,10 @@ class EndToEnd(unittest.TestCase):
         with open(m.group(2)) as f:
             log = f.read()
         self.assertIn("state_dim", log)
-        self.assertIn("1 of 3 jobs failed", text)
+        self.assertIn("1 of 4 jobs failed", text)
         status = {(r["estimator"], r["variant"]): r["status"] for r in self.rows()}
         self.assertEqual(status, {("ekf", "default"): "ok", ("ekf", "broken"): "failed",
-                                  ("odo_ins", "default"): "ok"})
+                                  ("ekf", "touchy"): "ok", ("odo_ins", "default"): "ok"})
         with open(os.path.join(self.out, "results.md")) as f:
             md = f.read()
         self.assertIn(BROKEN, md)
@@ -80,6 +86,40 @@ class EndToEnd(unittest.TestCase):
             self.assertGreater(float(r["wall_s"]), 0.0)
             self.assertGreater(float(r["samples_per_s"]), 0.0)
             self.assertEqual(r["drift_mean_pct"] == "", scores["drift_mean_pct"] is None)
+
+    def test_diverged_run_is_scored_and_marked_with_its_events(self):
+        rows = {(r["estimator"], r["variant"]): r for r in self.rows()}
+        touchy = rows[("ekf", "touchy")]
+        job = {k: touchy[k] for k in ("dataset", "estimator", "variant", "seed")}
+        out = os.path.join(manifest.job_dir(self.out, job), "out")
+        with open(os.path.join(out, "events.csv")) as f:
+            events = [l.split(",", 2) for l in f.read().splitlines()[1:]]
+        divergences = [e for e in events if e[1] == "divergence"]
+        self.assertGreater(len(divergences), 0)
+        self.assertEqual(int(touchy["events_total"]), len(events))
+        self.assertIn("%d divergence" % len(divergences), touchy["events"])
+        self.assertNotEqual(touchy["final_pct"], "")  # scored
+        with open(os.path.join(out, "scores.json")) as f:
+            scores = json.load(f)
+        self.assertEqual(scores["events"]["counts"]["divergence"], len(divergences))
+        self.assertEqual(rows[("ekf", "default")]["events"], "none")
+        self.assertEqual(rows[("ekf", "default")]["events_total"], "0")
+        with open(os.path.join(self.out, "results.md")) as f:
+            md = f.read()
+        line = [l for l in md.splitlines() if l.startswith("| smoke | ekf | touchy")]
+        self.assertEqual(len(line), 1, md)
+        self.assertIn("| ok * |", line[0])
+        default = [l for l in md.splitlines() if l.startswith("| smoke | ekf | default")][0]
+        self.assertIn("| ok |", default)
+        self.assertIn("## Runs with events", md)
+        self.assertIn("`%s`" % TOUCHY, md)
+        first = "t = %.3f s divergence" % float(divergences[0][0])
+        self.assertIn(first, md)
+        with open(os.path.join(self.out, "index.html")) as f:
+            page = f.read()
+        self.assertIn('<tr class="events">', page)
+        self.assertIn(first, page)
+        self.assertNotIn(TOUCHY, [f["job"] for f in json.load(open(os.path.join(self.out, "failed.json")))])
 
     def test_report_images_exist_and_are_png(self):
         with open(os.path.join(self.out, "index.html")) as f:

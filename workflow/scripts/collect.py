@@ -4,7 +4,11 @@
   collect.py --manifest M.yaml --root REPO --out OUT
 
 Writes OUT/results.csv, results.json, results.md (one row per (dataset,
-estimator, variant, seed); columns manifest.RESULT_COLUMNS), OUT/comparison.csv
+estimator, variant, seed); columns manifest.RESULT_COLUMNS; a run that reported
+events, i.e. IMU gaps, divergences, re-acquisitions, window restarts or graph
+splits, has them counted by kind in the events column and is marked
+EVENT_MARK in the status column of results.md / index.html, which list the
+first ones with their times), OUT/comparison.csv
 and comparison.md (compare_stats.paired), OUT/failed.json (failed jobs with
 their logs). A job without status.json is a failure of the workflow itself
 and is an error here.
@@ -22,6 +26,22 @@ import manifest  # noqa: E402
 UNITS = {"drift_mean_pct": "%", "drift_std_pct": "%", "heading_rms_deg": "deg", "heading_max_deg": "deg",
          "final_pct": "%", "horizontal_rms_m": "m", "horizontal_max_m": "m", "distance_m": "m",
          "imu_samples": "", "wall_s": "s", "samples_per_s": "1/s"}
+
+
+EVENT_MARK = "*"
+
+
+def events_text(counts):
+    """The events column: "1 gap, 1 reacquisition", "none", or None (unknown)."""
+    if counts is None:
+        return None
+    parts = ["%d %s" % (counts[k], k) for k in manifest.EVENT_KINDS if counts.get(k)]
+    return ", ".join(parts) if parts else "none"
+
+
+def status_cell(r):
+    """The status as shown in the tables: marked when the run reported events."""
+    return r["status"] + (" " + EVENT_MARK if r.get("events_total") else "")
 
 
 def fmt(x, metric=""):
@@ -49,6 +69,11 @@ def read_rows(m, out):
         row["status"] = st["status"]
         for k in manifest.METRIC_COLUMNS:  # a failed run has no figures
             row[k] = st.get(k) if st["status"] == "ok" else None
+        row["events_total"] = st.get("events_total")
+        row["events"] = events_text(st.get("event_counts"))
+        row["event_counts"] = st.get("event_counts")
+        row["events_list"] = st.get("events_list") or []
+        row["events_file"] = st.get("events_file", "")
         row["log"] = st.get("log", "")
         row["message"] = st.get("message", "")
         row["job"] = job_name(job)
@@ -66,12 +91,34 @@ def write_csv(path, rows, columns):
 
 def markdown_results(rows, metrics):
     head = ["dataset", "estimator", "variant", "seed", "status"] + [
-        "%s [%s]" % (k, UNITS[k]) if UNITS[k] else k for k in metrics]
+        "%s [%s]" % (k, UNITS[k]) if UNITS[k] else k for k in metrics] + ["events"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        cells = [r["dataset"], r["estimator"], r["variant"], r["seed"] or "-", r["status"]]
+        cells = [r["dataset"], r["estimator"], r["variant"], r["seed"] or "-", status_cell(r)]
         cells += [fmt(r.get(k), k) for k in metrics]
+        cells.append(r.get("events") or "n/a")
         lines.append("| " + " | ".join(str(c) for c in cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def event_lines(r):
+    """The first events of a run with their times, one string each."""
+    return ["t = %.3f s %s: %s" % (e["t_s"], e["kind"], e["detail"]) for e in r.get("events_list") or []]
+
+
+def markdown_events(rows):
+    with_events = [r for r in rows if r.get("events_total")]
+    if not with_events:
+        return ""
+    lines = ["Runs marked %s reported events (%d of %d runs): IMU gaps, EKF divergences, re-acquisitions, "
+             "window restarts, graph splits; the first ones with their times, all of them in the run's "
+             "events.csv and summary.txt." % (EVENT_MARK, len(with_events), len(rows)), ""]
+    for r in with_events:
+        lines.append("- `%s`: %s (`%s`)" % (r["job"], r["events"], r["events_file"]))
+        for e in event_lines(r):
+            lines.append("  - %s" % e)
+        if r["events_total"] > len(r["events_list"]):
+            lines.append("  - ... %d more" % (r["events_total"] - len(r["events_list"])))
     return "\n".join(lines) + "\n"
 
 
@@ -102,7 +149,8 @@ def collect(m, out):
     rows = read_rows(m, out)
     write_csv(os.path.join(out, "results.csv"), rows, manifest.RESULT_COLUMNS)
     with open(os.path.join(out, "results.json"), "w") as f:
-        json.dump([{k: r.get(k) for k in manifest.RESULT_COLUMNS + ["message"]} for r in rows], f, indent=1)
+        json.dump([{k: r.get(k) for k in manifest.RESULT_COLUMNS +
+                     ["job", "message", "event_counts", "events_list", "events_file"]} for r in rows], f, indent=1)
     c = m["compare"]
     comp = compare_stats.paired(rows, c["reference"], c["metrics"], c["resamples"], c["seed"])
     write_csv(os.path.join(out, "comparison.csv"), comp,
@@ -113,8 +161,10 @@ def collect(m, out):
     md = ["# Comparison results", "",
           "One row per (dataset, estimator, variant, seed); n/a: not defined for the run "
           "(e.g. the drift rate needs a route longer than its 100 m increment).", "",
-          markdown_results(rows, m["metrics"]),
-          "## Paired comparison against %s/%s" % c["reference"], "",
+          markdown_results(rows, m["metrics"])]
+    if any(r.get("events_total") for r in rows):
+        md += ["## Runs with events", "", markdown_events(rows)]
+    md += ["## Paired comparison against %s/%s" % c["reference"], "",
           "Mean over seeds of the per-seed ratio estimator / reference, with a "
           "bootstrap 95 %% interval (%d resamples, seed %d)." % (c["resamples"], c["seed"]), "",
           markdown_comparison(comp)]

@@ -26,8 +26,11 @@ RESULT_COLUMNS = [
     "dataset", "estimator", "variant", "seed", "status",
     "drift_mean_pct", "drift_std_pct", "heading_rms_deg", "heading_max_deg",
     "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m",
-    "imu_samples", "wall_s", "samples_per_s", "log",
+    "imu_samples", "wall_s", "samples_per_s", "events_total", "events", "log",
 ]
+# Kinds of run events (wheelins/core/run_events.h), in the order of the
+# "events" column ("1 gap, 1 reacquisition").
+EVENT_KINDS = ["gap", "divergence", "reacquisition", "restart", "split"]
 METRIC_COLUMNS = ["drift_mean_pct", "drift_std_pct", "heading_rms_deg", "heading_max_deg",
                   "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m",
                   "imu_samples", "wall_s", "samples_per_s"]

@@ -23,6 +23,7 @@ table { border-collapse: collapse; margin: 0.5em 0 1.5em 0; font-size: 13px; }
 th, td { border: 1px solid #bbb; padding: 3px 7px; text-align: right; }
 th { background: #eee; } td.t { text-align: left; }
 tr.failed td { background: #fde8e8; }
+tr.events td { background: #fff6d6; }
 .better { color: #176117; font-weight: bold; } .worse { color: #9c1c1c; }
 img { max-width: 100%; border: 1px solid #ddd; margin: 4px 0; }
 .wide { grid-column: 1 / -1; }
@@ -37,17 +38,42 @@ def esc(x):
 
 def results_table(rows, metrics, out_dir):
     head = ["dataset", "estimator", "variant", "seed", "status"] + [
-        "%s [%s]" % (k, collect.UNITS[k]) if collect.UNITS[k] else k for k in metrics]
+        "%s [%s]" % (k, collect.UNITS[k]) if collect.UNITS[k] else k for k in metrics] + ["events"]
     out = ["<table><tr>" + "".join("<th>%s</th>" % esc(h) for h in head) + "</tr>"]
     for r in rows:
-        cls = "" if r["status"] == "ok" else ' class="failed"'
+        cls = ' class="failed"' if r["status"] != "ok" else (' class="events"' if r.get("events_total") else "")
         cells = ['<td class="t">%s</td>' % esc(r[k] or "-") for k in ("dataset", "estimator", "variant", "seed")]
-        status = r["status"] if r["status"] == "ok" else '%s (<a href="%s">log</a>)' % (
+        status = esc(collect.status_cell(r)) if r["status"] == "ok" else '%s (<a href="%s">log</a>)' % (
             esc(r["status"]), esc(os.path.relpath(r["log"], out_dir)) if r["log"] else "")
         cells.append('<td class="t">%s</td>' % status)
         cells += ["<td>%s</td>" % esc(collect.fmt(r.get(k), k)) for k in metrics]
+        events = esc(r.get("events") or "n/a")
+        if r.get("events_total") and r.get("events_file"):
+            events = '<a href="%s">%s</a>' % (esc(os.path.relpath(r["events_file"], out_dir)), events)
+        cells.append('<td class="t">%s</td>' % events)
         out.append("<tr%s>%s</tr>" % (cls, "".join(cells)))
     return "\n".join(out) + "</table>"
+
+
+def events_section(rows, out_dir):
+    """The runs with events and their first events with times ("" when none)."""
+    with_events = [r for r in rows if r.get("events_total")]
+    if not with_events:
+        return ""
+    parts = ["<h2>Runs with events</h2>",
+             "<p>Runs marked %s (highlighted) reported events (%d of %d runs): IMU gaps, EKF divergences, "
+             "re-acquisitions, window restarts, graph splits. The first ones with their times; all of them "
+             "in the run's events.csv and summary.txt.</p><ul>" % (
+                 esc(collect.EVENT_MARK), len(with_events), len(rows))]
+    for r in with_events:
+        items = "".join("<li>%s</li>" % esc(e) for e in collect.event_lines(r))
+        more = r["events_total"] - len(r.get("events_list") or [])
+        if more > 0:
+            items += "<li>... %d more</li>" % more
+        parts.append('<li><code>%s</code>: %s (<a href="%s">events.csv</a>)<ul>%s</ul></li>' % (
+            esc(r.get("job", "")), esc(r["events"]), esc(os.path.relpath(r["events_file"], out_dir)), items))
+    parts.append("</ul>")
+    return "\n".join(parts)
 
 
 def shown_path(path, root):
@@ -104,7 +130,7 @@ def main():
                  datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M")),
              "<h2>Results</h2>", "<p>One row per (dataset, estimator, variant, seed); n/a: not defined "
              "for the run (the drift rate needs a route longer than its 100 m increment).</p>",
-             results_table(rows, m["metrics"], a.out)]
+             results_table(rows, m["metrics"], a.out), events_section(rows, a.out)]
     if failed:
         parts.append("<h2>Failed jobs</h2><ul>")
         for f in failed:

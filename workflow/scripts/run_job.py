@@ -14,6 +14,12 @@ workflow's final check lists the failed jobs by name (docs/workflow.md).
 Scores: the run's --scores file (default scores.json) when it wrote one
 (configs with a truth file), else wheelins_score on the --trajectory file
 (default vehicle.txt) against --truth.
+Events: the run's events.csv (gaps, divergences, re-acquisitions, window
+restarts, graph splits with their times; wheelins/core/run_events.h) go into
+status.json as event_counts (by kind), events_total and the first
+EVENTS_LISTED events (events_list). Exit status 3 of wheelins_run (the EKF
+diverged and recovered; every output is written) is a finished run: scored,
+status "ok", its divergences in the events.
 """
 import argparse
 import json
@@ -33,6 +39,11 @@ SCORE_KEYS = {  # status.json key -> scores.json key (evaluation/score.h ToJson)
     "horizontal_max_m": "horizontal_max_m", "distance_m": "distance_m",
 }
 LOG_TAIL_LINES = 15
+EXIT_DIVERGED = 3  # wheelins_run: the EKF diverged (recovered; the outputs are written)
+EVENTS_FILE = "events.csv"
+EVENTS_HEADER = "t_s,kind,detail"
+EVENT_KINDS = ("gap", "divergence", "reacquisition", "restart", "split")
+EVENTS_LISTED = 10
 
 
 def tail(path, n=LOG_TAIL_LINES):
@@ -50,6 +61,40 @@ def imu_samples(summary_path):
         return None
     m = re.search(r"imu samples:\s*(\d+)", text)
     return int(m.group(1)) if m else None
+
+
+def read_events(path):
+    """The events of a run's events.csv: [{"t_s", "kind", "detail"}] in file order, or None
+    when there is no such file (an older wheelins_run). ValueError naming the file and the
+    line on a malformed one."""
+    if not os.path.isfile(path):
+        return None
+    events = []
+    with open(path) as f:
+        lines = f.read().splitlines()
+    if not lines or lines[0] != EVENTS_HEADER:
+        raise ValueError("%s: line 1: not an events file (expected %r)" % (path, EVENTS_HEADER))
+    for n, line in enumerate(lines[1:], start=2):
+        if not line:
+            continue
+        fields = line.split(",", 2)
+        if len(fields) != 3 or fields[1] not in EVENT_KINDS:
+            raise ValueError("%s: line %d: expected t_s,kind,detail with kind one of %s, got %r"
+                             % (path, n, ", ".join(EVENT_KINDS), line))
+        try:
+            t = float(fields[0])
+        except ValueError:
+            raise ValueError("%s: line %d: t_s %r is not a number" % (path, n, fields[0]))
+        events.append({"t_s": t, "kind": fields[1], "detail": fields[2]})
+    return events
+
+
+def event_fields(events):
+    """status.json fields of a run's events (None: unknown)."""
+    if events is None:
+        return {"event_counts": None, "events_total": None, "events_list": []}
+    counts = {k: sum(1 for e in events if e["kind"] == k) for k in EVENT_KINDS}
+    return {"event_counts": counts, "events_total": len(events), "events_list": events[:EVENTS_LISTED]}
 
 
 def main(argv=None):
@@ -75,9 +120,12 @@ def main(argv=None):
               "scores_file": a.scores, "trajectory": a.trajectory}
     for k in list(SCORE_KEYS) + ["imu_samples", "wall_s", "samples_per_s"]:
         status[k] = None
+    status.update(event_fields(None))
+    status["events_file"] = os.path.abspath(os.path.join(out_dir, EVENTS_FILE))
 
     def finish(state, message=""):
-        status["status"], status["message"] = state, message
+        status["status"] = state
+        status["message"] = message or status["message"]
         with open(os.path.join(a.dir, "status.json"), "w") as f:
             json.dump(status, f, indent=1)
         return 0
@@ -103,8 +151,14 @@ def main(argv=None):
         wall = time.monotonic() - t0
     status["returncode"] = rc
     status["wall_s"] = wall
-    if rc != 0:
+    if rc not in (0, EXIT_DIVERGED):
         return finish("failed", "wheelins_run exited with %d:\n%s" % (rc, tail(log)))
+    try:
+        status.update(event_fields(read_events(status["events_file"])))
+    except (OSError, ValueError) as e:
+        return finish("failed", "reading the run's events failed: %s" % e)
+    if rc == EXIT_DIVERGED:
+        status["message"] = "wheelins_run exited with 3: the EKF diverged (recovered), see the events"
 
     n = imu_samples(os.path.join(out_dir, "summary.txt"))
     status["imu_samples"] = n
