@@ -100,7 +100,15 @@ SlidingWindowSmoother::SlidingWindowSmoother(const RunConfig& run,
   quaternion_manifold_ = std::make_unique<ceres::EigenQuaternionManifold>();
   ceres::Problem::Options po;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  po.enable_fast_removal = true;
+  // No fast removal: with it Ceres keeps each parameter block's residual
+  // blocks in a hash set of pointers, and RemoveParameterBlock (a leaving
+  // node) and GetResidualBlocksForParameterBlock (the marginalization) visit
+  // them in address order, which ASLR changes from run to run: the program's
+  // residual order, so the sums of the normal equations and of the
+  // marginalization, and so the last bits of every estimate, differed between
+  // two runs of the same data (issue 21 item 4). Without it both scan the
+  // residual blocks in program order; a window holds a few dozen.
+  po.enable_fast_removal = false;
   problem_ = std::make_unique<ceres::Problem>(po);
 }
 

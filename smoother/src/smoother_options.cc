@@ -48,7 +48,17 @@ ceres::Solver::Options SolverOptions(const SmootherOptions& options) {
       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ? ceres::SUITE_SPARSE
                                                                             : ceres::EIGEN_SPARSE;
   so.max_num_iterations = options.max_iterations;
-  so.num_threads = options.threads;
+  // One thread, whatever `threads` says: Ceres' residual evaluation with n
+  // threads sums the cost and the gradient per thread over the residual
+  // blocks each thread happened to take (ParallelFor's dynamic work blocks),
+  // so the cost's last bits depend on the number of threads and on the
+  // scheduling (robot-track1 batch: final cost 0x1.73ea659b70e4bp+10 with 1
+  // thread, ...e4ep+10 with 2), and with them the trust-region radius, the
+  // step, and a convergence test near its tolerance. `threads` is used where
+  // the result does not depend on the scheduling: the Jacobian evaluations of
+  // the covariances (each entry written in its own place; batch std.txt, the
+  // window's std.txt, the calibration's HAC). Issue 21 item 4, docs/config.md.
+  so.num_threads = 1;
   so.function_tolerance = options.function_tolerance;
   so.gradient_tolerance = options.gradient_tolerance;
   so.parameter_tolerance = options.parameter_tolerance;
