@@ -28,6 +28,9 @@ DEFINE_string(reference, "",
               "self-calibration from the data alone");
 DEFINE_bool(estimate_time_offset, false,
             "also estimate the reference clock's offset (reference time + t_d = IMU time)");
+DEFINE_bool(align_guess, true,
+            "with a reference: move the front end's (drifting) nodes onto the reference before "
+            "the solve (docs/calibration.md); false: solve from the front end's nodes");
 DEFINE_double(reference_std, 0.02, "reference position noise per axis [m]");
 DEFINE_string(output, "", "output folder (calibration.json, calibrated.yaml)");
 DEFINE_string(progress, "auto", wheelins::apps::kProgressFlagHelp);
@@ -50,6 +53,7 @@ int Run() {
   root.CheckNoUnknownKeys();
   options.estimate_time_offset = FLAGS_estimate_time_offset;
   options.reference_sigma = FLAGS_reference_std;
+  options.align_guess = FLAGS_align_guess;
   if (!(options.reference_sigma > 0.0)) {
     throw InputError("--reference_std", "", "must be > 0");
   }

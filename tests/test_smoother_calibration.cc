@@ -2,6 +2,7 @@
 // on the simulator's smoke route (65 s) with a wrong installation in the
 // config, and the three bad inputs. Frames, units:
 // wheelins/core/conventions.h.
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -49,12 +50,43 @@ bool Listed(const CalibrationResult& r, const std::string& name) {
   return std::find(r.unobservable.begin(), r.unobservable.end(), name) != r.unobservable.end();
 }
 
+// The largest std a parameter may report to count as determined: an
+// uninformative estimate (std near its prior's: 5 deg, 5 cm, 10 %, 1 s)
+// would pass "within 3 sigma" trivially. Each cap is 5-10 x the std the
+// smoke route gives (mount 0.2 deg, lever arm 1.7 mm, radius 0.11 % with a
+// reference, 2 % self-calibrated).
+double MaxStd(int i, double truth) {
+  constexpr double kMaxMountStdDeg = 1.0;
+  constexpr double kMaxLeverArmStd = 0.01;         // [m]
+  constexpr double kMaxRadiusStdFraction = 0.03;  // [-] of the radius
+  constexpr double kMaxTimeOffsetStd = 0.05;      // [s]
+  if (i == kCalMountPitch || i == kCalMountHeading) return kMaxMountStdDeg;
+  if (i >= kCalLever && i < kCalLever + 3) return kMaxLeverArmStd;
+  if (i == kCalRadius) return kMaxRadiusStdFraction * std::abs(truth);
+  return kMaxTimeOffsetStd;
+}
+
 void ExpectWithin(const CalibrationResult& r, int i, double truth) {
   const std::string& name = r.names[static_cast<std::size_t>(i)];
   if (Listed(r, name)) return;
   EXPECT_GT(r.std[i], 0.0) << name;
+  EXPECT_LT(r.std[i], MaxStd(i, truth)) << name << ": std " << r.std[i] << " is uninformative";
   EXPECT_LT(std::abs(r.value[i] - truth), kSigmas * r.std[i])
       << name << " = " << r.value[i] << " +- " << r.std[i] << ", truth " << truth;
+}
+
+// The check itself: an estimate at its prior's std (5 deg) is within 3
+// sigma of almost anything, and must fail.
+void CheckAnUninformativeMount() {
+  CalibrationResult r;
+  r.names = {"mount_pitch_deg"};
+  r.value = Eigen::VectorXd::Constant(1, 4.0);
+  r.std = Eigen::VectorXd::Constant(1, 5.0);
+  ExpectWithin(r, kCalMountPitch, 0.0);
+}
+
+TEST(SmootherCalibration, ExpectWithinFailsAnUninformativeEstimate) {
+  EXPECT_NONFATAL_FAILURE(CheckAnUninformativeMount(), "uninformative");
 }
 
 TEST(SmootherCalibration, RecoversInstallationWithReference) {
@@ -169,6 +201,46 @@ TEST(SmootherCalibration, TumReferenceWithOriginAndTimeOffset) {
   // its 5 cm std): the origin offset is the reference's shift.
   constexpr double kOriginTolerance = 0.1;  // [m]
   EXPECT_LT((r.origin_offset - origin).norm(), kOriginTolerance);
+}
+
+// The front end's guess drifts (calibration.h step 3b): the wheel-plane gyro
+// axes read 2 % high (20 x the config's scale std), so the vehicle's yaw
+// rate is 2 % high and the front end's heading walks away over the
+// figure-eight. The nodes are moved onto the reference before the solve,
+// which converges to the truth within 3 sigma.
+TEST(SmootherCalibration, ConvergesFromADriftingGuess) {
+  Fixture f = Load();
+  constexpr double kGyroScaleError = 0.02;  // [-] of the components across the axle
+  const Vec3 axle = f.run.installation.axle_b();
+  for (ImuSample& s : f.imu.samples) s.gyro += kGyroScaleError * (s.gyro - axle * axle.dot(s.gyro));
+  const CalibrationResult r = Calibrate(f.wrong, ekf::EkfOptions(), SmootherOptions(),
+                                        CalibrationOptions(), f.imu, &f.truth, "truth.txt");
+  // The guess drifts: the front end's largest horizontal error over the
+  // reference's path (the paper's drift rate with one increment).
+  constexpr double kMinDrift = 0.005;  // [-] 0.5 % of distance
+  EXPECT_GT(r.guess_alignment.drift, kMinDrift) << r.guess_alignment.max_error_m << " m over "
+                                                << r.guess_alignment.distance_m << " m";
+  EXPECT_EQ(static_cast<std::size_t>(r.guess_alignment.aligned), r.nodes);
+  EXPECT_EQ(r.termination, "CONVERGENCE");
+  const WheelInstallation& t = f.run.installation;
+  ExpectWithin(r, kCalMountPitch, t.mount_pitch * kRadToDeg);
+  ExpectWithin(r, kCalMountHeading, t.mount_heading * kRadToDeg);
+  for (int k = 0; k < 3; ++k) ExpectWithin(r, kCalLever + k, t.lever_arm_b[k]);
+  ExpectWithin(r, kCalRadius, t.wheel_radius);
+  EXPECT_FALSE(Listed(r, "radius_m"));
+  EXPECT_FALSE(Listed(r, "mount_heading_deg"));
+  // The solve from the front end's own nodes (align_guess off) reaches the
+  // same solution on this short route (on the whole car-track3 it did not
+  // converge in 100 iterations for the testers of issue 21).
+  CalibrationOptions unaligned;
+  unaligned.align_guess = false;
+  const CalibrationResult u = Calibrate(f.wrong, ekf::EkfOptions(), SmootherOptions(), unaligned,
+                                        f.imu, &f.truth, "truth.txt");
+  EXPECT_EQ(u.guess_alignment.aligned, 0);
+  EXPECT_DOUBLE_EQ(u.guess_alignment.drift, r.guess_alignment.drift);
+  for (int i = 0; i < r.value.size(); ++i) {
+    EXPECT_NEAR(r.value[i], u.value[i], 0.1 * r.std[i]) << r.names[static_cast<std::size_t>(i)];
+  }
 }
 
 TEST(SmootherCalibration, ReferenceWithoutOverlapIsRefused) {

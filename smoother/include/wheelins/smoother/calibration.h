@@ -113,6 +113,11 @@ struct CalibrationOptions {
   double yaw_fit_distance = 200.0;      // [m] of the reference's path used for the yaw check
   double unobservable_ratio = 10.0;     // [-] data / prior information (step 5)
   int min_reference_nodes = 10;         // nodes inside the reference span
+  // Step 3b: the front end's nodes moved onto the reference before the
+  // solve (false: solved from the front end's drifting nodes, as before).
+  bool align_guess = true;
+  double heading_fit_distance = 30.0;  // [m] of the reference's path per local yaw fit
+  double origin_fit_distance = 5.0;    // [m] of the reference's first path for o^n
   bool closed_form_guess = true;        // step 1 (false: the config's installation)
   CovarianceModel covariance = CovarianceModel::kHac;  // step 4
   double hac_bandwidth_s = 0.0;  // [s] Bartlett bandwidth; <= 0: Andrews' plug-in (step 4)
@@ -142,6 +147,16 @@ constexpr int kCalInstallationSize = 6;
 // Squared eigenvector component that names a parameter unobservable.
 constexpr double kUnobservableComponent = 0.3;
 
+// Step 3b: the front end's horizontal drift against the reference (before
+// the alignment) and what the alignment did.
+struct GuessAlignment {
+  double max_error_m = 0.0;  // [m] largest horizontal error of the front end's wheel centre
+  double distance_m = 0.0;   // [m] the reference's horizontal path over the matched nodes
+  double drift = 0.0;        // [-] max_error_m / distance_m (the paper's drift rate, one increment)
+  int aligned = 0;           // nodes moved (0: align_guess off)
+  double max_heading_correction = 0.0;  // [rad] largest |yaw| applied to a node
+};
+
 struct CalibrationResult {
   WheelInstallation installation;  // the estimate (radius in wheel_radius)
   WheelInstallation guess;         // step 1
@@ -160,11 +175,14 @@ struct CalibrationResult {
   std::vector<std::string> weakly_determined;  // step 6
   double initial_cost = 0.0, final_cost = 0.0;
   double yaw_misfit_deg = 0.0;  // step 3 (0 without a reference)
+  GuessAlignment guess_alignment;  // step 3b (zero without a reference)
   int reference_nodes = 0;
   bool with_reference = false;
   std::string covariance_model;  // "hac" or "white" (step 4)
   std::string notes;  // what the data cannot see (self-calibration)
   double solve_seconds = 0.0, covariance_seconds = 0.0;
+  int iterations = 0;        // solver iterations, all passes
+  std::string termination;   // Ceres' termination type of the last pass
   std::size_t nodes = 0;
 };
 
