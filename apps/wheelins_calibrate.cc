@@ -3,13 +3,15 @@
 // time offset) with the full-batch smoother, smoother/calibration.h and
 // docs/calibration.md. Thin front end: reads the config (native or original
 // layout), the IMU data and the optional reference, writes
-// DIR/calibration.json and DIR/calibrated.yaml.
+// DIR/calibration.json and DIR/calibrated.yaml (and the wall-clock figures
+// to DIR/timing.txt).
 // Frames, signs, units: wheelins/core/conventions.h.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "app_flags.h"
 #include "wheelins/core/config.h"
@@ -75,6 +77,16 @@ int Run() {
   const std::string json = smoother::CalibrationJson(result);
   WriteTextFile(FLAGS_output + "/calibration.json", json);  // checked (output_file.h)
   smoother::WriteCalibratedConfig(run, result, FLAGS_output + "/calibrated.yaml");
+  // The wall-clock figures: out of calibration.json, which is then the same
+  // in every run of the same data and config (docs/formats.md "Reproducible
+  // outputs").
+  std::ostringstream timing;
+  timing << "wheelins_calibrate timing (wall clock, differs from run to run)\n"
+         << "  solve time [s]: " << result.solve_seconds << "\n"
+         << "  covariance time [s]: " << result.covariance_seconds << "\n";
+  WriteTextFile(FLAGS_output + "/" + kTimingFile, timing.str());
+  LOG(INFO) << "calibration: solve " << result.solve_seconds << " s, covariance "
+            << result.covariance_seconds << " s (" << FLAGS_output << "/" << kTimingFile << ")";
   std::cout << json;
   return 0;
 }

@@ -10,7 +10,10 @@
 // traj_tum.txt, vehicle.txt, vehicle_tum.txt, imuerror.txt, std.txt, and a
 // summary printed and written to summary.txt (plus scores.json when the
 // config names a truth file: the paper's drift rate and heading errors of
-// the vehicle trajectory, evaluation/score.h). Every estimator also writes
+// the vehicle trajectory, evaluation/score.h). The wall-clock figures are
+// printed after the summary and written to timing.txt, not to summary.txt,
+// so that two runs of the same data and config write byte-identical files
+// (docs/formats.md "Reproducible outputs"). Every estimator also writes
 // events.csv: the run's gaps, divergences, re-acquisitions, window restarts
 // and graph splits with their times (wheelins/core/run_events.h), listed in
 // the summary and counted in scores.json.
@@ -88,7 +91,7 @@ std::string AxleCouplingText(const ekf::ErrorStateEkf& e) {
 }
 
 std::string Summary(const RunConfig& run, ekf::Mode mode, const ekf::ErrorStateEkf& ekf,
-                    const ekf::FilterStats& st, double seconds, std::size_t epochs) {
+                    const ekf::FilterStats& st, std::size_t epochs) {
   std::ostringstream os;
   const auto line = [&os](const char* key, const std::string& value) {
     os << "  " << key << ": " << value << "\n";
@@ -133,11 +136,26 @@ std::string Summary(const RunConfig& run, ekf::Mode mode, const ekf::ErrorStateE
     line("divergence", "none detected");
   }
   line("epochs written", std::to_string(epochs));
-  std::ostringstream rate;
-  rate << seconds << " s (" << static_cast<double>(st.imu_samples) / seconds
-       << " IMU samples/s, I/O included)";
-  line("run time", rate.str());
   return os.str();
+}
+
+// The EKF run's wall-clock time (timing.txt).
+std::string EkfTiming(const ekf::FilterStats& st, double seconds) {
+  std::ostringstream os;
+  os << "wheelins_run timing (wall clock, differs from run to run)\n  run time: " << seconds
+     << " s (" << static_cast<double>(st.imu_samples) / seconds
+     << " IMU samples/s, I/O included)\n";
+  return os.str();
+}
+
+// The summary, printed and written to summary.txt, and the run's wall-clock
+// figures, printed after it and written to timing.txt (they differ from run
+// to run; summary.txt and every other output file do not).
+void WriteSummary(const std::string& out_dir, const std::string& summary,
+                  const std::string& timing) {
+  std::cout << summary << timing;
+  WriteTextFile(out_dir + "/summary.txt", summary);
+  WriteTextFile(out_dir + "/" + kTimingFile, timing);
 }
 
 // The run's truth file for scoring (none: path empty): its description
@@ -258,8 +276,7 @@ int RunSmoother() {
     WriteTextFile(out_dir + "/scores_smoothed.json",
                   evaluation::ToJson(scores, r.label + " smoothed", &r.events) + "\n");
   }
-  std::cout << summary;
-  WriteTextFile(out_dir + "/summary.txt", summary);
+  WriteSummary(out_dir, summary, r.timing);
   return 0;
 }
 
@@ -308,8 +325,7 @@ int Run() {
     if (truth.enabled())
       summary += ScoresText(truth, ScoreTrajectory(truth, batch.vehicle), batch.label, batch.mode,
                             out_dir, batch.events);
-    std::cout << summary;
-    WriteTextFile(out_dir + "/summary.txt", summary);
+    WriteSummary(out_dir, summary, batch.timing);
     return 0;
   }
   // The IMU is streamed (imu_stream.h): memory does not grow with the
@@ -344,14 +360,13 @@ int Run() {
 
   const RunEvents events = MergeRunEvents(filter.stats().events, {});  // in time order
   std::string summary =
-      Summary(run, mode, filter.ekf(), filter.stats(), seconds, outputs.epochs()) +
+      Summary(run, mode, filter.ekf(), filter.stats(), outputs.epochs()) +
       EventsText(events, out_dir);
   if (score.enabled()) {
     summary += ScoresText(truth, score.Finish().front(), "ekf " + ekf::ModeName(mode), mode,
                           out_dir, events);
   }
-  std::cout << summary;
-  WriteTextFile(out_dir + "/summary.txt", summary);
+  WriteSummary(out_dir, summary, EkfTiming(filter.stats(), seconds));
   if (filter.stats().Diverged()) {
     std::cerr << "wheelins_run: the EKF DIVERGED " << filter.stats().divergences.size()
               << " time(s) (see the summary); exit status " << kExitDiverged << "\n";

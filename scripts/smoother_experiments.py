@@ -104,10 +104,10 @@ def prune(data):
 
 
 def solver_line(out_dir):
-    """iterations / solver time from the batch summary."""
+    """iterations (the batch summary) / run time (timing.txt, docs/formats.md)."""
     text = open(os.path.join(out_dir, "summary.txt")).read()
     it = re.search(r"iterations: (\d+)", text)
-    tm = re.search(r"run time: ([0-9.]+) s", text)
+    tm = re.search(r"run time: ([0-9.]+) s", open(os.path.join(out_dir, "timing.txt")).read())
     return (int(it.group(1)) if it else None, float(tm.group(1)) if tm else None)
 
 

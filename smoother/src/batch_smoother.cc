@@ -604,8 +604,7 @@ void BatchSmoother::Epochs(const std::function<void(const ekf::OutputEpoch&)>& s
 
 namespace {
 
-std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, double seconds,
-                         std::size_t epochs) {
+std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::size_t epochs) {
   std::ostringstream os;
   const auto line = [&os](const char* key, const std::string& value) {
     os << "  " << key << ": " << value << "\n";
@@ -640,16 +639,25 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, doubl
   cost << r.initial_cost << " -> " << r.final_cost;
   line("cost (initial -> final)", cost.str());
   line("termination", r.termination);
-  line("solver time [s]", std::to_string(r.solve_seconds) + " (factor evaluation " +
-                              std::to_string(r.evaluation_seconds) + ", linear solver " +
-                              std::to_string(r.linear_solver_seconds) + "); " +
-                              std::to_string(r.reintegrations) + " IMU re-integrations");
-  line("std", o.covariance ? "node marginals of the information at the solution (" +
-                                 std::to_string(r.covariance_seconds) + " s), held between nodes"
+  line("IMU re-integrations", std::to_string(r.reintegrations));
+  line("std", o.covariance ? "node marginals of the information at the solution, held between nodes"
                            : "not computed (smoother.std: none), zeros");
   line("solver report", r.brief);
   line("epochs written", std::to_string(epochs));
-  line("run time", std::to_string(seconds) + " s (EKF front end, solve and I/O)");
+  return os.str();
+}
+
+// The wall-clock figures (timing.txt; out of the summary, which is then the
+// same in every run of the same data and config).
+std::string BatchTiming(const BatchSmoother& s, const SmootherOptions& o, double seconds) {
+  const SolveReport& r = s.report();
+  std::ostringstream os;
+  os << "wheelins_run timing (wall clock, differs from run to run)\n";
+  os << "  solver time [s]: " << std::to_string(r.solve_seconds) << " (factor evaluation "
+     << std::to_string(r.evaluation_seconds) << ", linear solver "
+     << std::to_string(r.linear_solver_seconds) << ")\n";
+  if (o.covariance) os << "  std time [s]: " << std::to_string(r.covariance_seconds) << "\n";
+  os << "  run time: " << std::to_string(seconds) << " s (EKF front end, solve and I/O)\n";
   return os.str();
 }
 
@@ -678,7 +686,8 @@ BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options
   outputs.Close();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  result.summary = BatchSummary(smoother, options, seconds, outputs.epochs());
+  result.summary = BatchSummary(smoother, options, outputs.epochs());
+  result.timing = BatchTiming(smoother, options, seconds);
   result.label = "batch " + ekf::ModeName(smoother.mode());
   result.mode = smoother.mode();
   result.events = smoother.events();

@@ -670,8 +670,6 @@ std::string CalibrationJson(const CalibrationResult& r) {
   os << "  \"nodes\": " << r.nodes << ",\n";
   os << "  \"iterations\": " << r.iterations << ",\n";
   os << "  \"termination\": \"" << r.termination << "\",\n";
-  os << "  \"solve_seconds\": " << r.solve_seconds << ",\n";
-  os << "  \"covariance_seconds\": " << r.covariance_seconds << ",\n";
   os << "  \"notes\": \"" << r.notes << "\"\n}\n";
   return os.str();
 }

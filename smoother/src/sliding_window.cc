@@ -789,8 +789,7 @@ std::string Timing(const std::vector<double>& v) {
 }
 
 std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions& o,
-                          const WindowOptions& w, double seconds, std::size_t epochs,
-                          std::size_t smoothed) {
+                          const WindowOptions& w, std::size_t epochs, std::size_t smoothed) {
   std::ostringstream os;
   const auto line = [&os](const char* key, const std::string& value) {
     os << "  " << key << ": " << value << "\n";
@@ -816,18 +815,8 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
   line("solves", std::to_string(st.solves) + ", " + std::to_string(st.iterations) +
                      " iterations, " + std::to_string(st.no_convergence) +
                      " ended at the iteration limit (smoother.window_iterations; used)");
-  line("solve time", Timing(st.solve_seconds));
-  {
-    std::ostringstream split;
-    split.precision(3);
-    split << std::fixed << "set-up " << st.solve_preprocess_seconds << " s, evaluation "
-          << st.solve_evaluation_seconds << " s, linear solver " << st.solve_linear_seconds
-          << " s (sums over the solves)";
-    line("solve time split", split.str());
-  }
-  line("marginalization time", Timing(st.marginalization_seconds));
-  line("covariance time", w.covariance ? Timing(st.covariance_seconds)
-                                       : std::string("not computed (zeros in std.txt)"));
+  line("covariance", w.covariance ? std::string("the newest node's marginal std in the window")
+                                  : std::string("not computed (zeros in std.txt)"));
   line("marginalizations", std::to_string(st.marginalizations) + ", " +
                                std::to_string(st.dropped_nodes) + " nodes dropped");
   line("failures", std::to_string(st.failures.size()) + " (" + std::to_string(st.restarts) +
@@ -835,6 +824,27 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
   for (const std::string& f : st.failures) line("failure", f);
   line("epochs written", std::to_string(epochs) + " causal (traj.txt ...), " +
                              std::to_string(smoothed) + " smoothed (traj_smoothed.txt)");
+  return os.str();
+}
+
+// The wall-clock figures (timing.txt; out of the summary, which is then the
+// same in every run of the same data and config).
+std::string WindowTiming(const SlidingWindowSmoother& s, const WindowOptions& w, double seconds) {
+  std::ostringstream os;
+  const auto line = [&os](const char* key, const std::string& value) {
+    os << "  " << key << ": " << value << "\n";
+  };
+  const WindowStats& st = s.stats();
+  os << "wheelins_run timing (wall clock, differs from run to run)\n";
+  line("solve time", Timing(st.solve_seconds));
+  std::ostringstream split;
+  split.precision(3);
+  split << std::fixed << "set-up " << st.solve_preprocess_seconds << " s, evaluation "
+        << st.solve_evaluation_seconds << " s, linear solver " << st.solve_linear_seconds
+        << " s (sums over the solves)";
+  line("solve time split", split.str());
+  line("marginalization time", Timing(st.marginalization_seconds));
+  if (w.covariance) line("covariance time", Timing(st.covariance_seconds));
   line("run time", std::to_string(seconds) + " s (EKF front end, window and I/O)");
   return os.str();
 }
@@ -887,8 +897,8 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
   smoothed.Close();
   smoothed_vehicle_file.Close();
   const double seconds = Seconds(t_start);
-  result.summary =
-      WindowSummary(smoother, options, window, seconds, outputs.epochs(), smoothed.rows());
+  result.summary = WindowSummary(smoother, options, window, outputs.epochs(), smoothed.rows());
+  result.timing = WindowTiming(smoother, window, seconds);
   result.label = "smoother " + ekf::ModeName(smoother.mode());
   result.mode = smoother.mode();
   result.events = smoother.events();

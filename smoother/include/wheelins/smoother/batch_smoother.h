@@ -234,6 +234,7 @@ class BatchSmoother {
 // solver report included) and the vehicle trajectory for scoring.
 struct BatchRunResult {
   std::string summary;
+  std::string timing;  // wall-clock figures, for timing.txt (not in the summary)
   Trajectory vehicle;
   std::string label;  // "batch wheel_imu"
   ekf::Mode mode = ekf::Mode::kWheelImu;

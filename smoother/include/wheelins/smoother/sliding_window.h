@@ -256,6 +256,7 @@ class SlidingWindowSmoother {
 // (wheelins/core/progress.h; its total: the records of the IMU file).
 struct WindowRunResult {
   std::string summary;
+  std::string timing;           // wall-clock figures, for timing.txt (not in the summary)
   std::string label;            // "smoother wheel_imu"
   ekf::Mode mode = ekf::Mode::kWheelImu;
   RunEvents events;             // SlidingWindowSmoother::events()

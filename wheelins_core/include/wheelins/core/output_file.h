@@ -79,6 +79,12 @@ class BufferedOutputFile {
 // written or closed.
 void WriteTextFile(const std::string& path, const std::string& text, bool append = false);
 
+// The file of a program's wall-clock figures in its output folder (run,
+// solve and covariance times): kept out of summary.txt and calibration.json,
+// so that two runs of the same data and config write byte-identical outputs
+// while this one file differs (docs/formats.md "Reproducible outputs").
+constexpr const char* kTimingFile = "timing.txt";
+
 // An exclusive advisory lock (flock) on DIR/.wheelins.lock, held for the
 // lifetime of the object, so that two runs never write into one output
 // folder at the same time. The folder is created if needed. When another
