@@ -82,14 +82,20 @@ class Runs {
     config_ = kDataDir + "/repro_" + info->test_suite_name() + "_" + info->name() + ".yaml";
     out_ = TestTempPath("out");
   }
+  // The config goes; the output folders (about 10 MB a run) stay only when
+  // the test failed, for a look.
   ~Runs() {
     std::error_code ignored;
     fs::remove(config_, ignored);
+    if (::testing::Test::HasFailure()) return;
+    fs::remove_all(out_, ignored);
+    for (const std::string& dir : kept_) fs::remove_all(dir, ignored);
   }
 
   // Runs once with `threads` solver threads; returns the folder the outputs were moved to.
   std::string Run(int threads) {
-    const std::string kept = TestTempPath("run" + std::to_string(++count_));
+    const std::string kept = TestTempPath("run" + std::to_string(kept_.size() + 1));
+    kept_.push_back(kept);
     {
       std::ofstream cfg(config_);
       cfg << ReadAll(source_config_) << "\nsmoother:\n  threads: " << threads << "\n";
@@ -108,7 +114,7 @@ class Runs {
 
  private:
   std::string source_config_, program_args_, config_, out_;
-  int count_ = 0;
+  std::vector<std::string> kept_;
 };
 
 // Every output file of `a` and `b` (the same names, byte for byte); the
