@@ -243,6 +243,25 @@ TEST(SmootherCalibration, ConvergesFromADriftingGuess) {
   }
 }
 
+// A reference over the second half of the run only: the nodes before it
+// move rigidly with its first node (step 3b), and the solve converges.
+TEST(SmootherCalibration, ReferenceOverPartOfTheRun) {
+  const Fixture f = Load();
+  const double t_mid = 0.5 * (f.truth.front().t + f.truth.back().t);
+  TruthSeries late;
+  for (const TruthRecord& rec : f.truth) {
+    if (rec.t >= t_mid) late.push_back(rec);
+  }
+  const CalibrationResult r = Calibrate(f.wrong, ekf::EkfOptions(), SmootherOptions(),
+                                        CalibrationOptions(), f.imu, &late, "late.txt");
+  EXPECT_EQ(static_cast<std::size_t>(r.guess_alignment.aligned), r.nodes);
+  EXPECT_LT(static_cast<std::size_t>(r.reference_nodes), r.nodes);
+  EXPECT_EQ(r.termination, "CONVERGENCE");
+  ExpectWithin(r, kCalRadius, f.run.installation.wheel_radius);
+  ExpectWithin(r, kCalMountPitch, f.run.installation.mount_pitch * kRadToDeg);
+  ExpectWithin(r, kCalMountHeading, f.run.installation.mount_heading * kRadToDeg);
+}
+
 TEST(SmootherCalibration, ReferenceWithoutOverlapIsRefused) {
   const Fixture f = Load();
   TruthSeries late = f.truth;

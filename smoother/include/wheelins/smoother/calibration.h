@@ -40,6 +40,38 @@
 //     yaw_fit_distance metres (the initial run's heading drifts: on a 600-s
 //     car run with a 5 deg mount the whole-run fit gave 10.7 deg), and a
 //     misfit beyond max_yaw_misfit_deg is refused (axes not NED).
+//  3b. The starting values of the nodes aligned to the reference
+//     (align_guess, default on; issue 21). The front end is a dead-reckoning
+//     EKF with the guessed installation: its heading walks and its track
+//     drifts (0.5-1.3 % of distance on the whole car-track3, 60-160 m),
+//     while the reference factors ask the wheel centre to be within
+//     reference_sigma (2 cm) of the reference at every node. Solving from
+//     those nodes starts at a cost of 1e9-1e10, dominated by the reference
+//     rows, and the heading walk has to be undone by Gauss-Newton through
+//     thousands of chained nodes (issue 21's testers: not converged in 100
+//     iterations; not reproduced here, where it took 11 iterations from up
+//     to 7.5e10, docs/calibration.md). Instead every matched node gets the
+//     reference's wheel-centre position and velocity through the guessed
+//     lever arm (p = p_ref - o^n - C_n_b l^b, v = v_ref - C_n_b (omega x
+//     l^b)) and its attitude turned about the down axis by the local heading
+//     error (the turn from the front end's wheel-centre velocity onto the
+//     reference's, speed-weighted over heading_fit_distance of path, filled
+//     in over stops); nodes outside the reference's span move rigidly with
+//     the nearest matched one; o^n is taken over the first
+//     origin_fit_distance of path, where the front end has not drifted yet.
+//     Roll, pitch and the IMU errors stay the front end's (gravity
+//     determines the first two). Chosen over the alternatives: aiding the
+//     front end with the reference as position updates needs o^n and t_d
+//     before the run and would add a second use of the reference in the
+//     graph (batch_smoother.cc builds its factors from the EKF's updates);
+//     coarse to fine (a loose reference_sigma first) keeps the heading
+//     walk for the solver to undo and costs solves. The alignment is a
+//     starting value only: the factors are unchanged, so it converges to
+//     the same solution (tested on the smoke route, to 0.1 sigma) from a
+//     start whose cost is that of the IMU and wheel rows against the
+//     guessed installation (car-track3: 1.3e6 instead of 1.8e9-1.6e10).
+//     GuessAlignment reports the front end's drift (largest horizontal
+//     error over the reference's path).
 //  4. Solve; the covariance of the calibration blocks with the navigation
 //     states marginalised (the k x k block of the full problem's inverse
 //     information). CalibrationOptions::covariance chooses:
