@@ -3,7 +3,8 @@
 
     /usr/bin/python3 scripts/gap_experiments.py [--build build/release]
         [--out /tmp/wheelins_gap_experiments] [--wid ../shared/data/wid]
-        [--gaps 0.5,1.5,3] [--no-old]
+        [--gaps 0.5,1.5,3] [--no-old] [--estimator ekf|batch|smoother]
+        [--datasets robot-track1,car-track3,wid] [--set SECTION.KEY=VALUE ...]
 
 For each dataset it runs the EKF (wheelins_run, the dataset's own config)
 once on the whole record and once per gap with the samples of
@@ -19,6 +20,10 @@ antenna, protocol alignment) and whether the run reported a divergence. With
 --no-old omitted it also runs each gap with the previous behaviour
 (ekf.gap_reacquisition: false, ekf.divergence.enabled: false: predict
 through the gap with P inflated) for comparison.
+
+--estimator runs the batch or the sliding-window smoother instead of the EKF
+(wheelins_run --estimator; docs/smoother.md "Gaps"); --datasets picks the
+routes and whether the WID hubs run.
 
 Datasets: data/generated/robot-track1 and car-track3 (Wheel-IMU configs;
 scripts/generate_datasets.sh), and the WID rear hubs IMU2 / IMU4 of trials
@@ -88,18 +93,31 @@ def final_position(out_dir):
     return traj[-1, 0], traj[-1, 1:3]
 
 
+ESTIMATOR = "ekf"
+OVERRIDES = []  # (section, key, value) from --set
+
+
+def parse_set(text):
+    """--set section.key=value (value parsed as YAML)."""
+    path, value = text.split("=", 1)
+    section, key = path.split(".", 1)
+    return section, key, yaml.safe_load(value)
+
+
 def one_run(apps, cfg, imu_path, out_dir, ekf_extra=None):
     os.makedirs(out_dir, exist_ok=True)
     c = json.loads(json.dumps(cfg))
     c["imu"]["path"] = imu_path
     if ekf_extra:
         c.setdefault("ekf", {}).update(ekf_extra)
+    for section, key, value in OVERRIDES:
+        c.setdefault(section, {})[key] = value
     path = os.path.join(out_dir, "config.yaml")
     with open(path, "w") as f:
         yaml.safe_dump(c, f, sort_keys=False)
     # 3: the divergence monitor fired; 1 (previous behaviour only): stopped
     # by the impossible-state check of the outputs (outputs.h).
-    rc = run([os.path.join(apps, "wheelins_run"), "--config", path, "--estimator", "ekf",
+    rc = run([os.path.join(apps, "wheelins_run"), "--config", path, "--estimator", ESTIMATOR,
               "--output", out_dir], os.path.join(out_dir, "run.log"), ok=(0, 1, 3))
     res = {"diverged": rc == 3, "stopped": rc == 1}
     scores = os.path.join(out_dir, "scores.json")
@@ -182,21 +200,31 @@ def main():
     ap.add_argument("--wid", default=os.path.join(ROOT, "..", "shared", "data", "wid"))
     ap.add_argument("--gaps", default="0.5,1.5,3")
     ap.add_argument("--no-old", action="store_true")
+    ap.add_argument("--estimator", default="ekf", choices=["ekf", "batch", "smoother"])
+    ap.add_argument("--datasets", default=",".join(ROUTES + ["wid"]))
+    ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="config override for every run, e.g. smoother.max_bridged_gap=0")
     args = ap.parse_args()
+    global ESTIMATOR
+    ESTIMATOR = args.estimator
+    OVERRIDES.extend(parse_set(t) for t in args.set)
+    wanted = args.datasets.split(",")
     apps = os.path.join(args.build, "apps")
     gaps = [float(g) for g in args.gaps.split(",")]
     old = not args.no_old
     os.makedirs(args.out, exist_ok=True)
     print(header(old))
     rows = []
-    for route in ROUTES:
+    for route in [r for r in ROUTES if r in wanted]:
         cfg = os.path.join(ROOT, "data", "generated", route, "wheel_imu.yaml")
         if not os.path.exists(cfg):
             print("%s: not generated (scripts/generate_datasets.sh %s): skipped" % (route, route))
             continue
         min_speed = 1.0 if route.startswith("robot") else 2.0
         rows += dataset(apps, route, cfg, args.out, gaps, min_speed, old)
-    if os.path.isdir(os.path.join(args.wid, WID_TRIALS[0])):
+    if "wid" not in wanted:
+        pass
+    elif os.path.isdir(os.path.join(args.wid, WID_TRIALS[0])):
         for trial in WID_TRIALS:
             for hub in WID_HUBS:
                 name = "%s_%s" % (trial, hub)

@@ -8,3 +8,9 @@ wheelins_test(test_smoother_batch SOURCES test_smoother_batch.cc DEPS smoother s
 add_test(NAME test_smoother_batch_long COMMAND test_smoother_batch
   --gtest_also_run_disabled_tests --gtest_filter=SmootherBatchLong.*)
 set_tests_properties(test_smoother_batch_long PROPERTIES LABELS long)
+# Issue 21, item 1: both smoothers across gaps while driving (simulated route;
+# the gap factor's Jacobian); the WID version in test_smoother_gaps_wid.
+wheelins_test(test_smoother_gaps SOURCES test_smoother_gaps.cc DEPS smoother simulator importers)
+# 36 smoother runs over real trials: too slow for the sanitizer stage (long).
+wheelins_test(test_smoother_gaps_wid SOURCES test_smoother_gaps_wid.cc DEPS smoother importers simulator
+  PROPERTIES LABELS long)

@@ -19,14 +19,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
+#include "support/gap_datasets.h"
 #include "support/gap_runs.h"
 #include "wheelins/core/config.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
-#include "wheelins/simulator/dataset_writer.h"
-#include "wheelins/simulator/simulation.h"
-#include "wheelins/simulator/simulation_config.h"
 
 namespace wheelins {
 namespace ekf {
@@ -49,23 +46,10 @@ constexpr double kBurstStart = 18.0;     // [s] after the start
 constexpr double kBurstDuration = 2.0;   // [s]
 constexpr double kBurstAccel = 60.0;     // [m/s^2] on every axis
 
-struct SmokeRun {
-  simulator::Dataset data;
-  RunConfig config;
-};
+using SmokeRun = test::SimulatedRun;
 
 const SmokeRun& Smoke() {
-  static const SmokeRun run = [] {
-    SmokeRun r;
-    simulator::SimulationConfig sim = simulator::LoadSimulationConfig(
-        std::string(WHEELINS_SOURCE_DIR) + "/data/smoke/simulation.yaml");
-    const std::string dir =
-        (std::filesystem::temp_directory_path() / "wheelins_test_ekf_gaps").string();
-    r.data = simulator::Simulate(sim);
-    simulator::WriteDataset(sim, r.data, dir);
-    r.config = LoadRunConfig(dir + "/wheel_imu.yaml");
-    return r;
-  }();
+  static const SmokeRun run = test::SimulateSmoke("wheelins_test_ekf_gaps");
   return run;
 }
 

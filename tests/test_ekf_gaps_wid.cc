@@ -15,22 +15,18 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <string>
 
+#include "support/gap_datasets.h"
 #include "support/gap_runs.h"
 #include "support/wid_dir.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/io.h"
 #include "wheelins/ekf/ekf_options.h"
-#include "wheelins/importers/wid_dataset.h"
-#include "wheelins/importers/wid_trial.h"
 
 namespace wheelins {
 namespace ekf {
 namespace {
-
-using test_support::WidDir;
 
 // Bounds (measured at most 1.1 d at the end; a car's hub: tyre, road
 // roughness and the turns of a real drive make the interpolation across the
@@ -45,23 +41,11 @@ constexpr double kSearchFrom = 0.4; // fraction of the record where the search s
 
 TEST(EkfGapsWid, GapInRearHubCostsLittleMoreThanTheGapDistanceImplies) {
   SKIP_WITHOUT_WID();
-  const EkfOptions options;  // the importer writes no ekf section for gaps
   for (const char* trial : {"trial02", "trial04", "trial08"}) {
     for (const char* imu_name : {"IMU2", "IMU4"}) {
-      const std::string dir = (std::filesystem::temp_directory_path() /
-                               ("wheelins_test_ekf_gaps_wid_" + std::string(trial) + imu_name))
-                                  .string();
-      const importers::WidImuImport imp = importers::ImportWidImu(WidDir() + "/" + trial, imu_name);
-      const importers::WidDatasetFiles files =
-          importers::WriteWidDataset(imp, importers::WidDatasetOptions(), dir);
-      const ConfigReader root = ConfigReader::Load(files.config);
-      const RunConfig config = LoadRunConfig(root, {"ekf"});
-      const EkfOptions run_options = [&] {
-        EkfOptions o = ReadEkfOptions(root.Child("ekf"));
-        o.mode = Mode::kWheelImu;
-        o.mode_auto = false;
-        return o;
-      }();
+      const test::WidHub hub = test::ImportWidHub(trial, imu_name, "wheelins_test_ekf_gaps_wid_", {"ekf"});
+      const RunConfig& config = hub.config;
+      const EkfOptions& run_options = hub.ekf;
       const ImuData data = ReadImu(config.imu);
       ASSERT_TRUE(data.gaps.empty()) << trial << " " << imu_name << " has no gap of its own";
       const ImuSeries& imu = data.samples;

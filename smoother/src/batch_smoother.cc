@@ -10,6 +10,7 @@
 #include <iomanip>
 #include <memory>
 #include <sstream>
+#include <tuple>
 #include <unordered_map>
 #include <variant>
 
@@ -183,18 +184,40 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
   }
   std::vector<ekf::UpdateRecord> pending;
   filter.SetUpdateCallback([&pending](const ekf::UpdateRecord& r) { pending.push_back(r); });
+  // A node also at each end of an IMU gap (docs/smoother.md, "Gaps"): at
+  // the last sample before it (added below, before the sample after the gap
+  // reaches the front end) and at the first sample after it, the front end's
+  // state there (after its re-acquisition), so that the interval between
+  // them is the gap alone and no output propagates across it.
+  std::size_t next_gap = 0;  // index into imu_->gaps
+  const auto gap_sample_at = [&](double t) -> const ImuGap* {
+    while (next_gap < imu_->gaps.size() && imu_->gaps[next_gap].t_end < t - kSampleTimeTolerance) {
+      ++next_gap;
+    }
+    if (next_gap < imu_->gaps.size() &&
+        std::abs(imu_->gaps[next_gap].t_end - t) <= kSampleTimeTolerance) {
+      return &imu_->gaps[next_gap];
+    }
+    return nullptr;
+  };
   filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
     const ekf::ErrorStateEkf& e = f.ekf();
+    const ImuGap* gap = nodes_.empty() ? nullptr : gap_sample_at(e.nav().t);
     if (nodes_.empty()) {  // the initial epoch: the prior's state and P0
       P0_ = e.P().topLeftCorner<factors::kFull, factors::kFull>();
       nav0_ = e.nav();
       errors0_ = e.errors();
-    } else if (pending.empty()) {
+    } else if (pending.empty() && gap == nullptr) {
       return;
     }
     Node n;
     n.Set(e.nav(), e.errors());
     nodes_.push_back(n);
+    if (gap != nullptr && gap->length() > options_.max_bridged_gap) {
+      // Not bridged: the graph is split, the navigation after the gap starts
+      // from the front end's state and covariance (Split in AddFactors).
+      splits_.push_back({nodes_.size() - 1, e.P().topLeftCorner<kNavDim, kNavDim>(), gap->length()});
+    }
     for (const ekf::UpdateRecord& r : pending) {
       if (!r.accepted && !options_.use_rejected_updates) {
         ++counts_.dropped_rejected;
@@ -206,6 +229,19 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
     pending.clear();
   });
   for (std::size_t i = 0; i < imu_->samples.size(); ++i) {
+    if (imu_->AfterGap(i) && i > 0 && !nodes_.empty() && pending.empty()) {
+      // The front end's state is the epoch of the last sample before the
+      // gap (unless it is re-acquiring after an earlier gap: then the gap
+      // factor spans the samples since the last node too).
+      const double t_before = imu_->samples[i - 1].t;
+      const ekf::ErrorStateEkf& e = filter.ekf();
+      if (std::abs(e.nav().t - t_before) <= kSampleTimeTolerance &&
+          nodes_.back().t < t_before - kSampleTimeTolerance) {
+        Node n;
+        n.Set(e.nav(), e.errors());
+        nodes_.push_back(n);
+      }
+    }
     filter.AddImu(imu_->samples[i], imu_->AfterGap(i));
     if (progress_.front_end != nullptr) progress_.front_end->Update(static_cast<double>(i + 1));
   }
@@ -218,6 +254,8 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
 void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
   imu_ = &imu;
   nodes_.clear();
+  splits_.clear();
+  events_.clear();
   measurements_.clear();
   preint_.clear();
   factors_.clear();
@@ -298,17 +336,29 @@ void BatchSmoother::AddFactors() {
     f.residuals = NodePrior::kResidualDim;
     factors_.push_back(f);
   }
-  // IMU and IMU-error factors between consecutive nodes (graph_factors.h;
-  // an interval with an IMU gap is down-weighted as the EKF inflates P).
+  // IMU (or, across an IMU gap, gap) and IMU-error factors between
+  // consecutive nodes (graph_factors.h); a gap longer than
+  // smoother.max_bridged_gap splits the graph: the node after it gets a
+  // prior on its navigation states from the front end instead.
+  std::size_t next_split = 0;
   for (std::size_t i = 0; i + 1 < nodes_.size(); ++i) {
     Node& a = nodes_[i];
     Node& b = nodes_[i + 1];
-    std::vector<std::pair<const ceres::CostFunction*, std::string>> added;
-    AddIntervalFactors(&P, &a, &b, preint_[i], gap_seconds_[i], run_, layout_,
-                       [&added](const ceres::CostFunction* c, const std::string& name) {
-                         added.emplace_back(c, name);
-                       });
-    for (const auto& [cost, name] : added) {
+    IntervalGap gap;
+    gap.seconds = gap_seconds_[i];
+    if (gap.seconds > 0.0) {
+      gap.gyro_a_b = a.Errors().Correct(Raw(a.sample)).gyro;
+      gap.gyro_b_b = b.Errors().Correct(Raw(b.sample)).gyro;
+      gap.heading_change = GapHeadingChange(a.Nav().C_n_b(), b.Nav().C_n_b(),
+                                            GapDirection(run_, ekf_options_.mode));
+    }
+    const bool split = next_split < splits_.size() && splits_[next_split].node == i + 1;
+    gap.split = split;
+    std::vector<std::tuple<const ceres::CostFunction*, FactorKind, std::string>> added;
+    AddIntervalFactors(&P, &a, &b, preint_[i], gap, run_, ekf_options_.mode, layout_,
+                       [&added](const ceres::CostFunction* c, FactorKind kind,
+                                const std::string& name) { added.emplace_back(c, kind, name); });
+    for (const auto& [cost, kind, name] : added) {
       FactorInfo f;
       f.cost = cost;  // its residual block id is looked up below
       f.kind = name.substr(0, name.find(" factor "));
@@ -316,12 +366,18 @@ void BatchSmoother::AddFactors() {
       f.t_end = b.t;
       f.residuals = cost->num_residuals();
       factors_.push_back(f);
-      if (f.kind == "IMU") {
+      if (kind == FactorKind::kImu) {
         imu_factors_.push_back(static_cast<const ImuFactor*>(cost));
         ++counts_.imu;
+      } else if (kind == FactorKind::kImuGap) {
+        ++counts_.gap_factors;
       } else {
         ++counts_.imu_error;
       }
+    }
+    if (split) {
+      AddSplitPrior(splits_[next_split]);
+      ++next_split;
     }
   }
   // The residual block ids of the interval factors, by cost function.
@@ -362,6 +418,35 @@ void BatchSmoother::AddFactors() {
       ++counts_.wheel;
     }
   }
+}
+
+void BatchSmoother::AddSplitPrior(const Split& split) {
+  Node& n = nodes_[split.node];
+  Eigen::Matrix<double, factors::kFull, factors::kFull> P =
+      Eigen::Matrix<double, factors::kFull, factors::kFull>::Zero();
+  P.topLeftCorner<kNavDim, kNavDim>() = 0.5 * (split.P_nav + split.P_nav.transpose());
+  for (int k = 0; k < kNavDim; ++k) P(k, k) = std::max(P(k, k), kPriorVarianceFloor);
+  NodePrior::SqrtInfo S;
+  if (!NodePrior::SqrtInformationFromCovariance(P, kNavDim, &S)) {
+    throw InputError(run_.config_path, GraphTimeString(n.t),
+                     "split after an IMU gap: the EKF front end's covariance is not positive "
+                     "definite");
+  }
+  FactorInfo f;
+  f.id = problem_->AddResidualBlock(NodePrior::Create(n.Nav(), n.Errors(), S), nullptr, n.p_n,
+                                    n.q_n_b, n.v_n, n.bg, n.ba, n.sg, n.sa);
+  f.kind = "prior";
+  f.t = n.t;
+  f.residuals = NodePrior::kResidualDim;
+  factors_.push_back(f);
+  ++counts_.splits;
+  std::ostringstream detail;
+  detail << "IMU gap of " << std::fixed << std::setprecision(3) << split.gap
+         << " s, longer than smoother.max_bridged_gap = " << options_.max_bridged_gap
+         << " s: the graph is split, the navigation after it starts from the EKF front end's "
+            "state and covariance";
+  AddEvent(n.t, RunEventKind::kSplit, detail.str());
+  LOG(WARNING) << "batch: " << GraphTimeString(n.t) << ": " << detail.str();
 }
 
 std::vector<BatchSmoother::FactorTag> BatchSmoother::factor_tags() const {
@@ -627,7 +712,8 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
     << (s.mode() == ekf::Mode::kWheelImu ? " wheel-speed/NHC, " : " odometer/NHC, ") << c.zupt
     << " ZUPT, " << c.zihr << " ZIHR, 1 prior (" << c.rejected_by_ekf
     << " measurements rejected by the EKF's gate are used, " << c.dropped_rejected
-    << " left out); " << c.gaps << " IMU intervals with a gap";
+    << " left out); " << c.gaps << " IMU intervals with a gap (" << c.gap_factors
+    << " bridged by gap factors, " << c.splits << " split)";
   line("factors", f.str());
   line("robust loss", RobustLossName(o.loss) +
                           (o.loss == RobustLoss::kNone ? "" : " (scale " + std::to_string(o.loss_scale) + ")"));

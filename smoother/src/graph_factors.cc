@@ -3,10 +3,13 @@
 
 #include <ceres/ceres.h>
 
+#include <cmath>
 #include <sstream>
 #include <variant>
 
+#include "wheelins/core/rotation.h"
 #include "wheelins/factors/cost.h"
+#include "wheelins/smoother/gap_factor.h"
 #include "wheelins/smoother/imu_error_factor.h"
 #include "wheelins/smoother/imu_factor.h"
 #include "wheelins/smoother/node_factors.h"
@@ -14,10 +17,6 @@
 
 namespace wheelins {
 namespace smoother {
-namespace {
-constexpr int kBlock = 3;
-}  // namespace
-
 std::string GraphTimeString(double t) {
   std::ostringstream os;
   os.precision(6);
@@ -89,21 +88,58 @@ void AddNodeBlocks(ceres::Problem* P, Node* n, const factors::ErrorStateLayout& 
   }
 }
 
-void AddIntervalFactors(ceres::Problem* P, Node* a, Node* b, std::shared_ptr<Preintegration> pre,
-                        double gap_seconds, const RunConfig& run,
-                        const factors::ErrorStateLayout& layout, const AddedFactor& added) {
-  ceres::LossFunction* gap_weight = nullptr;
-  if (gap_seconds > 0.0) {
-    const double sv2 =
-        pre->covariance().block<kBlock, kBlock>(kPreintVel, kPreintVel).trace() / kBlock;
-    const double ga = run.mechanization.gravity * gap_seconds;
-    gap_weight = new ceres::ScaledLoss(nullptr, sv2 / (sv2 + ga * ga), ceres::TAKE_OWNERSHIP);
+Vec3 GapDirection(const RunConfig& run, ekf::Mode mode) {
+  return mode == ekf::Mode::kWheelImu ? run.installation.axle_b()
+                                      : Vec3(run.body.C_v_b.transpose() * Vec3::UnitY());
+}
+
+double GapHeadingChange(const Mat3& C_n_b_a, const Mat3& C_n_b_b, const Vec3& d1_b) {
+  const Vec3 u_a = C_n_b_a * d1_b, u_b = C_n_b_b * d1_b;
+  return WrapPi(std::atan2(u_b.y(), u_b.x()) - std::atan2(u_a.y(), u_a.x()));
+}
+
+namespace {
+// The GapFactor's data for the interval a -> b (gap_factor.h).
+GapFactor::Data GapData(const Node& a, const Node& b, const IntervalGap& gap, const RunConfig& run,
+                        ekf::Mode mode) {
+  GapFactor::Data d;
+  d.dt = b.t - a.t;
+  d.omega_a_b = gap.gyro_a_b;
+  d.omega_b_b = gap.gyro_b_b;
+  d.heading_change = gap.heading_change;
+  d.d1_b = GapDirection(run, mode);
+  if (mode == ekf::Mode::kWheelImu) {
+    d.lever_arm_b = run.installation.lever_arm_b;
+    d.use_d2 = false;
+  } else {
+    // A body IMU: the whole attitude continues; d2 = the vehicle's x axis
+    // in b (C_v_b rotates b to v).
+    d.d2_b = run.body.C_v_b.transpose() * Vec3::UnitX();
+    d.use_d2 = true;
   }
-  ceres::CostFunction* imu = ImuFactor::Create(pre);
-  P->AddResidualBlock(imu, gap_weight, a->p_n, a->q_n_b, a->v_n, a->bg, a->ba, a->sg, a->sa,
-                      b->p_n, b->q_n_b, b->v_n);
+  const double speed_a = Eigen::Map<const Vec3>(a.v_n).norm();
+  const double speed_b = Eigen::Map<const Vec3>(b.v_n).norm();
+  d.distance = 0.5 * (speed_a + speed_b) * d.dt;
+  return d;
+}
+}  // namespace
+
+void AddIntervalFactors(ceres::Problem* P, Node* a, Node* b, std::shared_ptr<Preintegration> pre,
+                        const IntervalGap& gap, const RunConfig& run, ekf::Mode mode,
+                        const factors::ErrorStateLayout& layout, const AddedFactor& added) {
   const std::string span = GraphTimeString(a->t) + " .. " + std::to_string(b->t) + " s";
-  added(imu, "IMU factor " + span);
+  if (gap.split) {
+    // Nothing links the navigation states across the gap.
+  } else if (gap.seconds > 0.0) {
+    ceres::CostFunction* c = GapFactor::Create(GapData(*a, *b, gap, run, mode), GapMotion());
+    P->AddResidualBlock(c, nullptr, a->p_n, a->q_n_b, a->v_n, b->p_n, b->q_n_b, b->v_n);
+    added(c, FactorKind::kImuGap, "IMU gap factor " + span);
+  } else {
+    ceres::CostFunction* imu = ImuFactor::Create(pre);
+    P->AddResidualBlock(imu, nullptr, a->p_n, a->q_n_b, a->v_n, a->bg, a->ba, a->sg, a->sa,
+                        b->p_n, b->q_n_b, b->v_n);
+    added(imu, FactorKind::kImu, "IMU factor " + span);
+  }
   const ImuNoise& nz = run.imu_noise;
   struct Process {
     bool estimated;
@@ -122,7 +158,7 @@ void AddIntervalFactors(ceres::Problem* P, Node* a, Node* b, std::shared_ptr<Pre
     ceres::CostFunction* c =
         ImuErrorFactor::Create(a->t, b->t, nz.corr_time, GaussMarkovStd(nz, pr.kind));
     P->AddResidualBlock(c, nullptr, pr.x_i, pr.x_j);
-    added(c, std::string(pr.name) + " factor " + span);
+    added(c, FactorKind::kImuError, std::string(pr.name) + " factor " + span);
   }
 }
 

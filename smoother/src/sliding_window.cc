@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <iomanip>
 #include <sstream>
 #include <unordered_set>
 #include <variant>
@@ -76,6 +77,7 @@ struct SlidingWindowSmoother::WNode {
   std::vector<ekf::UpdateRecord> records;  // this epoch's measurements
   std::vector<const ceres::CostFunction*> costs;  // labelled costs removed with this node
   bool held_constant = false;
+  Mat3 front_C_n_b = Mat3::Identity();  // the front end's attitude at the node's epoch
 };
 
 SlidingWindowSmoother::SlidingWindowSmoother(const RunConfig& run,
@@ -149,6 +151,16 @@ void SlidingWindowSmoother::AddNodeBlocks(WNode* n) {
 void SlidingWindowSmoother::AddImu(const ImuSample& raw_in, bool after_gap) {
   ImuSample raw = raw_in;
   raw.gyro += ekf_options_.raw_gyro_offset;
+  // A node at the last sample before a gap (docs/smoother.md, "Gaps"): the
+  // front end's state is still that sample's epoch (unless it is
+  // re-acquiring after an earlier gap: then the gap factor spans the
+  // samples since the newest node too), and its samples are consumed.
+  if (after_gap && started_ && buffer_.empty() && pending_.empty() && history_.size > 0 &&
+      std::abs(filter_->ekf().nav().t - history_.prev.t) <= kWindowTimeTolerance &&
+      nodes_.back()->node.t < history_.prev.t - kWindowTimeTolerance) {
+    AddNode(*filter_);
+    NodeAdded(/*emit_causal=*/false);  // its sample's causal epoch is out already
+  }
   // Buffered until the front end's epoch of its time (the front end may
   // call back several epochs in one AddImu: its static period is replayed).
   buffer_.push_back({raw, after_gap});
@@ -192,7 +204,15 @@ void SlidingWindowSmoother::EmitCausal(const ImuSample& raw, bool after_gap) {
 
 void SlidingWindowSmoother::OnEpoch(const ekf::WheelInsFilter& f) {
   const double t = f.ekf().nav().t;
-  const bool node_epoch = !started_ || !pending_.empty();
+  // A node at every update epoch and at the first sample after an IMU gap
+  // (the front end's state after its re-acquisition; docs/smoother.md,
+  // "Gaps").
+  bool gap_epoch = false;
+  for (const auto& [raw, after_gap] : buffer_) {
+    if (raw.t > t + kWindowTimeTolerance) break;
+    if (after_gap && std::abs(raw.t - t) <= kWindowTimeTolerance) gap_epoch = started_;
+  }
+  const bool node_epoch = !started_ || !pending_.empty() || gap_epoch;
   // Every buffered sample up to this epoch joins the interval after the
   // newest node; all but a node's own sample are causal epochs.
   while (!buffer_.empty() && buffer_.front().first.t <= t + kWindowTimeTolerance) {
@@ -208,6 +228,10 @@ void SlidingWindowSmoother::OnEpoch(const ekf::WheelInsFilter& f) {
   } else {
     AddNode(f);
   }
+  NodeAdded(/*emit_causal=*/true);
+}
+
+void SlidingWindowSmoother::NodeAdded(bool emit_causal) {
   // The newest node's causal epoch, and the propagation from it.
   WNode& n = *nodes_.back();
   NodeCovariance P = NodeCovariance::Zero();
@@ -231,7 +255,7 @@ void SlidingWindowSmoother::OnEpoch(const ekf::WheelInsFilter& f) {
   causal_mech_ = std::make_unique<Mechanization>(run_.mechanization);
   SeedMechanization(n, causal_mech_.get());
   have_causal_ = true;
-  if (causal_sink_ && history_.size > 0) {
+  if (emit_causal && causal_sink_ && history_.size > 0) {
     const ImuSample corrected = causal_errors_.Correct(history_.prev);
     ekf::OutputEpoch e;
     e.nav = causal_nav_;
@@ -260,6 +284,7 @@ std::unique_ptr<SlidingWindowSmoother::WNode> SlidingWindowSmoother::NewNode(
   auto owned = std::make_unique<WNode>();
   const ekf::ErrorStateEkf& e = f.ekf();
   owned->node.Set(e.nav(), e.errors());
+  owned->front_C_n_b = e.nav().C_n_b();
   owned->seed = history_;
   owned->records = std::move(pending_);
   pending_.clear();
@@ -319,13 +344,25 @@ void SlidingWindowSmoother::AddNode(const ekf::WheelInsFilter& f) {
   interval_samples_.clear();
   interval_after_gap_.clear();
 
+  if (interval_gap_ > 0.0) ++stats_.gaps;
+  if (interval_gap_ > options_.max_bridged_gap) {
+    Split(f);
+    return;
+  }
   auto owned = NewNode(f);
   WNode* b = owned.get();
   Node& x = a.node;
   Node& y = b->node;
-  if (interval_gap_ > 0.0) ++stats_.gaps;
-  AddIntervalFactors(problem_.get(), &x, &y, preint_, interval_gap_, run_, layout_,
-                     [&](const ceres::CostFunction* c, const std::string& name) {
+  IntervalGap gap;
+  gap.seconds = interval_gap_;
+  if (gap.seconds > 0.0) {
+    if (a.seed.size > 0) gap.gyro_a_b = x.Errors().Correct(a.seed.prev).gyro;
+    if (b->seed.size > 0) gap.gyro_b_b = y.Errors().Correct(b->seed.prev).gyro;
+    gap.heading_change = GapHeadingChange(a.front_C_n_b, b->front_C_n_b,
+                                          GapDirection(run_, ekf_options_.mode));
+  }
+  AddIntervalFactors(problem_.get(), &x, &y, preint_, gap, run_, ekf_options_.mode, layout_,
+                     [&](const ceres::CostFunction* c, FactorKind, const std::string& name) {
                        labels_[c] = name;
                        a.costs.push_back(c);
                      });
@@ -460,9 +497,33 @@ void SlidingWindowSmoother::Restart(const ekf::WheelInsFilter& f, const std::str
   // Every node leaves (as it is: restored to its last good values); the
   // newest one's measurements start the new window.
   std::vector<ekf::UpdateRecord> records = std::move(nodes_.back()->records);
+  EndWindow(/*emit_newest=*/false);
+  pending_ = std::move(records);
+  --stats_.nodes;  // the newest node is made again by StartWindow (counted once)
+  StartWindow(f);
+}
+
+void SlidingWindowSmoother::Split(const ekf::WheelInsFilter& f) {
+  std::ostringstream detail;
+  detail << "IMU gap of " << std::fixed << std::setprecision(3) << interval_gap_
+         << " s, longer than smoother.max_bridged_gap = " << options_.max_bridged_gap
+         << " s: the window is split, the navigation after it starts from the EKF front end's "
+            "state and covariance";
+  LOG(WARNING) << "sliding window: " << GraphTimeString(f.ekf().nav().t) << ": " << detail.str();
+  AddEvent(f.ekf().nav().t, RunEventKind::kSplit, detail.str());
+  ++stats_.splits;
+  if (since_solve_ > 0) {
+    std::string failure;
+    if (!Solve(window_.iterations, &failure)) stats_.failures.push_back(failure);
+  }
+  EndWindow(/*emit_newest=*/true);  // every node before the gap leaves as it is
+  StartWindow(f);
+}
+
+void SlidingWindowSmoother::EndWindow(bool emit_newest) {
   while (!nodes_.empty()) {
     WNode& n = *nodes_.front();
-    if (nodes_.size() > 1) EmitSmoothed(n);
+    if (emit_newest || nodes_.size() > 1) EmitSmoothed(n);
     for (double* b : Blocks(&n)) {
       if (problem_->HasParameterBlock(b)) problem_->RemoveParameterBlock(b);
     }
@@ -471,9 +532,8 @@ void SlidingWindowSmoother::Restart(const ekf::WheelInsFilter& f, const std::str
   }
   if (prior_cost_ != nullptr) labels_.erase(prior_cost_);
   prior_cost_ = nullptr;
-  pending_ = std::move(records);
-  --stats_.nodes;  // the newest node is made again by StartWindow (counted once)
-  StartWindow(f);
+  preint_.reset();
+  interval_gap_ = 0.0;
 }
 
 void SlidingWindowSmoother::LeaveOldNodes() {
@@ -810,7 +870,8 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
       << st.max_window_nodes << " nodes";
   line("window", win.str());
   line("nodes", std::to_string(st.nodes) + " (" + std::to_string(st.gaps) +
-                    " IMU intervals with a gap)");
+                    " IMU intervals with a gap: " + std::to_string(st.gaps - st.splits) +
+                    " bridged by gap factors, " + std::to_string(st.splits) + " split)");
   line("robust loss", RobustLossName(o.loss));
   line("solves", std::to_string(st.solves) + ", " + std::to_string(st.iterations) +
                      " iterations, " + std::to_string(st.no_convergence) +

@@ -9,6 +9,7 @@ constexpr double kMaxLossScale = 1e6;
 constexpr int kMaxIterations = 100000;
 constexpr int kMaxThreads = 256;
 constexpr int kMaxReintegrations = 100;
+constexpr double kMaxBridgedGap = 1e6;  // [s]
 }  // namespace
 
 std::string RobustLossName(RobustLoss loss) {
@@ -37,6 +38,7 @@ SmootherOptions ReadSmootherOptions(const ConfigReader& s) {
   o.parameter_tolerance = s.Number("parameter_tolerance", o.parameter_tolerance, 0.0, 1.0);
   o.max_reintegrations =
       s.Integer("max_reintegrations", o.max_reintegrations, 0, kMaxReintegrations);
+  o.max_bridged_gap = s.Number("max_bridged_gap", o.max_bridged_gap, 0.0, kMaxBridgedGap);
   o.covariance = s.Choice("std", "covariance", {"covariance", "none"}) == "covariance";
   return o;
 }

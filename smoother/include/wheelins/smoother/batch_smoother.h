@@ -108,7 +108,9 @@ struct GraphCounts {
   std::size_t zihr = 0;
   std::size_t rejected_by_ekf = 0;  // of the above, rejected by the EKF's gate
   std::size_t dropped_rejected = 0; // rejected ones left out (use_rejected_updates false)
-  std::size_t gaps = 0;             // IMU intervals with a gap
+  std::size_t gaps = 0;             // IMU intervals with a gap (each bridged by a gap factor or split)
+  std::size_t splits = 0;           // of them, gaps longer than smoother.max_bridged_gap: split
+  std::size_t gap_factors = 0;      // IMU gap factors (gap_factor.h) in place of IMU factors
 };
 
 struct SolveReport {
@@ -198,6 +200,8 @@ class BatchSmoother {
   struct FactorInfo;
   void RunFrontEnd(const OdoSeries* odometer);
   void AddFactors();
+  struct Split;
+  void AddSplitPrior(const Split& split);
   void CheckFactors(const char* when) const;
   void ComputeStd();
   std::size_t SampleAt(double t) const;
@@ -212,6 +216,15 @@ class BatchSmoother {
   std::vector<Measurement> measurements_;
   std::vector<std::shared_ptr<Preintegration>> preint_;  // preint_[i]: node i -> i + 1
   std::vector<double> gap_seconds_;                       // IMU gap time within interval i
+  // A gap longer than smoother.max_bridged_gap: the node after it and the
+  // front end's covariance of its navigation states there (the split's prior).
+  static constexpr int kNavDim = 9;  // kPos, kVel, kAtt (factors/error_state.h)
+  struct Split {
+    std::size_t node = 0;
+    Eigen::Matrix<double, kNavDim, kNavDim> P_nav;
+    double gap = 0.0;  // [s]
+  };
+  std::vector<Split> splits_;
   std::vector<const ImuFactor*> imu_factors_;             // owned by problem_
   std::vector<FactorInfo> factors_;
   std::unique_ptr<ceres::Manifold> quaternion_manifold_;

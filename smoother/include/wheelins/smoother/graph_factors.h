@@ -30,6 +30,10 @@ namespace smoother {
 
 class Preintegration;
 
+// The kinds of the graph's factors (counts, messages, the calibration's
+// residual kinds).
+enum class FactorKind { kPrior, kImu, kImuGap, kImuError, kMeasurement };
+
 // "t = 12.500000 s" (messages).
 std::string GraphTimeString(double t);
 // "wheel-speed/NHC", "odometer/NHC", "ZUPT", "ZIHR".
@@ -50,15 +54,42 @@ ceres::CostFunction* NewMeasurementCostWithInstallation(const ekf::UpdateRecord&
 void AddNodeBlocks(ceres::Problem* problem, Node* node, const factors::ErrorStateLayout& layout,
                    ceres::Manifold* quaternion);
 
-// Adds the IMU factor on `preintegration` (weighted across an IMU gap of
-// `gap_seconds` by w = s_v^2 / (s_v^2 + (g gap)^2), s_v^2 = trace(Sigma_vv)/3,
-// as the EKF inflates P_vv) and the Gauss-Markov factors of the estimated
-// IMU errors between nodes a and b. `added` gets each cost and its name.
-using AddedFactor = std::function<void(const ceres::CostFunction*, const std::string& name)>;
+// An IMU gap inside an interval (ImuData::AfterGap): its length and the
+// gyro of the interval's two nodes (their own samples, corrected by the
+// front end's IMU errors), for the GapFactor (gap_factor.h).
+struct IntervalGap {
+  double seconds = 0.0;          // [s] summed gap length in the interval (0: none)
+  Vec3 gyro_a_b = Vec3::Zero();  // [rad/s] at node a's sample
+  Vec3 gyro_b_b = Vec3::Zero();  // [rad/s] at node b's sample
+  // The heading change across the gap [rad]: GapHeadingChange of the front
+  // end's states at a and b (its re-acquisition turned the heading by the
+  // mean of the yaw rates before and after the gap).
+  double heading_change = 0.0;
+  // The gap is not bridged (longer than smoother.max_bridged_gap): no
+  // factor links the navigation states of a and b (the caller puts a prior
+  // on b); the IMU errors stay linked by their Gauss-Markov factors.
+  bool split = false;
+};
+
+// The first direction d1 of the GapFactor (gap_factor.h) in b: the axle
+// of a wheel IMU, the vehicle's y axis of a body IMU.
+Vec3 GapDirection(const RunConfig& run, ekf::Mode mode);
+
+// The change of the heading of d1 (GapDirection) in n from C_n_b_a to
+// C_n_b_b [rad, wrapped to (-pi, pi]].
+double GapHeadingChange(const Mat3& C_n_b_a, const Mat3& C_n_b_b, const Vec3& d1_b);
+
+// Adds the factors between nodes a and b: the IMU factor on
+// `preintegration`, or, when the interval holds an IMU gap, the GapFactor
+// (gap_factor.h: the motion model across the gap, the rotation about a
+// wheel IMU's axle free) in its place; and the Gauss-Markov factors of the
+// estimated IMU errors. `added` gets each cost and its kind (FactorKind).
+using AddedFactor = std::function<void(const ceres::CostFunction*, FactorKind kind,
+                                       const std::string& name)>;
 void AddIntervalFactors(ceres::Problem* problem, Node* a, Node* b,
-                        std::shared_ptr<Preintegration> preintegration, double gap_seconds,
-                        const RunConfig& run, const factors::ErrorStateLayout& layout,
-                        const AddedFactor& added);
+                        std::shared_ptr<Preintegration> preintegration, const IntervalGap& gap,
+                        const RunConfig& run, ekf::Mode mode,
+                        const factors::ErrorStateLayout& layout, const AddedFactor& added);
 
 }  // namespace smoother
 }  // namespace wheelins

@@ -124,6 +124,7 @@ struct WindowStats {
   std::size_t marginalizations = 0;
   std::size_t dropped_nodes = 0;   // left without marginalization
   std::size_t restarts = 0;
+  std::size_t splits = 0;          // gaps longer than smoother.max_bridged_gap
   std::size_t gaps = 0;
   std::vector<std::string> failures;  // one line each (time, factor, cause)
   std::vector<double> solve_seconds;  // per solve (Ceres time)
@@ -191,6 +192,15 @@ class SlidingWindowSmoother {
   void LeaveOldNodes();
   void Leave(bool marginalize);
   void Restart(const ekf::WheelInsFilter& f, const std::string& failure);
+  // A gap longer than smoother.max_bridged_gap: every node leaves and a new
+  // window starts at the front end's state and covariance after the gap.
+  void Split(const ekf::WheelInsFilter& f);
+  // Every node leaves (smoothed sink; the newest only if emit_newest), the
+  // problem is emptied.
+  void EndWindow(bool emit_newest);
+  // After a node joined: its std, the node sink, the causal propagation
+  // from it (and its causal epoch when emit_causal).
+  void NodeAdded(bool emit_causal);
   NodeCovariance NewestCovariance();
   bool NewestCovarianceByCholesky(NodeCovariance* P);
   NodeCovariance NewestCovarianceByElimination();

@@ -41,6 +41,12 @@ struct SmootherOptions {
   // linearisation point moved less than the preintegration's threshold
   // stops the loop.
   int max_reintegrations = 3;
+  // An IMU gap up to this long is bridged by the gap factor (gap_factor.h:
+  // the EKF's re-acquisition motion model); a longer one splits the graph:
+  // the navigation after it starts from the EKF front end's state and
+  // covariance (batch: a prior on the node after the gap; window: a new
+  // window), reported as a "split" event.
+  double max_bridged_gap = 0.0;  // [s] (0: every gap splits; docs/smoother.md "Gaps")
   // std.txt: "covariance" = marginal std of every node (the inverse of the
   // information at the solution, batch_smoother.h; held between nodes);
   // "none" = zeros.
