@@ -50,7 +50,7 @@ constexpr int kExitDiverged = 3;         // wheelins_run: the EKF diverged
 // main afcfaca the smoothers predicted a 1.5 s gap of the spinning wheel to
 // an impossible speed: the run stopped before its summary.)
 constexpr double kGapSearch = 16.0;      // [s] after the start
-constexpr double kGapDuration = 0.5;     // [s]
+constexpr double kGapDuration = 1.5;     // [s]
 constexpr double kMinSpeedAtGap = 1.0;   // [m/s]
 constexpr double kSettle = 1.0;          // [s]
 // The corrupt burst of test_ekf_gaps.cc: accelerometer values replaced by
@@ -255,6 +255,11 @@ TEST(RunEventsApp, CutGapIsReportedWithItsTimeByEveryEstimator) {
     ExpectReported(out, RunEventKind::kGap, t_after, kTimeTolerance, estimator);
     // The Wheel-IMU re-acquires at the first sample after the gap.
     ExpectReported(out, RunEventKind::kReacquisition, t_after, kTimeTolerance, estimator);
+    // The smoothers split their graph there (smoother.max_bridged_gap 0,
+    // docs/smoother.md "Gaps"), at the node after the gap.
+    if (std::string(estimator) != "ekf") {
+      ExpectReported(out, RunEventKind::kSplit, t_after, kTimeTolerance, estimator);
+    }
     const RunEvents events = ReadRunEvents(out + "/events.csv");
     EXPECT_TRUE(Contains(Find(events, RunEventKind::kGap)->detail, length))
         << Find(events, RunEventKind::kGap)->detail;
