@@ -34,7 +34,7 @@ struct ScoreOptions {
 // whatever the output rate, so that scoring a long run holds about 9 MB per
 // hour (88 B per scored epoch) instead of the estimate and truth series.
 // The figures are the paper's (drift at 100 m increments, RMS over time,
-// KITTI segments every 10 m) and change only in noise (docs/evaluation.md).
+// KITTI segments every 10 m) and change only in noise (docs/ekf.md, "Running").
 constexpr double kDefaultScoreInterval = 0.1;
 
 // The options both wheelins_score and wheelins_run use by default for a

@@ -54,7 +54,9 @@
 // Note the sign against the paper: the paper's dr, dv are "estimate minus
 // truth" (Shin's convention) while its phi has the sign used here; so this
 // layer's H has the paper's sign in the dv (and dr) columns and the opposite
-// sign in the phi column (see docs/models.md and test_factors_wheel.cc).
+// sign in the phi column (see docs/models.md and the test
+// FactorsWheelNhc.HandDerivedPaperJacobianMatchesAutodiff in
+// tests/test_factors_kinematics.cc).
 //
 // Linearisation: with a model residual r(x) = h(x) - z (predicted minus
 // measured, not whitened),
