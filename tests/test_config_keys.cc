@@ -12,6 +12,9 @@
 // string literals holding a dotted name whose first part is a config section
 // (imu.path, ekf.stationary.window, ...); a file name (imu.bin, truth.txt)
 // or a source file (mechanization.h) is not a key. Each must be known.
+// The module sections read by one function each (`smoother`, `calibration`)
+// are also checked both ways: every key their reader asks for
+// (s.Number("window", ...)) is documented, and every documented key is read.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -26,9 +29,9 @@ namespace {
 
 const std::string kSource = WHEELINS_SOURCE_DIR;
 
-const std::set<std::string> kSections = {"imu",           "truth",   "odometer",      "output",
-                                         "installation",  "body",    "imu_noise",     "initial",
-                                         "mechanization", "updates", "ekf",           "imunoise"};
+const std::set<std::string> kSections = {
+    "imu",     "truth", "odometer", "output",   "installation", "body",       "imu_noise",
+    "initial", "mechanization", "updates", "ekf", "imunoise", "smoother", "calibration"};
 const std::set<std::string> kFileExtensions = {"bin", "txt", "yaml", "csv", "json",
                                                "nav", "md",  "h",    "cc",  "py"};
 
@@ -107,6 +110,60 @@ std::vector<std::pair<int, std::string>> KeyMentions(const std::string& text) {
   return out;
 }
 
+// The text of every .h/.cc under the module folders, by path.
+std::vector<std::pair<std::string, std::string>> Sources() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const char* dir : {"wheelins_core", "ekf", "evaluation", "importers", "simulator",
+                          "smoother", "factors", "apps"}) {
+    const std::filesystem::path root = std::filesystem::path(kSource) / dir;
+    if (!std::filesystem::is_directory(root)) continue;
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
+      const std::string ext = entry.path().extension().string();
+      if (ext != ".cc" && ext != ".h") continue;
+      std::ifstream in(entry.path());
+      std::stringstream text;
+      text << in.rdbuf();
+      out.emplace_back(entry.path().string(), text.str());
+    }
+  }
+  return out;
+}
+
+// The keys that the definition of `function(const ConfigReader& r)` in
+// `sources` reads through r (r.Number("key", ...), r.Bool, ...); fails the
+// test if there is not exactly one definition.
+std::set<std::string> KeysReadBy(const std::vector<std::pair<std::string, std::string>>& sources,
+                                 const std::string& function) {
+  const std::regex head("\\b" + function + "\\(const ConfigReader& ([A-Za-z_]+)\\) \\{");
+  std::set<std::string> keys;
+  int definitions = 0;
+  for (const auto& [path, text] : sources) {
+    std::smatch m;
+    if (!std::regex_search(text, m, head)) continue;
+    ++definitions;
+    const std::size_t begin = static_cast<std::size_t>(m.position(0) + m.length(0));
+    const std::size_t end = text.find("\n}\n", begin);
+    const std::string body = text.substr(begin, end - begin);
+    const std::regex call("\\b" + m[1].str() +
+                          "\\.(Number|Integer|Bool|Choice|String|Path|Vector3|Numbers|Matrix3|"
+                          "Child|Ignore)\\(\"([A-Za-z0-9_]+)\"");
+    for (std::sregex_iterator it(body.begin(), body.end(), call), e; it != e; ++it)
+      keys.insert((*it)[2]);
+  }
+  EXPECT_EQ(definitions, 1) << function << " defined " << definitions << " times";
+  return keys;
+}
+
+// The documented keys section.key of `section` (without the section).
+std::set<std::string> DocumentedKeysOf(const std::set<std::string>& keys,
+                                       const std::string& section) {
+  std::set<std::string> out;
+  for (const std::string& k : keys) {
+    if (k.rfind(section + ".", 0) == 0) out.insert(k.substr(section.size() + 1));
+  }
+  return out;
+}
+
 TEST(ConfigKeys, DocumentedKeysAreParsed) {
   const std::set<std::string> keys = DocumentedKeys(kSource + "/docs/config.md");
   for (const char* k : {"imu.path", "initial.attitude_rpy", "initial.static_duration",
@@ -153,6 +210,51 @@ TEST(ConfigKeys, EveryKeyNamedInTheSourcesExists) {
   }
   EXPECT_GT(files, 20u);
   EXPECT_GT(mentions, 5u);
+}
+
+// The smoother and calibration sections, both ways: each is read by its
+// option readers only (wheelins_run, wheelins_calibrate and the benchmarks
+// pass root.Child("smoother") / root.Child("calibration") to them).
+TEST(ConfigKeys, SmootherAndCalibrationKeysAreReadIffDocumented) {
+  const std::set<std::string> keys = DocumentedKeys(kSource + "/docs/config.md");
+  const auto sources = Sources();
+  const std::vector<std::pair<std::string, std::vector<std::string>>> readers = {
+      {"smoother", {"ReadSmootherOptions", "ReadWindowOptions"}},
+      {"calibration", {"ReadCalibrationOptions"}}};
+  for (const auto& [section, functions] : readers) {
+    std::set<std::string> read;
+    for (const std::string& f : functions) {
+      const std::set<std::string> k = KeysReadBy(sources, f);
+      EXPECT_GE(k.size(), 4u) << f << ": its reads were not found";
+      read.insert(k.begin(), k.end());
+    }
+    const std::set<std::string> documented = DocumentedKeysOf(keys, section);
+    EXPECT_GE(documented.size(), 4u) << "docs/config.md ### `" << section << "` not parsed";
+    for (const std::string& k : read)
+      EXPECT_TRUE(documented.count(k)) << section << "." << k
+                                       << " is read but not documented in docs/config.md";
+    for (const std::string& k : documented)
+      EXPECT_TRUE(read.count(k)) << section << "." << k
+                                 << " is documented in docs/config.md but not read";
+  }
+}
+
+// The two-way check fails on a key read but not documented and on one
+// documented but not read.
+TEST(ConfigKeys, ReaderScanFindsTheKeysOfAReader) {
+  const std::vector<std::pair<std::string, std::string>> sources = {
+      {"a.cc", "Options ReadToyOptions(const ConfigReader& c) {\n  Options o;\n"
+               "  o.x = c.Number(\"loss_scale\", 1.0, 0.0, 2.0);\n"
+               "  o.y = c.Bool(\"not_a_key\", false);\n  return o;\n}\n"
+               "void Other(const ConfigReader& c) { c.Number(\"window\", 1.0); }\n"}};
+  const std::set<std::string> read = KeysReadBy(sources, "ReadToyOptions");
+  EXPECT_EQ(read, (std::set<std::string>{"loss_scale", "not_a_key"}));
+  const std::set<std::string> documented =
+      DocumentedKeysOf(DocumentedKeys(kSource + "/docs/config.md"), "smoother");
+  EXPECT_TRUE(documented.count("loss_scale"));
+  EXPECT_FALSE(documented.count("not_a_key"));
+  EXPECT_TRUE(documented.count("window"));
+  EXPECT_FALSE(read.count("window"));
 }
 
 }  // namespace
