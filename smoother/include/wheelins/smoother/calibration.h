@@ -18,39 +18,30 @@
 //     spin (along the axle) but averages the vehicle's yaw and roll rates,
 //     which rotate with the wheel, towards zero and turns them about the
 //     axle, so the term omega x l^b loses the yaw rate x axle lever arm that
-//     makes the axle component observable. Evidence (docs/calibration.md):
-//     car-track3, 600 s, no sensor errors, slip, roughness or NHC wander:
-//     axle lever-arm error 7.3 mm with the 0.1-s window, 0.17 mm with the
-//     latest sample. The speed row compares the wheel speed with the wheel
+//     makes the axle component observable. The speed row compares the wheel speed with the wheel
 //     centre's speed in the wheel plane (speed_in_wheel_plane, wheel_nhc.h;
 //     the run's updates.wheel_speed_in_wheel_plane stays for wheelins_run):
 //     the paper's level row is short by V (1 - cos theta) on a slope, which
-//     biased the radius low (whole car-track3 with its hills: -0.05 %,
-//     4-5 sigma). By default (kAuto) only with a reference: the row needs
-//     the vertical velocity, which without one only the weak vertical NHC
-//     row constrains (WID trial04 IMU4_radial, self-calibrated: no
-//     convergence in 100 iterations with it, 16 with the level row). Each
-//     block has a
-//     weak prior about the guess (CalibrationOptions: prior_*), so that a
+//     biases the radius low. By default (kAuto) only with a reference: the
+//     row needs the vertical velocity, which without one only the weak
+//     vertical NHC row constrains. Evidence for both choices:
+//     docs/calibration.md "The wheel factors of the calibration". Each
+//     block has a weak prior about the guess (CalibrationOptions: prior_*), so that a
 //     direction the data cannot see stays at the guess instead of making
 //     the problem singular.
 //  3. With a reference: the reference interpolated (linearly) at each node
 //     inside its span; the horizontal yaw between the initial run's wheel
 //     centre and the reference is fitted first, over the reference's first
-//     yaw_fit_distance metres (the initial run's heading drifts: on a 600-s
-//     car run with a 5 deg mount the whole-run fit gave 10.7 deg), and a
-//     misfit beyond max_yaw_misfit_deg is refused (axes not NED).
+//     yaw_fit_distance metres (the initial run's heading drifts; docs/
+//     calibration.md "Bad input"), and a misfit beyond max_yaw_misfit_deg is refused (axes not NED).
 //  3b. The starting values of the nodes aligned to the reference
 //     (align_guess, default on; issue 21). The front end is a dead-reckoning
 //     EKF with the guessed installation: its heading walks and its track
-//     drifts (0.5-1.3 % of distance on the whole car-track3, 60-160 m),
-//     while the reference factors ask the wheel centre to be within
+//     drifts, while the reference factors ask the wheel centre to be within
 //     reference_sigma (2 cm) of the reference at every node. Solving from
 //     those nodes starts at a cost of 1e9-1e10, dominated by the reference
 //     rows, and the heading walk has to be undone by Gauss-Newton through
-//     thousands of chained nodes (issue 21's testers: not converged in 100
-//     iterations; not reproduced here, where it took 11 iterations from up
-//     to 7.5e10, docs/calibration.md). Instead every matched node gets the
+//     thousands of chained nodes. Instead every matched node gets the
 //     reference's wheel-centre position and velocity through the guessed
 //     lever arm (p = p_ref - o^n - C_n_b l^b, v = v_ref - C_n_b (omega x
 //     l^b)) and its attitude turned about the down axis by the local heading
@@ -67,9 +58,9 @@
 //     coarse to fine (a loose reference_sigma first) keeps the heading
 //     walk for the solver to undo and costs solves. The alignment is a
 //     starting value only: the factors are unchanged, so it converges to
-//     the same solution (tested on the smoke route, to 0.1 sigma) from a
-//     start whose cost is that of the IMU and wheel rows against the
-//     guessed installation (car-track3: 1.3e6 instead of 1.8e9-1.6e10).
+//     the same solution (tested on the smoke route) from a start whose
+//     cost is that of the IMU and wheel rows against the guessed
+//     installation. Figures: docs/calibration.md "Starting values".
 //     GuessAlignment reports the front end's drift (largest horizontal
 //     error over the reference's path).
 //  4. Solve; the covariance of the calibration blocks with the navigation
@@ -86,9 +77,8 @@
 //     the chosen covariance adds gyro_nonorthogonality_deg^2: the gyro's
 //     axis non-orthogonality N (not a state) tilts the spin axis it measures
 //     by N's entries in the axle's column, an error of the mount that no
-//     amount of data removes (evidence: car-track3, 600 s, the simulator's
-//     MEMS N of 0.05 deg std: mount heading error -0.057 deg at a noise std
-//     of 0.013 deg; 0.003 deg with N left out of the samples). Default
+//     amount of data removes (evidence: docs/calibration.md "Uncertainty
+//     and observability"). Default
 //     0.05 deg (typical consumer MEMS after a factory calibration); enter
 //     the datasheet's cross-axis sensitivity (e.g. 1 % = 0.57 deg) or 0.
 //  5. Observability: the marginal information I = Cov^-1 (the chosen
@@ -105,8 +95,7 @@
 //     asked of a calibration, so that the estimate's 3-sigma interval
 //     cannot guarantee it) is listed in weakly_determined. The rule uses only
 //     the reported std, never the truth; it is meaningful because the std
-//     are checked honest (docs/calibration.md). E.g. the axle lever arm on
-//     the whole robot-track1 (984 s): std 8.7 mm in every seed.
+//     are checked honest (docs/calibration.md "Simulated results").
 // Errors (InputError): a reference that does not overlap the IMU span, a
 // yaw misfit, a recording where the wheel never spins (nothing observable)
 // or where every calibration parameter comes out unobservable.
