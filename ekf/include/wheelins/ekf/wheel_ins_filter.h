@@ -20,8 +20,8 @@
 // An update is due every RunConfig::update_interval seconds of data time
 // (UpdateScheduler). Speed-window lag (EkfOptions::speed_lag_compensation):
 // the averaged gyro gives the mean speed over the window, about the speed of
-// window/2 earlier (0.05 s for the original's 0.1 s: 0.2 m of along-track
-// error after a 4.5 m/s acceleration); the residual is compared with the
+// window/2 earlier (0.05 s for the original's 0.1 s; the error it makes:
+// docs/ekf.md "Updates"); the residual is compared with the
 // mean of the predicted forward wheel-centre velocity over the same window,
 //   r'_speed = r_speed - e_x^T C_v_n (v_wheel^n(t) - mean_window(v_wheel^n)),
 //   v_wheel^n = v^n + C_n_b (omega_nb^b x l^b)  (not the IMU velocity, whose
@@ -30,7 +30,7 @@
 // hold at every instant and are not shifted.
 // Gaps (an interval longer than ImuSource::max_gap), Wheel-IMU mode with
 // EkfOptions::gap_reacquisition (default): the wheel's rotation angle is lost
-// across the gap (22 rad in 1.6 s at 14 rad/s), so the sample after it is NOT
+// across the gap (docs/ekf.md "Updates", "Gaps while driving"), so the sample after it is NOT
 // predicted through. The next ReacquisitionOptions::window seconds are
 // buffered and the state at the first sample after the gap is re-initialised
 // (wheel_reacquisition.h): attitude about the axle and axle tilt from gravity
@@ -59,10 +59,8 @@
 // still rejected. Only wheel-speed/NHC (odometer/NHC) updates inflate: ZUPT
 // and ZIHR are conditional on a stationarity decision, and a streak of
 // their gate failures says that decision is wrong (a steered wheel turned
-// at a standstill, a creeping car), not that P is too small; inflating P
-// by up to 100 there and applying them anyway cost WID trial04 its front
-// hubs' heading (yaw-fit final error 1.4 -> 5.4 % and 1.6 -> 9.5 %) and
-// its ODO/INS run (0.9 -> 9.3 %). They stay rejected (and forced only after
+// at a standstill, a creeping car), not that P is too small (evidence:
+// docs/ekf.md "Updates", consistency inflation). They stay rejected (and forced only after
 // max_consecutive_rejections, as every kind).
 // Divergence (divergence_monitor.h: non-finite state, |v| > max_speed,
 // predicted speed off the wheel gyro's by speed_error, a streak of rejected
