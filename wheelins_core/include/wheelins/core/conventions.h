@@ -112,7 +112,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kRadToDeg = 180.0 / kPi;
 constexpr double kSecondsPerHour = 3600.0;
-// Unit conversions for configuration values (applied only in config.cc).
+// Unit conversions for configuration values (applied only in wheelins_core/src/run_config.cc).
 constexpr double kDegPerHourToRadPerSec = kDegToRad / kSecondsPerHour;
 constexpr double kDegPerSqrtHourToRadPerSqrtSec = kDegToRad / 60.0;  // ARW
 constexpr double kMPerSecPerSqrtHourToMPerSecPerSqrtSec = 1.0 / 60.0;  // VRW
