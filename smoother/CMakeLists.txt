@@ -8,6 +8,8 @@ wheelins_library(smoother
     ${CMAKE_CURRENT_SOURCE_DIR}/src/graph_factors.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/marginalization.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/sliding_window.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/window_marginals.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/window_run.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/smoother_options.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_smoother.cc
   PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::ekf Ceres::ceres Eigen3::Eigen
