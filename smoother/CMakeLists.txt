@@ -12,6 +12,7 @@ wheelins_library(smoother
     ${CMAKE_CURRENT_SOURCE_DIR}/src/window_run.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/smoother_options.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_smoother.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_outputs.cc
   PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::ekf Ceres::ceres Eigen3::Eigen
   PRIVATE_DEPS glog::glog)
 

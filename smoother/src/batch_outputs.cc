@@ -1,0 +1,277 @@
+// The full-batch smoother's outputs (batch_smoother.h): the node marginals
+// (ComputeStd), the output epochs between the nodes (Epochs), and the run
+// over a whole file with its summary and timing texts (RunBatch). The
+// graph and its solve are in batch_smoother.cc.
+#include "wheelins/smoother/batch_smoother.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+#include <tuple>
+#include <unordered_map>
+#include <variant>
+
+#include "wheelins/core/error.h"
+#include "wheelins/core/io.h"
+#include "wheelins/core/mechanization.h"
+#include "wheelins/factors/cost.h"
+#include "wheelins/smoother/graph_factors.h"
+#include "wheelins/smoother/imu_error_factor.h"
+#include "wheelins/smoother/imu_factor.h"
+#include "wheelins/smoother/node_factors.h"
+#include "wheelins/smoother/preintegration.h"
+
+namespace wheelins {
+namespace smoother {
+namespace {
+
+using factors::kAtt;
+using factors::kBa;
+using factors::kBg;
+using factors::kPos;
+using factors::kSa;
+using factors::kSg;
+using factors::kVel;
+
+// The quaternion tangent of ceres::EigenQuaternionManifold is phi / 2.
+constexpr double kPhiPerQuatTangent = 2.0;
+constexpr int kBlock = 3;
+
+}  // namespace
+
+void BatchSmoother::ComputeStd() {
+  const auto t0 = std::chrono::steady_clock::now();
+  // The graph is a chain: every factor touches one node or two consecutive
+  // ones, so the Gauss-Newton information H = J^T J at the solution (on the
+  // tangent spaces, robust losses applied as Ceres applies them) is block
+  // tridiagonal, with diagonal blocks A_i and off-diagonal blocks
+  // B_i = H_{i,i+1}. Its inverse's diagonal blocks, the node marginals, by
+  // the forward Schur recursion and the backward (RTS) pass:
+  //   S_0 = A_0,  S_{i+1} = A_{i+1} - B_i^T S_i^-1 B_i,
+  //   Sigma_N = S_N^-1,  Sigma_i = S_i^-1 + S_i^-1 B_i Sigma_{i+1} B_i^T S_i^-1.
+  // Exact (the same numbers as ceres::Covariance) in O(N d^3) instead of a
+  // sparse QR of the whole Jacobian.
+  struct Entry {
+    int index;    // error-state index
+    double unit;  // tangent -> error state
+    double* (*block)(Node&);
+  };
+  const Entry all[] = {
+      {kPos, 1.0, [](Node& n) { return n.p_n; }},
+      {kAtt, kPhiPerQuatTangent, [](Node& n) { return n.q_n_b; }},
+      {kVel, 1.0, [](Node& n) { return n.v_n; }},
+      {kBg, 1.0, [](Node& n) { return n.bg; }},
+      {kBa, 1.0, [](Node& n) { return n.ba; }},
+      {kSg, 1.0, [](Node& n) { return n.sg; }},
+      {kSa, 1.0, [](Node& n) { return n.sa; }},
+  };
+  std::vector<Entry> entries;
+  for (const Entry& e : all) {
+    if (!problem_->IsParameterBlockConstant(e.block(nodes_[0]))) entries.push_back(e);
+  }
+  const int d = kBlock * static_cast<int>(entries.size());
+  ceres::Problem::EvaluateOptions eo;
+  for (Node& n : nodes_) {
+    for (const Entry& e : entries) eo.parameter_blocks.push_back(e.block(n));
+  }
+  eo.apply_loss_function = true;
+  eo.num_threads = options_.threads;
+  ceres::CRSMatrix J;
+  if (!problem_->Evaluate(eo, nullptr, nullptr, nullptr, &J)) {
+    throw InputError(run_.config_path, "key smoother.std",
+                     "the Jacobian at the solution cannot be evaluated for the marginal std");
+  }
+  const std::size_t N = nodes_.size();
+  if (J.num_cols != static_cast<int>(N) * d) {
+    throw std::logic_error("BatchSmoother::ComputeStd: unexpected Jacobian columns");
+  }
+  using Block = Eigen::MatrixXd;
+  std::vector<Block> A(N, Block::Zero(d, d)), B(N, Block::Zero(d, d));
+  // H = sum over rows of J of j^T j; a row touches at most two nodes.
+  for (int r = 0; r < J.num_rows; ++r) {
+    const int b = J.rows[static_cast<std::size_t>(r)], e = J.rows[static_cast<std::size_t>(r) + 1];
+    for (int a = b; a < e; ++a) {
+      const int ca = J.cols[static_cast<std::size_t>(a)];
+      const double va = J.values[static_cast<std::size_t>(a)];
+      for (int c = b; c < e; ++c) {
+        const int cc = J.cols[static_cast<std::size_t>(c)];
+        const std::size_t na = static_cast<std::size_t>(ca / d), nc = static_cast<std::size_t>(cc / d);
+        const double v = va * J.values[static_cast<std::size_t>(c)];
+        if (na == nc) {
+          A[na](ca % d, cc % d) += v;
+        } else if (nc == na + 1) {
+          B[na](ca % d, cc % d) += v;
+        } else if (na > nc + 1) {
+          throw std::logic_error("BatchSmoother::ComputeStd: a factor spans non-adjacent nodes");
+        }
+      }
+    }
+  }
+  std::vector<Block> S_inv(N);
+  Block S = A[0];
+  for (std::size_t i = 0; i < N; ++i) {
+    if (i > 0) S = A[i] - B[i - 1].transpose() * S_inv[i - 1] * B[i - 1];
+    Eigen::LLT<Block> llt(0.5 * (S + S.transpose()));
+    if (llt.info() != Eigen::Success) {
+      throw InputError(run_.config_path, GraphTimeString(nodes_[i].t),
+                       "marginal std: the information of this node is not positive definite "
+                       "(an unobservable state); set smoother.std: none to skip it");
+    }
+    S_inv[i] = llt.solve(Block::Identity(d, d));
+  }
+  Block Sigma = S_inv[N - 1];
+  for (std::size_t i = N; i-- > 0;) {
+    if (i + 1 < N) {
+      const Block G = S_inv[i] * B[i];
+      Sigma = S_inv[i] + G * Sigma * G.transpose();
+    }
+    Node& n = nodes_[i];
+    n.std.fill(0.0);
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+      for (int j = 0; j < kBlock; ++j) {
+        const int c = kBlock * static_cast<int>(k) + j;
+        n.std[static_cast<std::size_t>(entries[k].index + j)] =
+            entries[k].unit * std::sqrt(std::max(0.0, Sigma(c, c)));
+      }
+    }
+  }
+  report_.covariance_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void BatchSmoother::Epochs(const std::function<void(const ekf::OutputEpoch&)>& sink) const {
+  if (nodes_.empty()) return;
+  const std::size_t n_samples = imu_->samples.size();
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const Node& node = nodes_[i];
+    const ImuErrors errors = node.Errors();
+    const std::size_t k_end = i + 1 < nodes_.size() ? nodes_[i + 1].sample : n_samples;
+    NavState nav = node.Nav();
+    // The mechanization's coning memory is seeded with the node's sample
+    // and the one before (the propagation of a scratch state is discarded).
+    Mechanization mech(run_.mechanization);
+    {
+      NavState scratch = nav;
+      for (std::size_t h = (node.sample >= 1 ? node.sample - 1 : 0); h <= node.sample; ++h) {
+        if (imu_->AfterGap(h)) mech.Reset();
+        scratch.t = imu_->samples[h].t - imu_->samples[h].dt;
+        mech.Propagate(errors.Correct(Raw(h)), &scratch);
+      }
+    }
+    for (std::size_t k = node.sample; k < k_end; ++k) {
+      const ImuSample corrected = errors.Correct(Raw(k));
+      if (k > node.sample) {
+        if (imu_->AfterGap(k)) mech.Reset();
+        mech.Propagate(corrected, &nav);
+      }
+      ekf::OutputEpoch epoch;
+      epoch.nav = nav;
+      epoch.errors = errors;
+      epoch.std = node.std;
+      epoch.vehicle = ekf::VehiclePoint(nav, errors, corrected, run_, ekf_options_.mode);
+      sink(epoch);
+    }
+  }
+}
+
+namespace {
+
+std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::size_t epochs) {
+  std::ostringstream os;
+  const auto line = [&os](const char* key, const std::string& value) {
+    os << "  " << key << ": " << value << "\n";
+  };
+  const RunConfig& run = s.run();
+  const GraphCounts& c = s.counts();
+  const SolveReport& r = s.report();
+  const ekf::FilterStats& st = s.ekf_stats();
+  os << "wheelins_run summary\n";
+  line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
+  line("estimator", "batch smoother, mode " + ekf::ModeName(s.mode()) + ", front end and initial "
+                    "guess: the EKF's run");
+  line("imu samples", std::to_string(st.imu_samples));
+  line("time span [s]", std::to_string(st.first_time) + " .. " + std::to_string(st.last_time));
+  line("initialisation", st.alignment.attitude_from_config ? "configured attitude"
+                                                           : "static alignment");
+  line("nodes", std::to_string(c.nodes));
+  std::ostringstream f;
+  f << c.imu << " IMU, " << c.imu_error << " IMU-error process, " << c.wheel
+    << (s.mode() == ekf::Mode::kWheelImu ? " wheel-speed/NHC, " : " odometer/NHC, ") << c.zupt
+    << " ZUPT, " << c.zihr << " ZIHR, 1 prior (" << c.rejected_by_ekf
+    << " measurements rejected by the EKF's gate are used, " << c.dropped_rejected
+    << " left out); " << c.gaps << " IMU intervals with a gap (" << c.gap_factors
+    << " bridged by gap factors, " << c.splits << " split)";
+  line("factors", f.str());
+  line("robust loss", RobustLossName(o.loss) +
+                          (o.loss == RobustLoss::kNone ? "" : " (scale " + std::to_string(o.loss_scale) + ")"));
+  line("linear solver", r.linear_solver);
+  line("solver passes", std::to_string(r.passes) + " (1 + IMU re-integrations)");
+  line("iterations", std::to_string(r.iterations));
+  std::ostringstream cost;
+  cost.precision(9);
+  cost << r.initial_cost << " -> " << r.final_cost;
+  line("cost (initial -> final)", cost.str());
+  line("termination", r.termination);
+  line("IMU re-integrations", std::to_string(r.reintegrations));
+  line("std", o.covariance ? "node marginals of the information at the solution, held between nodes"
+                           : "not computed (smoother.std: none), zeros");
+  line("solver report", r.brief);
+  line("epochs written", std::to_string(epochs));
+  return os.str();
+}
+
+// The wall-clock figures (timing.txt; out of the summary, which is then the
+// same in every run of the same data and config).
+std::string BatchTiming(const BatchSmoother& s, const SmootherOptions& o, double seconds) {
+  const SolveReport& r = s.report();
+  std::ostringstream os;
+  os << "wheelins_run timing (wall clock, differs from run to run)\n";
+  os << "  solver time [s]: " << std::to_string(r.solve_seconds) << " (factor evaluation "
+     << std::to_string(r.evaluation_seconds) << ", linear solver "
+     << std::to_string(r.linear_solver_seconds) << ")\n";
+  if (o.covariance) os << "  std time [s]: " << std::to_string(r.covariance_seconds) << "\n";
+  os << "  run time: " << std::to_string(seconds) << " s (EKF front end, solve and I/O)\n";
+  return os.str();
+}
+
+}  // namespace
+
+BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+                        const SmootherOptions& options, const std::string& out_dir,
+                        const BatchProgress& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const ImuData imu = ReadImu(run.imu);
+  BatchSmoother smoother(run, ekf_options, options);
+  smoother.SetProgress(progress);
+  OdoSeries odo;
+  if (smoother.mode() == ekf::Mode::kOdoIns && !run.odometer_path.empty()) {
+    odo = ReadOdometer(run.odometer_path);
+  }
+  smoother.Build(imu, odo.empty() ? nullptr : &odo);
+  smoother.Solve();
+  BatchRunResult result;
+  ekf::RunOutputs outputs(out_dir);
+  result.vehicle.reserve(imu.samples.size());
+  smoother.Epochs([&](const ekf::OutputEpoch& e) {
+    outputs.Write(e);
+    result.vehicle.push_back(e.vehicle);
+  });
+  outputs.Close();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  result.summary = BatchSummary(smoother, options, outputs.epochs());
+  result.timing = BatchTiming(smoother, options, seconds);
+  result.label = "batch " + ekf::ModeName(smoother.mode());
+  result.mode = smoother.mode();
+  result.events = smoother.events();
+  return result;
+}
+
+}  // namespace smoother
+}  // namespace wheelins
