@@ -20,6 +20,8 @@ wheelins_library(smoother
 # its own library, since it also needs the closed-form guesses of importers.
 wheelins_library(smoother_calibration
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration.cc
+          ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration_io.cc
+          ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration_reference.cc
           ${CMAKE_CURRENT_SOURCE_DIR}/src/hac_covariance.cc
   PUBLIC_DEPS smoother
   PRIVATE_DEPS importers yaml-cpp glog::glog)
