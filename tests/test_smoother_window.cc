@@ -21,6 +21,7 @@
 
 #include "wheelins/core/config.h"
 #include "support/smoke_dataset.h"
+#include "support/smoother_gap_runs.h"
 #include "wheelins/simulator/dataset_writer.h"
 #include "wheelins/simulator/simulation.h"
 #include "wheelins/simulator/simulation_config.h"
@@ -94,50 +95,91 @@ TEST(SlidingWindow, WindowAsLongAsTheDataIsTheBatchSmoother) {
   EXPECT_LT(max_dv, 1e-5);
 }
 
-// A gap in the IMU data longer than the window: the run goes on, every
-// epoch is written, the outputs stay finite.
-TEST(SlidingWindow, GapLongerThanTheWindow) {
-  const Smoke s = LoadSmoke("wheelins_test_window_gap");
-  simulator::Dataset d = simulator::Simulate(s.sim);
+// A gap of 4 s, longer than the 2-s window, cut while driving (the 2 m/s
+// phase of the smoke route): the window is split (docs/smoother.md "Gaps":
+// a new window from the EKF front end's re-acquired state), every epoch is
+// written and finite, and the estimate after the gap is right: its extra
+// horizontal error against the same run without the gap is at most a fifth
+// of the distance driven in the gap once the re-acquisition has settled,
+// and at most that distance at the end of the route (the bounds of
+// test_smoother_gaps.cc, +5 cm). An estimate that restarted where the gap
+// began would be off by the whole distance driven in the gap.
+struct GapRun {
+  test::RunTrack track;  // causal vehicle track
+  std::size_t smoothed = 0;
+  bool finite = true;
+  WindowStats stats;
+};
+
+GapRun RunWindowOn(const Smoke& s, const test::FlaggedImu& imu) {
   WindowOptions w;
   w.window = 2.0;
   w.covariance = false;
   SlidingWindowSmoother window(s.config, ekf::EkfOptions(), FastOptions(), w);
-  const double t_gap = d.wheel.samples.front().t + 30.0, gap = 5.0;  // [s]
-  std::size_t causal = 0, smoothed = 0, expected = 0;
-  bool finite = true;
-  window.SetCausalSink([&](const ekf::OutputEpoch& e) {
-    ++causal;
-    finite = finite && e.nav.p_n.allFinite();
-  });
+  GapRun r;
+  test::SmootherTrack causal;
+  window.SetCausalSink([&](const ekf::OutputEpoch& e) { test::AddEpoch(e, &causal); });
   window.SetSmoothedSink([&](const ekf::OutputEpoch& e) {
-    ++smoothed;
-    finite = finite && e.nav.p_n.allFinite();
+    ++r.smoothed;
+    r.finite = r.finite && e.nav.p_n.allFinite();
   });
-  bool after_gap = false;
-  bool cut = false;
-  for (const ImuSample& x : d.wheel.samples) {
-    if (x.t > t_gap && x.t < t_gap + gap) {
-      after_gap = true;
-      continue;
-    }
-    ImuSample y = x;
-    if (after_gap && !cut) {
-      y.dt = gap;  // the interval since the last sample before the gap
-      cut = true;
-      window.AddImu(y, true);
-    } else {
-      window.AddImu(y, false);
-    }
-    ++expected;
-  }
+  for (std::size_t i = 0; i < imu.samples.size(); ++i) window.AddImu(imu.samples[i], imu.after_gap[i]);
   window.Finish();
-  EXPECT_TRUE(cut);
-  EXPECT_TRUE(finite);
-  EXPECT_GT(window.stats().marginalizations, 0u);
-  EXPECT_GE(window.stats().gaps, 1u);
-  EXPECT_GT(causal, expected / 2);
-  EXPECT_EQ(causal, smoothed);
+  r.track = causal.track;
+  r.finite = r.finite && causal.finite;
+  r.stats = window.stats();
+  return r;
+}
+
+// Largest horizontal distance between the tracks a and b (b has every epoch
+// of a) over the epochs of a after t.
+double MaxHorizontalDifferenceAfter(const test::RunTrack& a, const test::RunTrack& b, double t) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.t.size(); ++i) {
+    if (a.t[i] > t) d = std::max(d, test::HorizontalDifferenceAt(a, b, a.t[i]));
+  }
+  return d;
+}
+
+TEST(SlidingWindow, GapLongerThanTheWindow) {
+  const Smoke s = LoadSmoke("wheelins_test_window_gap");
+  const simulator::Dataset d = simulator::Simulate(s.sim);
+  const ImuSeries& imu = d.wheel.samples;
+  const double gap = 4.0;     // [s]
+  const double settle = 1.0;  // [s] after the re-acquisition window
+  const ekf::EkfOptions ekf_options;
+  const double t_gap = test::FindMovingStart(imu, s.config.installation, imu.front().t + 43.0,
+                                             /*min_speed=*/1.0,
+                                             gap + ekf_options.reacquisition.window + settle);
+  ASSERT_FALSE(std::isnan(t_gap)) << "no drive to cut";
+  const double t_after = t_gap + gap + ekf_options.reacquisition.window + settle;
+  const test::FlaggedImu whole = test::Unflagged(imu);
+  const test::FlaggedImu cut = test::CutGap(imu, t_gap, gap);
+  const GapRun ref = RunWindowOn(s, whole);
+  const GapRun r = RunWindowOn(s, cut);
+  EXPECT_TRUE(r.finite);
+  EXPECT_GT(r.stats.marginalizations, 0u);
+  EXPECT_GE(r.stats.gaps, 1u);
+  EXPECT_GE(r.stats.splits, 1u);
+  EXPECT_EQ(ref.stats.splits, 0u);
+  EXPECT_GT(r.track.t.size(), cut.samples.size() / 2);
+  EXPECT_EQ(r.track.t.size(), r.smoothed);
+  const test::RunTrack ekf_whole = test::RunFilter(s.config, ekf::EkfOptions(), whole);
+  const test::RunTrack ekf_cut = test::RunFilter(s.config, ekf::EkfOptions(), cut);
+  const double driven = test::DistanceDriven(imu, s.config.installation, t_gap, gap);
+  const double window_final = test::FinalHorizontalDifference(r.track, ref.track);
+  const double ekf_final = test::FinalHorizontalDifference(ekf_cut, ekf_whole);
+  const double window_after = test::HorizontalDifferenceAt(r.track, ref.track, t_after);
+  const double ekf_after = test::HorizontalDifferenceAt(ekf_cut, ekf_whole, t_after);
+  const double window_max = MaxHorizontalDifferenceAfter(r.track, ref.track, t_after);
+  std::printf("gap %.1f s at %.2f s, %.2f m driven: extra horizontal error after it / largest "
+              "from then / at the end: window %.3f / %.3f / %.3f m (EKF %.3f / - / %.3f m)\n",
+              gap, t_gap, driven, window_after, window_max, window_final, ekf_after, ekf_final);
+  ASSERT_GT(driven, 4.0) << "the gap must be cut while driving";
+  EXPECT_GT(window_final, 0.0);  // the gap did change the run
+  EXPECT_LE(window_after, 0.2 * driven + 0.05);
+  EXPECT_LE(window_max, 1.0 * driven + 0.05);
+  EXPECT_LE(window_final, 1.0 * driven + 0.05);
 }
 
 
