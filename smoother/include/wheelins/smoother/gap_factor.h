@@ -7,7 +7,7 @@
 // integrated 202 m/s into the velocity (sculling term dtheta x dv of 22 rad
 // x 15 m/s). What the data still say is the vehicle's motion model, as the
 // EKF's re-acquisition states it (ekf/wheel_reacquisition.h,
-// wheel_ins_filter.cc): the wheel centre moves with the mean of its
+// wheel_ins_reacquisition.cc): the wheel centre moves with the mean of its
 // velocities before and after, the velocity changes by an unknown
 // acceleration, the heading turns with the mean of the yaw rates before and
 // after, and the wheel angle about the axle is free (the IMU factors after
@@ -54,7 +54,7 @@ namespace wheelins {
 namespace smoother {
 
 // The motion model across a gap: the EKF's re-acquisition stds
-// (ekf/src/wheel_ins_filter.cc: kReacqAccelStd, kReacqYawRateStd,
+// (ekf/src/wheel_ins_reacquisition.cc: kReacqAccelStd, kReacqYawRateStd,
 // kReacqTiltStd).
 struct GapMotion {
   double accel_std = 1.0;           // [m/s^2] unknown vehicle acceleration in the gap
