@@ -6,7 +6,7 @@
 // The config may be the native layout (docs/config.md, with an optional
 // `ekf:` section) or an original Wheel-INS YAML as it is (then DIR/traj.txt
 // has the original program's columns and frame: origin at the start,
-// initial attitude from the data). Outputs (ekf/outputs.h): traj.txt,
+// initial attitude from the data). Outputs (estimation/outputs.h): traj.txt,
 // traj_tum.txt, vehicle.txt, vehicle_tum.txt, imuerror.txt, std.txt, and a
 // summary printed and written to summary.txt (plus scores.json when the
 // config names a truth file: the paper's drift rate and heading errors of
@@ -43,7 +43,7 @@
 #include "wheelins/core/progress.h"
 #include "wheelins/core/run_events.h"
 #include "wheelins/ekf/ekf_options.h"
-#include "wheelins/ekf/outputs.h"
+#include "wheelins/estimation/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 #include "wheelins/evaluation/score.h"
 #include "wheelins/smoother/sliding_window.h"
@@ -90,7 +90,7 @@ std::string AxleCouplingText(const ekf::ErrorStateEkf& e) {
   return os.str();
 }
 
-std::string Summary(const RunConfig& run, ekf::Mode mode, const ekf::ErrorStateEkf& ekf,
+std::string Summary(const RunConfig& run, estimation::Mode mode, const ekf::ErrorStateEkf& ekf,
                     const ekf::FilterStats& st, std::size_t epochs) {
   std::ostringstream os;
   const auto line = [&os](const char* key, const std::string& value) {
@@ -116,7 +116,7 @@ std::string Summary(const RunConfig& run, ekf::Mode mode, const ekf::ErrorStateE
     if (c.accepted > 0) s << ", mean NIS " << c.nis_sum / static_cast<double>(c.accepted);
     return s.str();
   };
-  line(mode == ekf::Mode::kWheelImu ? "wheel-speed/NHC updates" : "odometer/NHC updates",
+  line(mode == estimation::Mode::kWheelImu ? "wheel-speed/NHC updates" : "odometer/NHC updates",
        counts(st.wheel));
   line("ZUPT", counts(st.zupt));
   line("ZIHR", counts(st.zihr));
@@ -184,12 +184,12 @@ std::string EventsText(const RunEvents& events, const std::string& out_dir) {
 // events, written to scores.json, and the scores' table for the summary
 // (else empty).
 std::string ScoresText(const TruthScoring& truth, const evaluation::Scores& scores,
-                       const std::string& label, ekf::Mode mode, const std::string& out_dir,
+                       const std::string& label, estimation::Mode mode, const std::string& out_dir,
                        const RunEvents& events) {
   if (!truth.enabled()) return "";
   std::string summary = evaluation::FormatTable(scores, label);
   summary += "  (vehicle point of vehicle.txt: " +
-             std::string(mode == ekf::Mode::kWheelImu ? "wheel centre" : "odometer point") +
+             std::string(mode == estimation::Mode::kWheelImu ? "wheel centre" : "odometer point") +
              ", compared with the truth's " + truth.description.point +
              "; the same figures: wheelins_score --estimate " + out_dir +
              "/vehicle.txt --estimate_frame vehicle --truth " + truth.path + ")\n";
@@ -300,7 +300,7 @@ int Run() {
       smoother::ReadSmootherOptions(root.Child("smoother"));
   smoother::ReadWindowOptions(root.Child("smoother"));  // the window keys: checked here too
   root.CheckNoUnknownKeys();
-  const ekf::Mode mode = ekf::ResolveMode(options, run);
+  const estimation::Mode mode = ekf::ResolveMode(options, run);
   ekf::EkfOptions resolved = options;
   resolved.mode = mode;
   resolved.mode_auto = false;
@@ -332,16 +332,16 @@ int Run() {
   // recording's length.
   ImuStream imu(run.imu);
   ekf::WheelInsFilter filter(run, resolved);
-  if (mode == ekf::Mode::kOdoIns) {
+  if (mode == estimation::Mode::kOdoIns) {
     if (run.odometer_path.empty()) {
       throw InputError(run.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");
     }
     filter.SetOdometer(ReadOdometer(run.odometer_path));
   }
-  ekf::RunOutputs outputs(out_dir);
+  estimation::RunOutputs outputs(out_dir);
   StreamingScore score(truth, 1);
   filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
-    outputs.Write(f);
+    outputs.Write(ekf::FilterEpoch(f));
     score.Add(0, f.Vehicle());
   });
   ImuSample sample;

@@ -30,7 +30,7 @@
 #include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
 #include "wheelins/ekf/ekf_options.h"
-#include "wheelins/ekf/outputs.h"
+#include "wheelins/estimation/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 
 namespace wheelins {
@@ -129,8 +129,8 @@ void BM_FilterWithOutputs(benchmark::State& state) {
   const std::string dir = (std::filesystem::temp_directory_path() / "wheelins_bench_ekf").string();
   for (auto _ : state) {
     WheelInsFilter f(c, o);
-    RunOutputs out(dir);
-    f.SetEpochCallback([&out](const WheelInsFilter& w) { out.Write(w); });
+    estimation::RunOutputs out(dir);
+    f.SetEpochCallback([&out](const WheelInsFilter& w) { out.Write(FilterEpoch(w)); });
     for (const ImuSample& s : samples) f.AddImu(s);
     f.Finish();
     out.Close();
@@ -158,8 +158,8 @@ void BM_RunFromFile(benchmark::State& state, const std::string& dataset) {
   for (auto _ : state) {
     ImuStream imu(run.imu);
     WheelInsFilter f(run, options);
-    RunOutputs out(dir);
-    f.SetEpochCallback([&out](const WheelInsFilter& w) { out.Write(w); });
+    estimation::RunOutputs out(dir);
+    f.SetEpochCallback([&out](const WheelInsFilter& w) { out.Write(FilterEpoch(w)); });
     ImuSample s;
     bool after_gap = false;
     while (imu.Next(&s, &after_gap)) f.AddImu(s, after_gap);

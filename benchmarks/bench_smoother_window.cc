@@ -17,7 +17,7 @@
 
 #include "wheelins/core/config.h"
 #include "wheelins/core/io.h"
-#include "wheelins/ekf/outputs.h"
+#include "wheelins/estimation/outputs.h"
 #include "wheelins/smoother/sliding_window.h"
 
 namespace {
@@ -56,10 +56,10 @@ void BM_SlidingWindowRun(benchmark::State& state) {
       (std::filesystem::temp_directory_path() / "wheelins_bench_smoother_window").string();
   for (auto _ : state) {
     smoother::SlidingWindowSmoother s(run, ekf_options, options, window);
-    ekf::RunOutputs outputs(out);
+    estimation::RunOutputs outputs(out);
     TrajectoryWriter smoothed(out + "/traj_smoothed.txt", TrajectoryFormat::kWheelInsTraj);
-    s.SetCausalSink([&](const ekf::OutputEpoch& e) { outputs.Write(e); });
-    s.SetSmoothedSink([&](const ekf::OutputEpoch& e) { smoothed.Write(e.nav); });
+    s.SetCausalSink([&](const estimation::OutputEpoch& e) { outputs.Write(e); });
+    s.SetSmoothedSink([&](const estimation::OutputEpoch& e) { smoothed.Write(e.nav); });
     for (std::size_t i = 0; i < imu.samples.size(); ++i) s.AddImu(imu.samples[i], imu.AfterGap(i));
     s.Finish();
     outputs.Close();

@@ -53,7 +53,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATASETS = ["robot-track1", "car-track3"]
 INCREMENT_M = 100.0  # l of the paper's drift rate (scores.json drift_increment_m)
-# Columns (0-based) of the files read here (ekf/outputs.h, docs/formats.md).
+# Columns (0-based) of the files read here (estimation/outputs.h, docs/formats.md).
 STD_T, STD_DR_N, STD_DR_E, STD_PHI_D = 0, 1, 2, 9
 STD_SG = slice(16, 19)
 VEH_T, VEH_X, VEH_Y, VEH_YAW = 0, 1, 2, 9

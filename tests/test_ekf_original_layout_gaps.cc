@@ -93,7 +93,7 @@ test::RunTrack RunFile(RunConfig config, const std::string& imu_path) {
   test::FlaggedImu flagged = test::Unflagged(data.samples);
   for (std::size_t i = 0; i < data.samples.size(); ++i) flagged.after_gap[i] = data.AfterGap(i);
   EkfOptions options;
-  options.mode = Mode::kWheelImu;
+  options.mode = estimation::Mode::kWheelImu;
   options.mode_auto = false;
   return test::RunFilter(config, options, flagged);
 }

@@ -13,8 +13,8 @@
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
 #include "wheelins/ekf/ekf_options.h"
-#include "wheelins/ekf/initialization.h"
-#include "wheelins/ekf/outputs.h"
+#include "wheelins/estimation/initialization.h"
+#include "wheelins/estimation/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 #include "wheelins/ekf/window_average.h"
 #include "wheelins/factors/model_util.h"
@@ -65,9 +65,9 @@ TEST(UpdateScheduler, FiresEveryIntervalOnTheDataClock) {
 }
 
 TEST(StationaryDetector, FiresAtRestNotWhenRolling) {
-  StationaryOptions o;
+  estimation::StationaryOptions o;
   o.vrw = 3.0 * kMPerSecPerSqrtHourToMPerSecPerSqrtSec;
-  StationaryDetector det(o);
+  estimation::StationaryDetector det(o);
   const double dt = 0.005;
   ImuSample s;
   s.dt = dt;
@@ -127,7 +127,7 @@ TEST(Alignment, TiltGyroBiasAndVehicleHeadingForBothAxlesAndMountingAngles) {
     const Vec3 bias(1e-3, -2e-3, 5e-4);
     RunConfig c = StaticConfig(inst);
     c.initial.vehicle_heading = psi_v;
-    const AlignmentResult a = InitialAlignment(c, Mode::kWheelImu, StaticSamples(C_n_b, bias, 3.0));
+    const estimation::AlignmentResult a = estimation::InitialAlignment(c, estimation::Mode::kWheelImu, StaticSamples(C_n_b, bias, 3.0));
     EXPECT_TRUE(a.from_static);
     EXPECT_LT(LogSO3(a.nav.C_n_b() * C_n_b.transpose()).norm(), 1e-9);
     EXPECT_LT((a.errors.bg - bias).norm(), 1e-12);
@@ -143,7 +143,7 @@ TEST(Alignment, ClearErrorsWhenImpossible) {
   const ImuSeries samples = StaticSamples(Mat3::Identity(), Vec3::Zero(), 3.0);
   RunConfig no_heading = StaticConfig(inst);
   try {
-    InitialAlignment(no_heading, Mode::kWheelImu, samples);
+    estimation::InitialAlignment(no_heading, estimation::Mode::kWheelImu, samples);
     FAIL() << "no heading must be an error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "run.yaml");
@@ -152,7 +152,7 @@ TEST(Alignment, ClearErrorsWhenImpossible) {
   RunConfig nothing = StaticConfig(inst);
   nothing.initial.static_duration = 0.0;
   try {
-    InitialAlignment(nothing, Mode::kWheelImu, samples);
+    estimation::InitialAlignment(nothing, estimation::Mode::kWheelImu, samples);
     FAIL() << "no attitude and no static period must be an error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("initial.static_duration"), std::string::npos);
@@ -160,7 +160,7 @@ TEST(Alignment, ClearErrorsWhenImpossible) {
   // The original layout: IMU yaw 0 as the original program, tilt from the data.
   RunConfig original = StaticConfig(inst);
   original.original_layout = true;
-  const AlignmentResult a = InitialAlignment(original, Mode::kWheelImu, samples);
+  const estimation::AlignmentResult a = estimation::InitialAlignment(original, estimation::Mode::kWheelImu, samples);
   EXPECT_NEAR(EulerFromQuat(a.nav.q_n_b).z(), 0.0, 1e-12);
 }
 
@@ -179,7 +179,7 @@ TEST(EkfOptions, ReadsTheSectionAndNamesBadKeys) {
   const ConfigReader root = ConfigReader::Load(path);
   const EkfOptions o = ReadEkfOptions(root.Child("ekf"));
   EXPECT_EQ(o.state_dim, 15);
-  EXPECT_EQ(o.mode, Mode::kOdoIns);
+  EXPECT_EQ(o.mode, estimation::Mode::kOdoIns);
   EXPECT_FALSE(o.mode_auto);
   EXPECT_NEAR(o.raw_gyro_offset.x(), 150.0 * kDegPerHourToRadPerSec, 1e-15);
   EXPECT_NEAR(o.zihr_rate_std, 0.5 * kDegPerHourToRadPerSec, 1e-18);
@@ -262,9 +262,9 @@ TEST(RunOutputs, WritesTheOriginalColumnsAndReadsBack) {
   WheelInsFilter f(SmokeRunConfig(d), o);
   std::size_t epochs = 0;
   {
-    RunOutputs out(dir);
+    estimation::RunOutputs out(dir);
     f.SetEpochCallback([&](const WheelInsFilter& w) {
-      out.Write(w);
+      out.Write(FilterEpoch(w));
       ++epochs;
     });
     for (const ImuSample& s : d.imu) f.AddImu(s);

@@ -8,8 +8,8 @@
 
 #include "wheelins/core/conventions.h"
 #include "wheelins/core/rotation.h"
-#include "wheelins/ekf/initialization.h"
-#include "wheelins/ekf/stationary_detector.h"
+#include "wheelins/estimation/initialization.h"
+#include "wheelins/estimation/stationary_detector.h"
 
 namespace wheelins {
 namespace ekf {
@@ -56,16 +56,16 @@ TEST(StationaryBiasCorrected, StaticAlignmentKeepsABiasedRest) {
     c.installation.wheel_radius = 0.29;
     c.initial.vehicle_heading = 0.0;
     c.imu_noise.vrw = 0.1 * kMPerSecPerSqrtHourToMPerSecPerSqrtSec;
-    StationaryOptions d;
+    estimation::StationaryOptions d;
     d.vrw = c.imu_noise.vrw;
     c.initial.static_duration = 6.0;
     const ImuSeries data = Recording(kBias, 8.0, 5.0, -10.0, seed);
-    const AlignmentResult a = InitialAlignment(c, Mode::kWheelImu, data, d);
+    const estimation::AlignmentResult a = estimation::InitialAlignment(c, estimation::Mode::kWheelImu, data, d);
     EXPECT_GT(a.static_used, 5.9) << seed;
     EXPECT_LT((a.errors.bg - kBias).norm(), 0.05 * kDegToRad) << seed;
     // A configured period that runs into the motion is still cut there.
     c.initial.static_duration = 11.0;
-    const AlignmentResult cut = InitialAlignment(c, Mode::kWheelImu, data, d);
+    const estimation::AlignmentResult cut = estimation::InitialAlignment(c, estimation::Mode::kWheelImu, data, d);
     EXPECT_LT(cut.static_used, 8.0 + 1e-6) << seed;
     EXPECT_GT(cut.static_used, 8.0 - 2.0 * d.window) << seed;
   }
@@ -74,12 +74,12 @@ TEST(StationaryBiasCorrected, StaticAlignmentKeepsABiasedRest) {
 // The detector about the rest rate: fires at rest with the bias removed and
 // the vibration learned at rest, not while rolling, not on raw rates.
 TEST(StationaryBiasCorrected, DetectorAboutTheRestRate) {
-  StationaryOptions o;
+  estimation::StationaryOptions o;
   o.vrw = 0.1 * kMPerSecPerSqrtHourToMPerSecPerSqrtSec;
   const ImuSeries data = Recording(kBias, 6.0, 3.0, -10.0, 4);
-  const RestPattern rest = FirstWindowRest(data, data.front().t, data.front().t + 6.0, o.window);
+  const estimation::RestPattern rest = estimation::FirstWindowRest(data, data.front().t, data.front().t + 6.0, o.window);
   ASSERT_TRUE(rest.at_rest);
-  StationaryDetector raw(o), corrected(o);
+  estimation::StationaryDetector raw(o), corrected(o);
   corrected.SetRestRate(rest.gyro_mean);
   corrected.SetRestStatistics(rest.gyro_rms, rest.accel_std);
   int raw_still = 0, corrected_still = 0, windows = 0;
@@ -97,7 +97,7 @@ TEST(StationaryBiasCorrected, DetectorAboutTheRestRate) {
   EXPECT_GT(corrected.GyroRms(), 5.0);
   // A first window that rolls is not a rest pattern.
   const ImuSeries rolling = Recording(kBias, 0.0, 3.0, -10.0, 5);
-  EXPECT_FALSE(FirstWindowRest(rolling, rolling.front().t, rolling.back().t, o.window).at_rest);
+  EXPECT_FALSE(estimation::FirstWindowRest(rolling, rolling.front().t, rolling.back().t, o.window).at_rest);
 }
 
 }  // namespace

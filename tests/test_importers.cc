@@ -13,7 +13,7 @@
 #include "wheelins/core/error.h"
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/importers/time_alignment.h"
-#include "wheelins/importers/wheel_geometry.h"
+#include "wheelins/estimation/wheel_geometry.h"
 #include "wheelins/importers/wid_dataset.h"
 #include "wheelins/importers/wid_gnss.h"
 #include "wheelins/importers/xsens_dot.h"
@@ -249,7 +249,7 @@ TEST(WheelGeometry, AxleAxisAndDirectionFromTheData) {
     for (const AxleDirection dir : {AxleDirection::kRight, AxleDirection::kLeft}) {
       double distance = 0.0;
       const ImuSeries imu = RollingWheel(axis, dir, 0.3, Vec3::Zero(), &distance);
-      const AxleEstimate a = DetectAxle(imu);
+      const estimation::AxleEstimate a = estimation::DetectAxle(imu);
       EXPECT_EQ(a.axis, axis);
       EXPECT_EQ(a.direction, dir);
       EXPECT_GT(a.energy_fraction, 0.99);
@@ -290,25 +290,25 @@ TEST(WheelGeometry, ImpliedRadiusAndInitialHeading) {
   const ImuSeries imu = RollingWheel(2, AxleDirection::kLeft, kRadius, Vec3::Zero(), &distance);
   const double heading = -64.5 * kDegToRad;
   const TruthSeries ref = NorthTrack(heading);
-  const RadiusEstimate r = ImpliedRadius(imu, Vec3::UnitZ(), 0.0, ref, -1.0);  // no standstill
+  const estimation::RadiusEstimate r = estimation::ImpliedRadius(imu, Vec3::UnitZ(), 0.0, ref, -1.0);  // no standstill
   EXPECT_NEAR(r.radius, kRadius, 2e-3 * kRadius);
-  const HeadingEstimate h = InitialHeading(ref, 5.0);
+  const estimation::HeadingEstimate h = estimation::InitialHeading(ref, 5.0);
   ASSERT_TRUE(h.found);
   EXPECT_NEAR(h.heading, heading, 1e-9);
   EXPECT_GE(h.distance, 5.0);
-  EXPECT_GT(FirstMotionTime(ref, 0.2), 0.0);
+  EXPECT_GT(estimation::FirstMotionTime(ref, 0.2), 0.0);
 }
 
 TEST(WheelGeometry, LeverArmFromTheCentripetalAcceleration) {
   const Vec3 p_b(0.12, -0.09, 0.0);  // IMU position from the wheel centre, axle z
   double distance = 0.0;
   const ImuSeries imu = RollingWheel(2, AxleDirection::kRight, 0.29, p_b, &distance);
-  const LeverArmEstimate l = EstimateLeverArm(imu, Vec3::UnitZ(), 2.0);
+  const estimation::LeverArmEstimate l = estimation::EstimateLeverArm(imu, Vec3::UnitZ(), 2.0);
   ASSERT_TRUE(l.valid);
   EXPECT_LT((l.lever_arm_b - (-p_b)).norm(), 5e-3) << l.lever_arm_b.transpose();
   // A hub IMU: close to zero.
   const ImuSeries hub = RollingWheel(2, AxleDirection::kRight, 0.29, Vec3::Zero(), &distance);
-  EXPECT_LT(EstimateLeverArm(hub, Vec3::UnitZ(), 2.0).lever_arm_b.norm(), 5e-3);
+  EXPECT_LT(estimation::EstimateLeverArm(hub, Vec3::UnitZ(), 2.0).lever_arm_b.norm(), 5e-3);
 }
 
 // A wheel IMU whose spin axis is tilted from its nominal z axle by a known
@@ -320,7 +320,7 @@ TEST(WheelGeometry, MountAnglesFromTheSpinAxis) {
   constexpr double kRate = 120.0, kStatic = 5.0, kLength = 40.0, kSpin = 15.0;  // rad/s
   const Vec3 bias(0.03, -0.02, 0.01);  // rad/s, a DOT-like bias
   WheelInstallation truth;
-  truth.C_w0_b = AxleAxisRotation(2);
+  truth.C_w0_b = estimation::AxleAxisRotation(2);
   truth.mount_pitch = kPitch;
   truth.mount_heading = kHeading;
   const Vec3 a_true = truth.axle_b();
@@ -333,9 +333,9 @@ TEST(WheelGeometry, MountAnglesFromTheSpinAxis) {
     s.gyro = spin * a_true + bias;
     imu.push_back(s);
   }
-  AxleEstimate axle = DetectAxle(imu);
+  estimation::AxleEstimate axle = estimation::DetectAxle(imu);
   ASSERT_EQ(axle.axis, 2);
-  const MountEstimate m = EstimateMountAngles(imu, axle, kStatic, 2.0);
+  const estimation::MountEstimate m = estimation::EstimateMountAngles(imu, axle, kStatic, 2.0);
   ASSERT_TRUE(m.valid);
   EXPECT_NEAR(m.mount_pitch, kPitch, 1e-9);
   EXPECT_NEAR(m.mount_heading, kHeading, 1e-9);
@@ -347,7 +347,7 @@ TEST(WheelGeometry, MountAnglesFromTheSpinAxis) {
   EXPECT_LT((est.C_w_b() * m.spin_axis_b - Vec3::UnitX()).norm(), 1e-9);
   // Too few spinning samples: not estimated, zero angles.
   const ImuSeries still(imu.begin(), imu.begin() + static_cast<long>(kStatic * kRate));
-  const MountEstimate none = EstimateMountAngles(still, axle, kStatic, 2.0);
+  const estimation::MountEstimate none = estimation::EstimateMountAngles(still, axle, kStatic, 2.0);
   EXPECT_FALSE(none.valid);
   EXPECT_EQ(none.mount_pitch, 0.0);
   EXPECT_EQ(none.mount_heading, 0.0);

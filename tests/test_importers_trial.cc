@@ -111,7 +111,7 @@ TEST(WidTrialImport, StandstillFromTheImuWhenTheReferenceCreepsFirst) {
     const double rest = o.motion_start - o.imu_start;
     const WidDatasetFiles files = WriteWidDataset(imp, {}, dir + "/dataset");
     const RunConfig run = LoadRunConfig(files.config, {"ekf"});
-    EXPECT_GT(run.initial.static_duration, rest - 2.0 * kStandstillWindow) << seed;
+    EXPECT_GT(run.initial.static_duration, rest - 2.0 * estimation::kStandstillWindow) << seed;
     EXPECT_LE(run.initial.static_duration, rest) << seed;
     EXPECT_NE(Summary(imp).find("FAIL standstill"), std::string::npos) << Summary(imp);
     EXPECT_TRUE(log.Contains("standstill")) << log.All();
@@ -133,7 +133,7 @@ TEST(WheelGeometry, ImuStandstillAtStart) {
     const WidImuImport imp = ImportWidImu(dir, kImu);
     const double rest = o.motion_start - o.imu_start;
     ASSERT_TRUE(imp.imu_standstill.found) << seed;
-    EXPECT_GT(imp.imu_standstill.end, rest - 2.0 * kStandstillWindow) << seed;
+    EXPECT_GT(imp.imu_standstill.end, rest - 2.0 * estimation::kStandstillWindow) << seed;
     EXPECT_LE(imp.imu_standstill.end, rest) << seed;
     EXPECT_NEAR((imp.imu_standstill.gyro_bias * kRadToDeg - o.gyro_bias_deg).norm(), 0.0, 0.1);
   }

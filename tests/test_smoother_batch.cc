@@ -95,7 +95,7 @@ BatchRun RunBoth(const RunConfig& run, const ekf::EkfOptions& eo, const Smoother
   s.Build(imu);
   out.report = s.Solve();
   out.counts = s.counts();
-  s.Epochs([&](const ekf::OutputEpoch& e) { out.vehicle.push_back(e.vehicle); });
+  s.Epochs([&](const estimation::OutputEpoch& e) { out.vehicle.push_back(e.vehicle); });
   return out;
 }
 

@@ -63,18 +63,18 @@ TEST(SlidingWindow, WindowAsLongAsTheDataIsTheBatchSmoother) {
   BatchSmoother batch(s.config, ekf_options, options);
   batch.Build(imu);
   batch.Solve();
-  std::vector<ekf::OutputEpoch> batch_epochs;
-  batch.Epochs([&](const ekf::OutputEpoch& e) { batch_epochs.push_back(e); });
+  std::vector<estimation::OutputEpoch> batch_epochs;
+  batch.Epochs([&](const estimation::OutputEpoch& e) { batch_epochs.push_back(e); });
 
   WindowOptions w;
   w.window = 1e9;
   w.solve_every = 1000000;  // solved once, at the end
   w.covariance = false;
   SlidingWindowSmoother window(s.config, ekf_options, options, w);
-  std::vector<ekf::OutputEpoch> smoothed;
+  std::vector<estimation::OutputEpoch> smoothed;
   std::size_t causal = 0;
-  window.SetSmoothedSink([&](const ekf::OutputEpoch& e) { smoothed.push_back(e); });
-  window.SetCausalSink([&](const ekf::OutputEpoch&) { ++causal; });
+  window.SetSmoothedSink([&](const estimation::OutputEpoch& e) { smoothed.push_back(e); });
+  window.SetCausalSink([&](const estimation::OutputEpoch&) { ++causal; });
   for (std::size_t i = 0; i < imu.samples.size(); ++i) window.AddImu(imu.samples[i], false);
   window.Finish();
   EXPECT_EQ(window.stats().nodes, batch.nodes().size());
@@ -118,8 +118,8 @@ GapRun RunWindowOn(const Smoke& s, const test::FlaggedImu& imu) {
   SlidingWindowSmoother window(s.config, ekf::EkfOptions(), FastOptions(), w);
   GapRun r;
   test::SmootherTrack causal;
-  window.SetCausalSink([&](const ekf::OutputEpoch& e) { test::AddEpoch(e, &causal); });
-  window.SetSmoothedSink([&](const ekf::OutputEpoch& e) {
+  window.SetCausalSink([&](const estimation::OutputEpoch& e) { test::AddEpoch(e, &causal); });
+  window.SetSmoothedSink([&](const estimation::OutputEpoch& e) {
     ++r.smoothed;
     r.finite = r.finite && e.nav.p_n.allFinite();
   });
@@ -215,7 +215,7 @@ FaultRun RunWithFault(const Smoke& s, const simulator::Dataset& d, bool inject,
   FaultRun r;
   const TruthSeries& truth = d.wheel.truth;
   const double rate = 1.0 / (truth[1].t - truth[0].t);
-  window.SetCausalSink([&](const ekf::OutputEpoch& e) {
+  window.SetCausalSink([&](const estimation::OutputEpoch& e) {
     ++r.causal;
     r.finite = r.finite && e.nav.p_n.allFinite() && e.vehicle.p_n.allFinite();
     const auto k = static_cast<std::size_t>(std::llround((e.nav.t - truth.front().t) * rate));
@@ -223,7 +223,7 @@ FaultRun RunWithFault(const Smoke& s, const simulator::Dataset& d, bool inject,
       r.max_error = std::max(r.max_error, (e.nav.p_n - truth[k].p_imu_n).head<2>().norm());
     }
   });
-  window.SetSmoothedSink([&](const ekf::OutputEpoch& e) {
+  window.SetSmoothedSink([&](const estimation::OutputEpoch& e) {
     ++r.smoothed;
     r.finite = r.finite && e.nav.p_n.allFinite();
   });

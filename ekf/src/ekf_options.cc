@@ -26,16 +26,16 @@ double EkfOptions::GateThreshold(int dof) const {
   return ChiSquareQuantile(dof, gate_probability);
 }
 
-Mode ResolveMode(const EkfOptions& options, const RunConfig& config) {
+estimation::Mode ResolveMode(const EkfOptions& options, const RunConfig& config) {
   if (!options.mode_auto) return options.mode;
   const bool has_wheel = config.installation.wheel_radius > 0.0;
-  return (!config.odometer_path.empty() && !has_wheel) ? Mode::kOdoIns : Mode::kWheelImu;
+  return (!config.odometer_path.empty() && !has_wheel) ? estimation::Mode::kOdoIns : estimation::Mode::kWheelImu;
 }
 
-std::string ModeName(Mode mode) { return mode == Mode::kWheelImu ? "wheel_imu" : "odo_ins"; }
+std::string ModeName(estimation::Mode mode) { return mode == estimation::Mode::kWheelImu ? "wheel_imu" : "odo_ins"; }
 
-factors::ErrorStateLayout RunLayout(const EkfOptions& options, const RunConfig& config, Mode mode) {
-  if (options.estimate_gyro_axle_coupling && mode == Mode::kWheelImu &&
+factors::ErrorStateLayout RunLayout(const EkfOptions& options, const RunConfig& config, estimation::Mode mode) {
+  if (options.estimate_gyro_axle_coupling && mode == estimation::Mode::kWheelImu &&
       options.state_dim == factors::kFull) {
     return factors::ErrorStateLayout::WithAxleCoupling(config.installation.C_w0_b.transpose() *
                                                        Vec3::UnitX());
@@ -47,7 +47,7 @@ EkfOptions ReadEkfOptions(const ConfigReader& s) {
   EkfOptions o;
   const std::string mode = s.Choice("mode", "auto", {"auto", "wheel_imu", "odo_ins"});
   o.mode_auto = mode == "auto";
-  o.mode = mode == "odo_ins" ? Mode::kOdoIns : Mode::kWheelImu;
+  o.mode = mode == "odo_ins" ? estimation::Mode::kOdoIns : estimation::Mode::kWheelImu;
   o.state_dim = s.Integer("state_dim", factors::kFull, factors::kDimNav, factors::kFull);
   if (!factors::ErrorStateLayout::IsValidDim(o.state_dim)) {
     throw s.Error("state_dim", "must be 21, 15 or 9, got " + std::to_string(o.state_dim));

@@ -52,29 +52,6 @@ RunEvent GapEvent(const ImuSample& after, const char* handling) {
 
 }  // namespace
 
-TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& /*errors*/,
-                             const ImuSample& corrected, const RunConfig& config, Mode mode) {
-  TrajectoryPoint p;
-  p.t = nav.t;
-  const Mat3 C_n_b = nav.C_n_b();
-  const Vec3 omega_nb_b = corrected.gyro - C_n_b.transpose() * config.mechanization.omega_ie_n();
-  const Vec3& l_b = mode == Mode::kWheelImu ? config.installation.lever_arm_b
-                                            : config.body.lever_arm_b;
-  p.p_n = nav.p_n + C_n_b * l_b;
-  p.v_n = nav.v_n + C_n_b * omega_nb_b.cross(l_b);
-  Mat3 C_n_v = Mat3::Identity();
-  if (mode == Mode::kWheelImu) {
-    if (!factors::LevelVehicleFromAxle<double>(C_n_b, config.installation.C_w_b(),
-                                               config.installation.axle, &C_n_v)) {
-      C_n_v = Mat3::Identity();  // vertical axle: no heading (never while rolling)
-    }
-  } else {
-    C_n_v = C_n_b * config.body.C_v_b.transpose();
-  }
-  p.q_n_x = Quat(C_n_v).normalized();
-  return p;
-}
-
 WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& options)
     : config_(config),
       options_(options),
@@ -83,7 +60,7 @@ WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& option
       velocity_window_(config.speed_window),
       rate_window_(config.update_interval),
       detector_([&] {
-        StationaryOptions s = options.stationary;
+        estimation::StationaryOptions s = options.stationary;
         s.vrw = config.imu_noise.vrw;
         return s;
       }()),
@@ -163,10 +140,10 @@ void WheelInsFilter::Finish() {
 }
 
 void WheelInsFilter::Initialize() {
-  Mode mode = options_.mode;
-  StationaryOptions check = options_.stationary;
+  estimation::Mode mode = options_.mode;
+  estimation::StationaryOptions check = options_.stationary;
   check.vrw = config_.imu_noise.vrw;
-  stats_.alignment = InitialAlignment(config_, mode, init_buffer_, check);
+  stats_.alignment = estimation::InitialAlignment(config_, mode, init_buffer_, check);
   ImuErrors errors = stats_.alignment.errors;
   if (!options_.init_gyro_bias) errors.bg.setZero();
   // Data that start in motion (the stationary check cut the static period
@@ -181,7 +158,7 @@ void WheelInsFilter::Initialize() {
   // smoke route moving from its first sample diverged 16 times, 1540 m
   // dead-reckoned of its 65).
   const bool moving_start =
-      options_.mode == Mode::kWheelImu && stats_.alignment.from_static && !stats_.alignment.attitude_from_config &&
+      options_.mode == estimation::Mode::kWheelImu && stats_.alignment.from_static && !stats_.alignment.attitude_from_config &&
       stats_.alignment.static_used + kOutputTimeTolerance <
           std::min(config_.initial.static_duration, options_.stationary.window);
   if (moving_start) errors.bg.setZero();
@@ -242,13 +219,13 @@ void WheelInsFilter::Initialize() {
 }
 
 Vec3 WheelInsFilter::VehiclePosition() const {
-  const Vec3& l_b = options_.mode == Mode::kWheelImu ? config_.installation.lever_arm_b
+  const Vec3& l_b = options_.mode == estimation::Mode::kWheelImu ? config_.installation.lever_arm_b
                                                      : config_.body.lever_arm_b;
   return ekf_->nav().p_n + ekf_->nav().C_n_b() * l_b;
 }
 
 Vec3 WheelInsFilter::VehicleVelocity() const {
-  const Vec3& l_b = options_.mode == Mode::kWheelImu ? config_.installation.lever_arm_b
+  const Vec3& l_b = options_.mode == estimation::Mode::kWheelImu ? config_.installation.lever_arm_b
                                                      : config_.body.lever_arm_b;
   const Mat3 C_n_b = ekf_->nav().C_n_b();
   const Vec3 omega_nb_b =
@@ -257,7 +234,7 @@ Vec3 WheelInsFilter::VehicleVelocity() const {
 }
 
 TrajectoryPoint WheelInsFilter::Vehicle() const {
-  return VehiclePoint(ekf_->nav(), ekf_->errors(), ekf_->corrected(), config_, options_.mode);
+  return estimation::VehiclePoint(ekf_->nav(), ekf_->errors(), ekf_->corrected(), config_, options_.mode);
 }
 
 bool WheelInsFilter::OdometerSpeed(double t, double* speed) const {
@@ -276,7 +253,7 @@ bool WheelInsFilter::OdometerSpeed(double t, double* speed) const {
 }
 
 double WheelInsFilter::CurrentSpeed(double t) const {
-  if (options_.mode == Mode::kOdoIns) {
+  if (options_.mode == estimation::Mode::kOdoIns) {
     double s = 0.0;
     return OdometerSpeed(t, &s) ? s : 0.0;
   }
@@ -299,7 +276,7 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
     }
     while (reacq_.active) FinishReacquisition();  // a new gap ends the window early
   }
-  if (after_gap && options_.mode == Mode::kWheelImu && options_.gap_reacquisition) {
+  if (after_gap && options_.mode == estimation::Mode::kWheelImu && options_.gap_reacquisition) {
     ++stats_.gaps;
     stats_.gap_time += raw.dt;
     stats_.events.push_back(GapEvent(raw, "re-acquired"));
@@ -358,7 +335,7 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
         scheduler_.Mark(raw.t);
       } else {
         stationary_ = false;
-        if (options_.mode == Mode::kOdoIns) {
+        if (options_.mode == estimation::Mode::kOdoIns) {
           OdometerUpdate(raw.t);
           scheduler_.Mark(raw.t);
         } else if (speed_window_.Full()) {

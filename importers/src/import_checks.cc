@@ -77,7 +77,7 @@ std::vector<ImportCheck> CheckImport(const WidImuImport& imp, double radius) {
   const double L = imp.alignment.offset;  // t_ref = t_sensor - L
   {
     ImportCheck c{"standstill", true, ""};
-    const ImuStandstill& s = imp.imu_standstill;
+    const estimation::ImuStandstill& s = imp.imu_standstill;
     if (imp.imu.samples.empty()) {
       c.ok = false;
       c.detail = "no IMU samples";

@@ -42,10 +42,10 @@ WidImuImport ImportWidImu(const std::string& trial_dir, const std::string& imu_n
   if (imp.reference.size() < 3)
     throw InputError(imp.gnss_path, "", "fewer than 3 reference epochs: cannot align");
 
-  imp.axle = DetectAxle(imp.imu.samples);
+  imp.axle = estimation::DetectAxle(imp.imu.samples);
   if (o.axle_axis) {
     imp.axle.axis = *o.axle_axis;
-    imp.axle.C_w0_b = AxleAxisRotation(imp.axle.axis);
+    imp.axle.C_w0_b = estimation::AxleAxisRotation(imp.axle.axis);
     imp.axle.axle_b = imp.axle.C_w0_b.transpose() * Vec3::UnitX();
   }
   if (o.axle_direction) imp.axle.direction = *o.axle_direction;
@@ -75,23 +75,23 @@ WidImuImport ImportWidImu(const std::string& trial_dir, const std::string& imu_n
     throw InputError(imp.imu_path, "", msg.str());
   }
   const double L = imp.alignment.offset;
-  imp.first_motion_ref = FirstMotionTime(imp.reference, o.motion_distance);
-  imp.imu_standstill = ImuStandstillAtStart(imp.imu.samples);
+  imp.first_motion_ref = estimation::FirstMotionTime(imp.reference, o.motion_distance);
+  imp.imu_standstill = estimation::ImuStandstillAtStart(imp.imu.samples);
   imp.static_end_sensor =
       imp.imu_standstill.found ? imp.imu_standstill.end : imp.imu.samples.front().t;
-  imp.heading = InitialHeading(imp.reference, o.heading_distance);
+  imp.heading = estimation::InitialHeading(imp.reference, o.heading_distance);
   if (imp.kind == ImuKind::kWheel) {
     imp.implied_radius =
-        ImpliedRadius(imp.imu.samples, imp.axle.axle_b, L, imp.reference, imp.static_end_sensor);
-    imp.lever_arm = EstimateLeverArm(imp.imu.samples, imp.axle.axle_b, o.lever_arm_min_rate);
+        estimation::ImpliedRadius(imp.imu.samples, imp.axle.axle_b, L, imp.reference, imp.static_end_sensor);
+    imp.lever_arm = estimation::EstimateLeverArm(imp.imu.samples, imp.axle.axle_b, o.lever_arm_min_rate);
     if (o.estimate_mount)
-      imp.mount = EstimateMountAngles(imp.imu.samples, imp.axle, imp.static_end_sensor,
+      imp.mount = estimation::EstimateMountAngles(imp.imu.samples, imp.axle, imp.static_end_sensor,
                                       o.lever_arm_min_rate);
     imp.reference_at_rest =
         MeasureReferenceAtRest(imp.imu.samples, imp.axle.axle_b, imp.implied_radius.spin_bias,
                                o.radius, L, imp.reference);
   } else {
-    imp.body_mount = EstimateBodyMount(imp.imu.samples, L, imp.reference, imp.static_end_sensor);
+    imp.body_mount = estimation::EstimateBodyMount(imp.imu.samples, L, imp.reference, imp.static_end_sensor);
   }
   imp.checks = CheckImport(imp, o.radius);
   for (const ImportCheck& c : imp.checks)
@@ -142,21 +142,21 @@ std::string Summary(const WidImuImport& imp) {
   else
     os << "heading       not found: the reference never moves far enough\n";
   if (imp.kind == ImuKind::kWheel) {
-    const RadiusEstimate& rr = imp.implied_radius;
+    const estimation::RadiusEstimate& rr = imp.implied_radius;
     os << "radius        implied " << rr.radius << " m = reference distance "
        << rr.reference_distance << " m / wheel angle " << rr.wheel_angle
        << " rad (spin bias " << rr.spin_bias * kRadToDeg << " deg/s removed)\n";
-    const LeverArmEstimate& l = imp.lever_arm;
+    const estimation::LeverArmEstimate& l = imp.lever_arm;
     os << "lever arm     " << (l.valid ? "" : "(no fit) ") << "l_b = [" << l.lever_arm_b.transpose()
        << "] m, |l| = " << l.lever_arm_b.norm() << " m from the centripetal acceleration ("
        << l.samples << " samples, rms residual " << l.rms_residual << " m/s^2)\n";
-    const MountEstimate& m = imp.mount;
+    const estimation::MountEstimate& m = imp.mount;
     os << "mount angles  " << (m.valid ? "" : "(not estimated) ") << "pitch "
        << m.mount_pitch * kRadToDeg << " deg, heading " << m.mount_heading * kRadToDeg
        << " deg: spin axis a_b = [" << m.spin_axis_b.transpose() << "], "
        << m.tilt * kRadToDeg << " deg from the nominal axle (" << m.samples << " samples)\n";
   } else {
-    const BodyMountEstimate& b = imp.body_mount;
+    const estimation::BodyMountEstimate& b = imp.body_mount;
     os << "body mount    rpy(C_v_b) = [" << (b.rpy_b_in_v * kRadToDeg).transpose()
        << "] deg (levelled at the standstill, forward axis from the acceleration, correlation "
        << b.fit_correlation << ")\n";

@@ -145,7 +145,7 @@ void BatchSmoother::ComputeStd() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void BatchSmoother::Epochs(const std::function<void(const ekf::OutputEpoch&)>& sink) const {
+void BatchSmoother::Epochs(const std::function<void(const estimation::OutputEpoch&)>& sink) const {
   if (nodes_.empty()) return;
   const std::size_t n_samples = imu_->samples.size();
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
@@ -170,11 +170,11 @@ void BatchSmoother::Epochs(const std::function<void(const ekf::OutputEpoch&)>& s
         if (imu_->AfterGap(k)) mech.Reset();
         mech.Propagate(corrected, &nav);
       }
-      ekf::OutputEpoch epoch;
+      estimation::OutputEpoch epoch;
       epoch.nav = nav;
       epoch.errors = errors;
       epoch.std = node.std;
-      epoch.vehicle = ekf::VehiclePoint(nav, errors, corrected, run_, ekf_options_.mode);
+      epoch.vehicle = estimation::VehiclePoint(nav, errors, corrected, run_, ekf_options_.mode);
       sink(epoch);
     }
   }
@@ -202,7 +202,7 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
   line("nodes", std::to_string(c.nodes));
   std::ostringstream f;
   f << c.imu << " IMU, " << c.imu_error << " IMU-error process, " << c.wheel
-    << (s.mode() == ekf::Mode::kWheelImu ? " wheel-speed/NHC, " : " odometer/NHC, ") << c.zupt
+    << (s.mode() == estimation::Mode::kWheelImu ? " wheel-speed/NHC, " : " odometer/NHC, ") << c.zupt
     << " ZUPT, " << c.zihr << " ZIHR, 1 prior (" << c.rejected_by_ekf
     << " measurements rejected by the EKF's gate are used, " << c.dropped_rejected
     << " left out); " << c.gaps << " IMU intervals with a gap (" << c.gap_factors
@@ -250,15 +250,15 @@ BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options
   BatchSmoother smoother(run, ekf_options, options);
   smoother.SetProgress(progress);
   OdoSeries odo;
-  if (smoother.mode() == ekf::Mode::kOdoIns && !run.odometer_path.empty()) {
+  if (smoother.mode() == estimation::Mode::kOdoIns && !run.odometer_path.empty()) {
     odo = ReadOdometer(run.odometer_path);
   }
   smoother.Build(imu, odo.empty() ? nullptr : &odo);
   smoother.Solve();
   BatchRunResult result;
-  ekf::RunOutputs outputs(out_dir);
+  estimation::RunOutputs outputs(out_dir);
   result.vehicle.reserve(imu.samples.size());
-  smoother.Epochs([&](const ekf::OutputEpoch& e) {
+  smoother.Epochs([&](const estimation::OutputEpoch& e) {
     outputs.Write(e);
     result.vehicle.push_back(e.vehicle);
   });

@@ -165,7 +165,7 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
   // end runs without the EKF's axle-coupling states (docs/config.md).
   front.estimate_gyro_axle_coupling = false;
   ekf::WheelInsFilter filter(run_, front);
-  if (ekf_options_.mode == ekf::Mode::kOdoIns) {
+  if (ekf_options_.mode == estimation::Mode::kOdoIns) {
     if (odometer == nullptr) {
       throw InputError(run_.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");
     }

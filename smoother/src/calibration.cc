@@ -19,7 +19,7 @@
 #include "wheelins/core/rotation.h"
 #include "wheelins/factors/cost.h"
 #include "wheelins/factors/wheel_centre_position.h"
-#include "wheelins/importers/wheel_geometry.h"
+#include "wheelins/estimation/wheel_geometry.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/hac_covariance.h"
 #include "calibration_internal.h"
@@ -41,24 +41,24 @@ constexpr double kLatestSampleWindow = 1e-9;  // [s]
 
 WheelInstallation ClosedFormGuess(const RunConfig& run, const ImuData& imu, std::string* notes) {
   WheelInstallation g = run.installation;
-  importers::AxleEstimate axle;
+  estimation::AxleEstimate axle;
   axle.C_w0_b = g.C_w0_b;
   axle.axle_b = g.C_w0_b.transpose() * Vec3::UnitX();
   axle.direction = g.axle;
-  const importers::ImuStandstill still = importers::ImuStandstillAtStart(imu.samples);
-  const importers::MountEstimate mount =
-      importers::EstimateMountAngles(imu.samples, axle, still.found ? still.end : 0.0);
+  const estimation::ImuStandstill still = estimation::ImuStandstillAtStart(imu.samples);
+  const estimation::MountEstimate mount =
+      estimation::EstimateMountAngles(imu.samples, axle, still.found ? still.end : 0.0);
   if (!mount.valid) {
     throw InputError(imu.file, "",
                      "nothing observable: the wheel spins faster than 5 rad/s in only " +
                          std::to_string(mount.samples) + " samples (at least " +
-                         std::to_string(importers::kMinMountSamples) +
+                         std::to_string(estimation::kMinMountSamples) +
                          " needed; a stand-still recording?), so neither the mounting angles, "
                          "the lever arm nor the radius can be calibrated");
   }
   g.mount_pitch = mount.mount_pitch;
   g.mount_heading = mount.mount_heading;
-  const importers::LeverArmEstimate lever = importers::EstimateLeverArm(imu.samples, g.axle_b());
+  const estimation::LeverArmEstimate lever = estimation::EstimateLeverArm(imu.samples, g.axle_b());
   if (lever.valid) {
     // The centripetal fit sees the wheel plane only: keep the config's axle
     // component.
@@ -109,7 +109,7 @@ RunConfig CalibrationRunConfig(const RunConfig& run_in, const CalibrationOptions
   // take the vehicle heading from the reference's first metres. The yaw
   // check below then cannot tell a rotated reference (noted).
   if (reference != nullptr && !run.initial.attitude_rpy && !run.initial.vehicle_heading) {
-    const importers::HeadingEstimate h = importers::InitialHeading(*reference);
+    const estimation::HeadingEstimate h = estimation::InitialHeading(*reference);
     if (h.found) {
       run.initial.vehicle_heading = h.heading;
       res->notes += "the config has no initial heading: it was taken from the reference's first "
@@ -302,7 +302,7 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
                             const BatchProgress& progress) {
   CalibrationResult res;
   res.with_reference = reference != nullptr;
-  if (ekf::ResolveMode(ekf_options, run_in) != ekf::Mode::kWheelImu) {
+  if (ekf::ResolveMode(ekf_options, run_in) != estimation::Mode::kWheelImu) {
     throw InputError(run_in.config_path, "installation",
                      "the calibration needs a wheel-IMU configuration (installation section)");
   }

@@ -88,8 +88,8 @@ void AddNodeBlocks(ceres::Problem* P, Node* n, const factors::ErrorStateLayout& 
   }
 }
 
-Vec3 GapDirection(const RunConfig& run, ekf::Mode mode) {
-  return mode == ekf::Mode::kWheelImu ? run.installation.axle_b()
+Vec3 GapDirection(const RunConfig& run, estimation::Mode mode) {
+  return mode == estimation::Mode::kWheelImu ? run.installation.axle_b()
                                       : Vec3(run.body.C_v_b.transpose() * Vec3::UnitY());
 }
 
@@ -101,14 +101,14 @@ double GapHeadingChange(const Mat3& C_n_b_a, const Mat3& C_n_b_b, const Vec3& d1
 namespace {
 // The GapFactor's data for the interval a -> b (gap_factor.h).
 GapFactor::Data GapData(const Node& a, const Node& b, const IntervalGap& gap, const RunConfig& run,
-                        ekf::Mode mode) {
+                        estimation::Mode mode) {
   GapFactor::Data d;
   d.dt = b.t - a.t;
   d.omega_a_b = gap.gyro_a_b;
   d.omega_b_b = gap.gyro_b_b;
   d.heading_change = gap.heading_change;
   d.d1_b = GapDirection(run, mode);
-  if (mode == ekf::Mode::kWheelImu) {
+  if (mode == estimation::Mode::kWheelImu) {
     d.lever_arm_b = run.installation.lever_arm_b;
     d.use_d2 = false;
   } else {
@@ -125,7 +125,7 @@ GapFactor::Data GapData(const Node& a, const Node& b, const IntervalGap& gap, co
 }  // namespace
 
 void AddIntervalFactors(ceres::Problem* P, Node* a, Node* b, std::shared_ptr<Preintegration> pre,
-                        const IntervalGap& gap, const RunConfig& run, ekf::Mode mode,
+                        const IntervalGap& gap, const RunConfig& run, estimation::Mode mode,
                         const factors::ErrorStateLayout& layout, const AddedFactor& added) {
   const std::string span = GraphTimeString(a->t) + " .. " + std::to_string(b->t) + " s";
   if (gap.split) {

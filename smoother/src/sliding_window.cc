@@ -154,11 +154,11 @@ void SlidingWindowSmoother::EmitCausal(const ImuSample& raw, bool after_gap) {
   if (after_gap) causal_mech_->Reset();
   const ImuSample corrected = causal_errors_.Correct(raw);
   causal_mech_->Propagate(corrected, &causal_nav_);
-  ekf::OutputEpoch e;
+  estimation::OutputEpoch e;
   e.nav = causal_nav_;
   e.errors = causal_errors_;
   e.std = causal_std_;
-  e.vehicle = ekf::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, ekf_options_.mode);
+  e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, ekf_options_.mode);
   causal_sink_(e);
 }
 
@@ -217,11 +217,11 @@ void SlidingWindowSmoother::NodeAdded(bool emit_causal) {
   have_causal_ = true;
   if (emit_causal && causal_sink_ && history_.size > 0) {
     const ImuSample corrected = causal_errors_.Correct(history_.prev);
-    ekf::OutputEpoch e;
+    estimation::OutputEpoch e;
     e.nav = causal_nav_;
     e.errors = causal_errors_;
     e.std = causal_std_;
-    e.vehicle = ekf::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, ekf_options_.mode);
+    e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, ekf_options_.mode);
     causal_sink_(e);
   }
 }
@@ -510,12 +510,12 @@ void SlidingWindowSmoother::EmitSmoothed(const WNode& n) {
   NavState nav = n.node.Nav();
   Mechanization mech(run_.mechanization);
   SeedMechanization(n, &mech);
-  ekf::OutputEpoch e;
+  estimation::OutputEpoch e;
   e.errors = errors;
   e.std = n.node.std;
   if (n.seed.size >= 1) {
     e.nav = nav;
-    e.vehicle = ekf::VehiclePoint(nav, errors, errors.Correct(n.seed.prev), run_, ekf_options_.mode);
+    e.vehicle = estimation::VehiclePoint(nav, errors, errors.Correct(n.seed.prev), run_, ekf_options_.mode);
     smoothed_sink_(e);
   }
   const std::size_t end = n.closed && !n.samples.empty() ? n.samples.size() - 1 : n.samples.size();
@@ -524,7 +524,7 @@ void SlidingWindowSmoother::EmitSmoothed(const WNode& n) {
     const ImuSample corrected = errors.Correct(n.samples[k]);
     mech.Propagate(corrected, &nav);
     e.nav = nav;
-    e.vehicle = ekf::VehiclePoint(nav, errors, corrected, run_, ekf_options_.mode);
+    e.vehicle = estimation::VehiclePoint(nav, errors, corrected, run_, ekf_options_.mode);
     smoothed_sink_(e);
   }
 }

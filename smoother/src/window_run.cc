@@ -148,23 +148,23 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
   // grow with the recording.
   ImuStream imu(run.imu);
   SlidingWindowSmoother smoother(run, ekf_options, options, window);
-  if (smoother.mode() == ekf::Mode::kOdoIns) {
+  if (smoother.mode() == estimation::Mode::kOdoIns) {
     if (run.odometer_path.empty()) {
       throw InputError(run.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");
     }
     smoother.SetOdometer(ReadOdometer(run.odometer_path));
   }
   WindowRunResult result;
-  ekf::RunOutputs outputs(out_dir);
+  estimation::RunOutputs outputs(out_dir);
   TrajectoryWriter smoothed(out_dir + "/traj_smoothed.txt", TrajectoryFormat::kWheelInsTraj);
   TrajectoryWriter smoothed_vehicle_file(out_dir + "/vehicle_smoothed.txt",
                                          TrajectoryFormat::kWheelInsTraj);
-  smoother.SetCausalSink([&](const ekf::OutputEpoch& e) {
+  smoother.SetCausalSink([&](const estimation::OutputEpoch& e) {
     outputs.Write(e);
     if (causal_vehicle) causal_vehicle(e.vehicle);
   });
-  smoother.SetSmoothedSink([&](const ekf::OutputEpoch& e) {
-    ekf::CheckPlausibleEpoch(e);
+  smoother.SetSmoothedSink([&](const estimation::OutputEpoch& e) {
+    estimation::CheckPlausibleEpoch(e);
     smoothed.Write(e.nav);
     smoothed_vehicle_file.Write(e.vehicle);
     if (smoothed_vehicle) smoothed_vehicle(e.vehicle);

@@ -58,7 +58,7 @@ inline WidHub ImportWidHub(const std::string& trial, const std::string& imu_name
   WidHub hub{ConfigReader::Load(files.config), RunConfig(), ekf::EkfOptions()};
   hub.config = LoadRunConfig(hub.root, sections);
   hub.ekf = ekf::ReadEkfOptions(hub.root.Child("ekf"));
-  hub.ekf.mode = ekf::Mode::kWheelImu;
+  hub.ekf.mode = estimation::Mode::kWheelImu;
   hub.ekf.mode_auto = false;
   return hub;
 }

@@ -34,7 +34,7 @@ inline ImuData ToImuData(const FlaggedImu& imu) {
   return d;
 }
 
-inline void AddEpoch(const ekf::OutputEpoch& e, SmootherTrack* out) {
+inline void AddEpoch(const estimation::OutputEpoch& e, SmootherTrack* out) {
   const TrajectoryPoint& v = e.vehicle;
   out->finite = out->finite && v.p_n.allFinite() && v.v_n.allFinite() &&
                 v.q_n_x.coeffs().allFinite() && e.nav.v_n.allFinite();
@@ -51,7 +51,7 @@ inline SmootherTrack RunBatchTrack(const RunConfig& config, const ekf::EkfOption
   smoother::BatchSmoother batch(config, ekf_options, options);
   batch.Build(data);
   batch.Solve();
-  batch.Epochs([&out](const ekf::OutputEpoch& e) { AddEpoch(e, &out); });
+  batch.Epochs([&out](const estimation::OutputEpoch& e) { AddEpoch(e, &out); });
   out.track.stats = batch.ekf_stats();
   out.events = batch.events();
   return out;
@@ -64,7 +64,7 @@ inline SmootherTrack RunWindowTrack(const RunConfig& config, const ekf::EkfOptio
                                     const FlaggedImu& imu) {
   SmootherTrack out;
   smoother::SlidingWindowSmoother w(config, ekf_options, options, window);
-  w.SetCausalSink([&out](const ekf::OutputEpoch& e) { AddEpoch(e, &out); });
+  w.SetCausalSink([&out](const estimation::OutputEpoch& e) { AddEpoch(e, &out); });
   for (std::size_t i = 0; i < imu.samples.size(); ++i) w.AddImu(imu.samples[i], imu.after_gap[i]);
   w.Finish();
   out.track.stats = w.ekf_stats();

@@ -7,7 +7,7 @@ reads JOBDIR/status.json (run_job.py: the output folder, the truth, the
 scores file, the trajectory) and writes JOBDIR/series.npz; for a failed run
 an npz with only `failed` (the plots name it).
 
-Reads the run's outputs (ekf/outputs.h, docs/ekf.md "Outputs"): vehicle.txt
+Reads the run's outputs (estimation/outputs.h, docs/ekf.md "Outputs"): vehicle.txt
 (t, x y z [m], vx vy vz [m/s], roll pitch yaw [deg] of C_n_v), imuerror.txt
 (t, b_g [deg/h] x3, b_a [mGal] x3, s_g [ppm] x3, s_a [ppm] x3) and std.txt
 (t, dr x3, dv x3, phi x3, b_g x3, b_a x3, s_g x3, s_a x3), and the truth

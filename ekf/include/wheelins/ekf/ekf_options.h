@@ -10,9 +10,9 @@
 #include "wheelins/core/config.h"
 #include "wheelins/ekf/divergence_monitor.h"
 #include "wheelins/ekf/error_state_ekf.h"
-#include "wheelins/ekf/initialization.h"
-#include "wheelins/ekf/stationary_detector.h"
 #include "wheelins/ekf/wheel_reacquisition.h"
+#include "wheelins/estimation/initialization.h"
+#include "wheelins/estimation/stationary_detector.h"
 
 namespace wheelins {
 namespace ekf {
@@ -23,7 +23,7 @@ constexpr double kDefaultGyroAxleCouplingStd = 0.1 * kDegToRad;  // [rad]
 struct EkfOptions {
   // "auto" | "wheel_imu" | "odo_ins". auto: ODO/INS when the config has an
   // odometer and no wheel installation (a body-IMU config), else Wheel-IMU.
-  Mode mode = Mode::kWheelImu;
+  estimation::Mode mode = estimation::Mode::kWheelImu;
   bool mode_auto = true;
   int state_dim = factors::kFull;  // 21, 15 or 9 (paper Section IV-B)
 
@@ -72,7 +72,7 @@ struct EkfOptions {
 
   // Stationary detector and the updates it triggers (at the update interval
   // of the wheel-speed updates, instead of them).
-  StationaryOptions stationary;
+  estimation::StationaryOptions stationary;
   bool zupt = true;
   double zupt_std = 0.01;             // [m/s] per axis
   // ZIHR as a zero heading RATE (factors::ZihrRateModel): the raw gyro
@@ -119,15 +119,15 @@ struct EkfOptions {
 // Unknown keys are reported by the root's CheckNoUnknownKeys().
 EkfOptions ReadEkfOptions(const ConfigReader& section);
 
-std::string ModeName(Mode mode);
+std::string ModeName(estimation::Mode mode);
 
 // The mode of a run: options.mode, or for "auto" the rule above.
-Mode ResolveMode(const EkfOptions& options, const RunConfig& config);
+estimation::Mode ResolveMode(const EkfOptions& options, const RunConfig& config);
 
 // The error-state layout of a run in `mode`: state_dim, plus the gyro axle
 // coupling of the installation's nominal axle (C_w0_b^T e_x) when
 // estimate_gyro_axle_coupling and Wheel-IMU mode.
-factors::ErrorStateLayout RunLayout(const EkfOptions& options, const RunConfig& config, Mode mode);
+factors::ErrorStateLayout RunLayout(const EkfOptions& options, const RunConfig& config, estimation::Mode mode);
 
 }  // namespace ekf
 }  // namespace wheelins

@@ -94,9 +94,10 @@
 #include "wheelins/ekf/divergence_monitor.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/error_state_ekf.h"
-#include "wheelins/ekf/initialization.h"
-#include "wheelins/ekf/stationary_detector.h"
 #include "wheelins/ekf/window_average.h"
+#include "wheelins/estimation/initialization.h"
+#include "wheelins/estimation/outputs.h"
+#include "wheelins/estimation/stationary_detector.h"
 
 namespace wheelins {
 namespace ekf {
@@ -134,7 +135,7 @@ struct FilterStats {
   RunEvents events;
   bool Diverged() const { return !divergences.empty(); }
   double distance = 0.0;            // travelled by the wheel centre / odometer point [m]
-  AlignmentResult alignment;
+  estimation::AlignmentResult alignment;
 };
 
 // One measurement update as the filter made it: the model with its
@@ -151,11 +152,6 @@ struct UpdateRecord {
   Vec3 residual_shift = Vec3::Zero();
   bool accepted = false;
 };
-
-// The vehicle-side point of the estimate (the wheel centre for a Wheel-IMU,
-// the odometer point for a body IMU) and the vehicle attitude C_n_v.
-TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& errors,
-                             const ImuSample& corrected, const RunConfig& config, Mode mode);
 
 class WheelInsFilter {
  public:
@@ -226,7 +222,7 @@ class WheelInsFilter {
   WindowAverage speed_window_;     // raw gyro over the speed window
   WindowAverage velocity_window_;  // predicted wheel-centre velocity over the same window
   WindowAverage rate_window_;      // raw gyro over the update interval (ZIHR)
-  StationaryDetector detector_;
+  estimation::StationaryDetector detector_;
   UpdateScheduler scheduler_;
   DivergenceMonitor monitor_;
   struct Reacquisition {
@@ -268,6 +264,11 @@ class WheelInsFilter {
   UpdateCallback update_callback_;
   FilterStats stats_;
 };
+
+// The filter's current epoch as the run's outputs take it
+// (estimation/outputs.h): state, IMU errors, the std of every error-state
+// entry from P and the vehicle point. Defined in filter_outputs.cc.
+estimation::OutputEpoch FilterEpoch(const WheelInsFilter& filter);
 
 }  // namespace ekf
 }  // namespace wheelins

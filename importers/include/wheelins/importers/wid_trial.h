@@ -21,7 +21,7 @@
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/importers/import_checks.h"
 #include "wheelins/importers/time_alignment.h"
-#include "wheelins/importers/wheel_geometry.h"
+#include "wheelins/estimation/wheel_geometry.h"
 #include "wheelins/importers/wid_gnss.h"
 #include "wheelins/importers/xsens_dot.h"
 
@@ -55,19 +55,19 @@ struct WidImuImport {
   TruthSeries reference;          // update epochs, local NED, reference clock
   Geodetic origin;                // of n (first epoch)
   ImuKind kind = ImuKind::kWheel;
-  AxleEstimate axle;              // detected (overrides applied)
+  estimation::AxleEstimate axle;              // detected (overrides applied)
   AlignmentResult alignment;      // L
   double first_motion_ref = 0.0;  // [s] reference clock (compared in the checks)
-  ImuStandstill imu_standstill;   // the standstill at the start, from the IMU
+  estimation::ImuStandstill imu_standstill;   // the standstill at the start, from the IMU
   double static_end_sensor = 0.0; // [s] sensor clock: standstill before it
                                   // (imu_standstill.end; the first sample if none)
   ReferenceAtRest reference_at_rest;  // wheel IMU only
   std::vector<ImportCheck> checks;    // import_checks.h; failed ones logged
-  RadiusEstimate implied_radius;  // wheel IMU only
-  LeverArmEstimate lever_arm;     // wheel IMU only
-  MountEstimate mount;            // wheel IMU only: spin axis -> mounting angles
-  BodyMountEstimate body_mount;   // body IMU only
-  HeadingEstimate heading;
+  estimation::RadiusEstimate implied_radius;  // wheel IMU only
+  estimation::LeverArmEstimate lever_arm;     // wheel IMU only
+  estimation::MountEstimate mount;            // wheel IMU only: spin axis -> mounting angles
+  estimation::BodyMountEstimate body_mount;   // body IMU only
+  estimation::HeadingEstimate heading;
   // Convenience: time_offset for ImuSource (added to sensor times) = -L.
   double TimeOffset() const { return -alignment.offset; }
 };

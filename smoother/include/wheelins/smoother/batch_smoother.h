@@ -52,7 +52,7 @@
 #include "wheelins/core/progress.h"
 #include "wheelins/core/run_events.h"
 #include "wheelins/ekf/ekf_options.h"
-#include "wheelins/ekf/outputs.h"
+#include "wheelins/estimation/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 #include "wheelins/smoother/smoother_options.h"
 
@@ -159,7 +159,7 @@ class BatchSmoother {
   // Set before Build (the front end) or Solve (the iteration lines).
   void SetProgress(const BatchProgress& progress) { progress_ = progress; }
   // The output epochs at the IMU rate, t0 to the end of the data.
-  void Epochs(const std::function<void(const ekf::OutputEpoch&)>& sink) const;
+  void Epochs(const std::function<void(const estimation::OutputEpoch&)>& sink) const;
 
   const std::vector<Node>& nodes() const { return nodes_; }
   // Node values before Solve (tests perturb the initial guess).
@@ -177,7 +177,7 @@ class BatchSmoother {
   void AddEvent(double t, RunEventKind kind, std::string detail) {
     events_.push_back({t, kind, std::move(detail)});
   }
-  ekf::Mode mode() const { return ekf_options_.mode; }
+  estimation::Mode mode() const { return ekf_options_.mode; }
   const RunConfig& run() const { return run_; }
   // Calibration hook (calibration.h): set before Build; the blocks must
   // outlive the smoother. problem() lets the caller add factors on the node
@@ -243,14 +243,14 @@ class BatchSmoother {
 // wheelins_run --estimator batch: with the run config (native or original
 // layout) and the `ekf` and `smoother` sections read, reads the IMU data
 // (and the odometer in ODO/INS mode), runs the batch smoother, writes the
-// outputs (ekf/outputs.h) into `out_dir` and returns the summary (the
+// outputs (estimation/outputs.h) into `out_dir` and returns the summary (the
 // solver report included) and the vehicle trajectory for scoring.
 struct BatchRunResult {
   std::string summary;
   std::string timing;  // wall-clock figures, for timing.txt (not in the summary)
   Trajectory vehicle;
   std::string label;  // "batch wheel_imu"
-  ekf::Mode mode = ekf::Mode::kWheelImu;
+  estimation::Mode mode = estimation::Mode::kWheelImu;
   RunEvents events;  // BatchSmoother::events()
 };
 BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options,

@@ -7,7 +7,7 @@
 // with estimate_time_offset, the reference clock's offset t_d).
 //
 // Steps:
-//  1. Closed-form initial guess (importers/wheel_geometry.h): the mount
+//  1. Closed-form initial guess (estimation/wheel_geometry.h): the mount
 //     angles from the gyro's spin axis, the lever arm in the wheel plane from
 //     the centripetal acceleration; the radius is the config's.
 //  2. The batch graph with the guess as the run's installation (EKF front

@@ -73,7 +73,7 @@ struct IntervalGap {
 
 // The first direction d1 of the GapFactor (gap_factor.h) in b: the axle
 // of a wheel IMU, the vehicle's y axis of a body IMU.
-Vec3 GapDirection(const RunConfig& run, ekf::Mode mode);
+Vec3 GapDirection(const RunConfig& run, estimation::Mode mode);
 
 // The change of the heading of d1 (GapDirection) in n from C_n_b_a to
 // C_n_b_b [rad, wrapped to (-pi, pi]].
@@ -88,7 +88,7 @@ using AddedFactor = std::function<void(const ceres::CostFunction*, FactorKind ki
                                        const std::string& name)>;
 void AddIntervalFactors(ceres::Problem* problem, Node* a, Node* b,
                         std::shared_ptr<Preintegration> preintegration, const IntervalGap& gap,
-                        const RunConfig& run, ekf::Mode mode,
+                        const RunConfig& run, estimation::Mode mode,
                         const factors::ErrorStateLayout& layout, const AddedFactor& added);
 
 }  // namespace smoother

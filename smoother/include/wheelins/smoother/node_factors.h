@@ -39,7 +39,7 @@ Vec3T<T> AttitudeError(const Eigen::Quaternion<T>& q, const Quat& q_ref) {
 }
 
 // Gaussian prior on the first node from the EKF's initialisation (static
-// alignment, ekf/initialization.h) with the EKF's initial covariance P0:
+// alignment, estimation/initialization.h) with the EKF's initial covariance P0:
 //   r = S [dr, dv, phi, d_bg, d_ba, d_sg, d_sa]  (error-state order, 21 rows)
 // with dx = x - x_0 (phi as AttitudeError), S^T S = P0^-1 on the states of
 // the layout and zero rows for the others (their blocks are constant).

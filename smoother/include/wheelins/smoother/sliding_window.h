@@ -21,7 +21,7 @@
 //     constant at its current estimate (the window's gauge: without it
 //     position and heading float freely). Documented, not recommended.
 //
-// Outputs (sinks, all at the IMU rate, ekf::OutputEpoch):
+// Outputs (sinks, all at the IMU rate, estimation::OutputEpoch):
 //   causal:   each epoch as the window estimated it when the epoch was
 //             newest: the newest node just after its solve, then the
 //             mechanization from that node (with its IMU errors) for the
@@ -66,7 +66,7 @@
 #include "wheelins/core/progress.h"
 #include "wheelins/core/run_events.h"
 #include "wheelins/ekf/ekf_options.h"
-#include "wheelins/ekf/outputs.h"
+#include "wheelins/estimation/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/marginalization.h"
@@ -139,7 +139,7 @@ struct WindowStats {
 
 class SlidingWindowSmoother {
  public:
-  using EpochSink = std::function<void(const ekf::OutputEpoch&)>;
+  using EpochSink = std::function<void(const estimation::OutputEpoch&)>;
   // After each node's solve: the newest node and its marginal covariance
   // (zero when WindowOptions::covariance is false).
   using NodeSink = std::function<void(const Node&, const NodeCovariance&)>;
@@ -177,7 +177,7 @@ class SlidingWindowSmoother {
   void AddEvent(double t, RunEventKind kind, std::string detail) {
     events_.push_back({t, kind, std::move(detail)});
   }
-  ekf::Mode mode() const { return ekf_options_.mode; }
+  estimation::Mode mode() const { return ekf_options_.mode; }
   const RunConfig& run() const { return run_; }
 
  private:
@@ -258,7 +258,7 @@ class SlidingWindowSmoother {
 
 // wheelins_run --estimator smoother: reads the config (sections `ekf` and
 // `smoother`), runs the window over the data, writes the causal outputs
-// (ekf/outputs.h files) and traj_smoothed.txt / vehicle_smoothed.txt into
+// (estimation/outputs.h files) and traj_smoothed.txt / vehicle_smoothed.txt into
 // `out_dir`, and returns the summary. Each causal / smoothed vehicle epoch
 // also goes to `causal_vehicle` / `smoothed_vehicle` (may be null; the
 // caller scores them as they come, so nothing grows with the data).
@@ -268,7 +268,7 @@ struct WindowRunResult {
   std::string summary;
   std::string timing;           // wall-clock figures, for timing.txt (not in the summary)
   std::string label;            // "smoother wheel_imu"
-  ekf::Mode mode = ekf::Mode::kWheelImu;
+  estimation::Mode mode = estimation::Mode::kWheelImu;
   RunEvents events;             // SlidingWindowSmoother::events()
 };
 using VehicleSink = std::function<void(const TrajectoryPoint&)>;

@@ -3,7 +3,7 @@
 // checked, and an exclusive lock on an output folder (docs/formats.md,
 // "Output formatting" and "Output folders"). Units and frames of what is
 // written: wheelins/core/conventions.h (the writers of io.h and
-// ekf/outputs.h decide the columns).
+// estimation/outputs.h decide the columns).
 //
 // Every failure (cannot open, short write, full disk, close error, folder
 // locked by another run) is a wheelins::InputError naming the file and the

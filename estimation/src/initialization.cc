@@ -1,5 +1,5 @@
 // Initial alignment; the equations are in initialization.h.
-#include "wheelins/ekf/initialization.h"
+#include "wheelins/estimation/initialization.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "wheelins/core/error.h"
 
 namespace wheelins {
-namespace ekf {
+namespace estimation {
 namespace {
 // An axis within ~0.06 deg of the vertical has no usable heading.
 constexpr double kMinHorizontalNorm = 1e-3;
@@ -185,5 +185,5 @@ AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSe
   return out;
 }
 
-}  // namespace ekf
+}  // namespace estimation
 }  // namespace wheelins

@@ -11,7 +11,7 @@
 #include "wheelins/core/types.h"
 
 namespace wheelins {
-namespace importers {
+namespace estimation {
 
 // ---------------------------------------------------------------------------
 // Axle axis
@@ -188,5 +188,5 @@ BodyMountEstimate EstimateBodyMount(const ImuSeries& imu, double offset,
                                     const TruthSeries& reference, double static_end,
                                     double smoothing_window = 1.0);
 
-}  // namespace importers
+}  // namespace estimation
 }  // namespace wheelins

@@ -1,5 +1,5 @@
 // Installation read from the data; the math is in wheel_geometry.h.
-#include "wheelins/importers/wheel_geometry.h"
+#include "wheelins/estimation/wheel_geometry.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -8,7 +8,7 @@
 #include "wheelins/core/rotation.h"
 
 namespace wheelins {
-namespace importers {
+namespace estimation {
 namespace {
 
 constexpr int kAxes = 3;
@@ -332,5 +332,5 @@ MountEstimate EstimateMountAngles(const ImuSeries& imu, const AxleEstimate& axle
   return out;
 }
 
-}  // namespace importers
+}  // namespace estimation
 }  // namespace wheelins

@@ -44,10 +44,10 @@
 
 #include "wheelins/core/config.h"
 #include "wheelins/core/types.h"
-#include "wheelins/ekf/stationary_detector.h"
+#include "wheelins/estimation/stationary_detector.h"
 
 namespace wheelins {
-namespace ekf {
+namespace estimation {
 
 enum class Mode { kWheelImu, kOdoIns };
 
@@ -100,5 +100,5 @@ void HeadingAxis(const RunConfig& config, Mode mode, Vec3* axis_b, double* offse
 AlignmentResult InitialAlignment(const RunConfig& config, Mode mode, const ImuSeries& samples,
                                  const StationaryOptions& detector = {});
 
-}  // namespace ekf
+}  // namespace estimation
 }  // namespace wheelins

@@ -1,4 +1,5 @@
-// Per-epoch output files of an EKF run (docs/ekf.md, "Outputs"):
+// Per-epoch output files of a run of any estimator (EKF, batch, window;
+// docs/ekf.md, "Outputs"):
 //   traj.txt         IMU in n, Wheel-INS traj.txt layout (t, x y z [m],
 //                    vx vy vz [m/s], roll pitch yaw [deg] of C_n_b), no header:
 //                    the original program's columns and frame
@@ -22,11 +23,14 @@
 #include <string>
 #include <vector>
 
+#include "wheelins/core/config.h"
 #include "wheelins/core/io.h"
-#include "wheelins/ekf/wheel_ins_filter.h"
+#include "wheelins/core/types.h"
+#include "wheelins/estimation/initialization.h"
+#include "wheelins/factors/error_state.h"
 
 namespace wheelins {
-namespace ekf {
+namespace estimation {
 
 // Writes fixed-point rows of doubles, buffered and checked (InputError
 // naming the file on a write error).
@@ -57,6 +61,11 @@ struct OutputEpoch {
   std::array<double, factors::kFull> std{};
   TrajectoryPoint vehicle;
 };
+
+// The vehicle-side point of the estimate (the wheel centre for a Wheel-IMU,
+// the odometer point for a body IMU) and the vehicle attitude C_n_v.
+TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& errors,
+                             const ImuSample& corrected, const RunConfig& config, Mode mode);
 
 // Speed beyond which an estimate is impossible for any vehicle a wheel IMU
 // rides on (720 km/h; the wheeled land-speed record, 341 m/s, aside).
@@ -92,7 +101,6 @@ class RunOutputs {
   ~RunOutputs();
   RunOutputs(const RunOutputs&) = delete;
   RunOutputs& operator=(const RunOutputs&) = delete;
-  void Write(const WheelInsFilter& filter);  // the filter's current epoch
   void Write(const OutputEpoch& epoch);
   // Writes what is queued, stops the writer, closes the files; throws the
   // first write error.
@@ -116,5 +124,5 @@ class RunOutputs {
   bool closed_ = false;
 };
 
-}  // namespace ekf
+}  // namespace estimation
 }  // namespace wheelins

@@ -1,11 +1,11 @@
 // Stationary detector; see stationary_detector.h.
-#include "wheelins/ekf/stationary_detector.h"
+#include "wheelins/estimation/stationary_detector.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace wheelins {
-namespace ekf {
+namespace estimation {
 namespace {
 constexpr int kResumEvery = 4096;
 }  // namespace
@@ -93,5 +93,5 @@ bool StationaryDetector::Stationary(double speed) const {
          std::abs(speed) < options_.speed_max;
 }
 
-}  // namespace ekf
+}  // namespace estimation
 }  // namespace wheelins

@@ -30,7 +30,7 @@
 #include "wheelins/core/types.h"
 
 namespace wheelins {
-namespace ekf {
+namespace estimation {
 
 struct StationaryOptions {
   bool enabled = true;
@@ -81,5 +81,5 @@ class StationaryDetector {
   int adds_since_resum_ = 0;
 };
 
-}  // namespace ekf
+}  // namespace estimation
 }  // namespace wheelins

@@ -1,5 +1,5 @@
-// Output files of an EKF run; layouts in outputs.h.
-#include "wheelins/ekf/outputs.h"
+// Output files of a run of any estimator; layouts in outputs.h.
+#include "wheelins/estimation/outputs.h"
 
 #include <cmath>
 #include <condition_variable>
@@ -12,9 +12,10 @@
 #include <thread>
 
 #include "wheelins/core/error.h"
+#include "wheelins/factors/model_util.h"
 
 namespace wheelins {
-namespace ekf {
+namespace estimation {
 namespace {
 constexpr int kTimeDecimals = 9;
 constexpr int kValueDecimals = 6;
@@ -58,6 +59,29 @@ void RowWriter::Write(double t, const double* values, int n, int decimals) {
 }
 
 void RowWriter::Close() { file_->Close(); }
+
+TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& /*errors*/,
+                             const ImuSample& corrected, const RunConfig& config, Mode mode) {
+  TrajectoryPoint p;
+  p.t = nav.t;
+  const Mat3 C_n_b = nav.C_n_b();
+  const Vec3 omega_nb_b = corrected.gyro - C_n_b.transpose() * config.mechanization.omega_ie_n();
+  const Vec3& l_b = mode == Mode::kWheelImu ? config.installation.lever_arm_b
+                                            : config.body.lever_arm_b;
+  p.p_n = nav.p_n + C_n_b * l_b;
+  p.v_n = nav.v_n + C_n_b * omega_nb_b.cross(l_b);
+  Mat3 C_n_v = Mat3::Identity();
+  if (mode == Mode::kWheelImu) {
+    if (!factors::LevelVehicleFromAxle<double>(C_n_b, config.installation.C_w_b(),
+                                               config.installation.axle, &C_n_v)) {
+      C_n_v = Mat3::Identity();  // vertical axle: no heading (never while rolling)
+    }
+  } else {
+    C_n_v = C_n_b * config.body.C_v_b.transpose();
+  }
+  p.q_n_x = Quat(C_n_v).normalized();
+  return p;
+}
 
 // The background writer: batches of epochs handed over under a mutex.
 struct RunOutputs::Writer {
@@ -111,17 +135,6 @@ RunOutputs::RunOutputs(const std::string& dir, bool background) : dir_(dir) {
       }
     }
   });
-}
-
-void RunOutputs::Write(const WheelInsFilter& filter) {
-  const ErrorStateEkf& ekf = filter.ekf();
-  OutputEpoch epoch;
-  epoch.nav = ekf.nav();
-  epoch.errors = ekf.errors();
-  const Covariance& P = ekf.P();
-  for (int k = 0; k < factors::kFull; ++k) epoch.std[k] = std::sqrt(std::max(0.0, P(k, k)));
-  epoch.vehicle = filter.Vehicle();
-  Write(epoch);
 }
 
 namespace {
@@ -262,5 +275,5 @@ void RunOutputs::Close() {
   std_->Close();
 }
 
-}  // namespace ekf
+}  // namespace estimation
 }  // namespace wheelins
