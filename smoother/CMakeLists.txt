@@ -13,15 +13,16 @@ wheelins_library(smoother
     ${CMAKE_CURRENT_SOURCE_DIR}/src/smoother_options.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_smoother.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_outputs.cc
-  PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::ekf Ceres::ceres Eigen3::Eigen
+  PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::estimation wheelins::ekf Ceres::ceres Eigen3::Eigen
   PRIVATE_DEPS glog::glog)
 
 # The installation calibration (calibration.h, docs/calibration.md, issue 10):
-# its own library, since it also needs the closed-form guesses of importers.
+# its own library (the closed-form guesses come from
+# estimation/wheel_geometry.h; no importer).
 wheelins_library(smoother_calibration
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration.cc
           ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration_io.cc
           ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration_reference.cc
           ${CMAKE_CURRENT_SOURCE_DIR}/src/hac_covariance.cc
   PUBLIC_DEPS smoother
-  PRIVATE_DEPS importers yaml-cpp glog::glog)
+  PRIVATE_DEPS yaml-cpp glog::glog)
