@@ -159,7 +159,10 @@ void BatchSmoother::Epochs(const std::function<void(const estimation::OutputEpoc
     {
       NavState scratch = nav;
       for (std::size_t h = (node.sample >= 1 ? node.sample - 1 : 0); h <= node.sample; ++h) {
-        if (imu_->AfterGap(h)) mech.Reset();
+        if (imu_->AfterGap(h)) {  // its interval is the gap: no coning predecessor
+          mech.Reset();
+          continue;
+        }
         scratch.t = imu_->samples[h].t - imu_->samples[h].dt;
         mech.Propagate(errors.Correct(Raw(h)), &scratch);
       }

@@ -277,7 +277,10 @@ void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
     // a gap).
     ImuHistory history;
     for (std::size_t h = (k0 >= 1 ? k0 - 1 : 0); h <= k0; ++h) {
-      if (imu.AfterGap(h)) history = ImuHistory();
+      if (imu.AfterGap(h)) {  // its interval is the gap: no coning predecessor
+        history = ImuHistory();
+        continue;
+      }
       history.Push(Raw(h));
     }
     if (imu.AfterGap(k0 + 1)) history = ImuHistory();

@@ -137,7 +137,7 @@ void SlidingWindowSmoother::Consume(const ImuSample& raw, bool after_gap) {
       const WNode& newest = *nodes_.back();
       // The coning history of the node, cut when the interval starts with a gap.
       preint_ = std::make_shared<Preintegration>(params, newest.node.t, newest.node.Errors(),
-                                                 after_gap ? ImuHistory() : history_);
+                                                 after_gap ? ImuHistory() : coning_);
       interval_gap_ = 0.0;
     }
     preint_->Add(raw);
@@ -147,6 +147,11 @@ void SlidingWindowSmoother::Consume(const ImuSample& raw, bool after_gap) {
   }
   if (after_gap) history_ = ImuHistory();
   history_.Push(raw);
+  if (after_gap) {
+    coning_ = ImuHistory();  // a sample after a gap is no coning predecessor
+  } else {
+    coning_.Push(raw);
+  }
 }
 
 void SlidingWindowSmoother::EmitCausal(const ImuSample& raw, bool after_gap) {
@@ -235,8 +240,8 @@ void SlidingWindowSmoother::SeedMechanization(const WNode& n, Mechanization* mec
     scratch.t = s.t - s.dt;
     mech->Propagate(errors.Correct(s), &scratch);
   };
-  if (n.seed.size >= 2) push(n.seed.prev2);
-  if (n.seed.size >= 1) push(n.seed.prev);
+  if (n.coning.size >= 2) push(n.coning.prev2);
+  if (n.coning.size >= 1) push(n.coning.prev);
 }
 
 std::unique_ptr<SlidingWindowSmoother::WNode> SlidingWindowSmoother::NewNode(
@@ -246,6 +251,7 @@ std::unique_ptr<SlidingWindowSmoother::WNode> SlidingWindowSmoother::NewNode(
   owned->node.Set(e.nav(), e.errors());
   owned->front_C_n_b = e.nav().C_n_b();
   owned->seed = history_;
+  owned->coning = coning_;
   owned->records = std::move(pending_);
   pending_.clear();
   AddNodeBlocks(owned.get());

@@ -14,7 +14,11 @@ namespace smoother {
 
 struct SlidingWindowSmoother::WNode {
   Node node;
-  ImuHistory seed;                 // raw samples at and before the node (coning memory)
+  ImuHistory seed;                 // raw samples at and before the node (its own sample: prev)
+  // The coning memory of the node: seed without a sample after a gap (its
+  // interval is the gap: gyro x dt is no increment), as the EKF's
+  // mechanization restarts after a re-acquisition.
+  ImuHistory coning;
   std::vector<ImuSample> samples;  // raw samples (t_node, t_next] (to the end if last)
   std::vector<bool> after_gap;     // per sample
   bool closed = false;             // samples end at the next node's sample

@@ -238,6 +238,7 @@ class SlidingWindowSmoother {
   bool started_ = false;
   double interval_gap_ = 0.0;
   ImuHistory history_;  // the last two raw samples (cut at gaps)
+  ImuHistory coning_;   // the same without a sample after a gap (window_node.h WNode::coning)
   std::deque<std::pair<ImuSample, bool>> buffer_;  // raw samples not yet at an epoch
   int since_solve_ = 0;
   // The current prior (marginalization on).
