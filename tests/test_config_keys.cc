@@ -113,8 +113,8 @@ std::vector<std::pair<int, std::string>> KeyMentions(const std::string& text) {
 // The text of every .h/.cc under the module folders, by path.
 std::vector<std::pair<std::string, std::string>> Sources() {
   std::vector<std::pair<std::string, std::string>> out;
-  for (const char* dir : {"wheelins_core", "ekf", "evaluation", "importers", "simulator",
-                          "smoother", "factors", "apps"}) {
+  for (const char* dir : {"wheelins_core", "estimation", "ekf", "evaluation", "importers",
+                          "simulator", "smoother", "factors", "apps"}) {
     const std::filesystem::path root = std::filesystem::path(kSource) / dir;
     if (!std::filesystem::is_directory(root)) continue;
     for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
@@ -190,22 +190,12 @@ TEST(ConfigKeys, EveryKeyNamedInTheSourcesExists) {
   const std::set<std::string> keys = DocumentedKeys(kSource + "/docs/config.md");
   ASSERT_GT(keys.size(), 50u) << "docs/config.md was not parsed";
   std::size_t files = 0, mentions = 0;
-  for (const char* dir : {"wheelins_core", "ekf", "evaluation", "importers", "simulator",
-                          "smoother", "factors", "apps"}) {
-    const std::filesystem::path root = std::filesystem::path(kSource) / dir;
-    if (!std::filesystem::is_directory(root)) continue;
-    for (const auto& entry : std::filesystem::recursive_directory_iterator(root)) {
-      const std::string ext = entry.path().extension().string();
-      if (ext != ".cc" && ext != ".h") continue;
-      std::ifstream in(entry.path());
-      std::stringstream text;
-      text << in.rdbuf();
-      ++files;
-      for (const auto& [line, name] : KeyMentions(text.str())) {
-        ++mentions;
-        EXPECT_TRUE(keys.count(name)) << entry.path().string() << ":" << line << ": '" << name
-                                      << "' is not a key of docs/config.md";
-      }
+  for (const auto& [path, text] : Sources()) {
+    ++files;
+    for (const auto& [line, name] : KeyMentions(text)) {
+      ++mentions;
+      EXPECT_TRUE(keys.count(name)) << path << ":" << line << ": '" << name
+                                    << "' is not a key of docs/config.md";
     }
   }
   EXPECT_GT(files, 20u);

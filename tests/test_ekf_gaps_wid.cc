@@ -43,7 +43,8 @@ TEST(EkfGapsWid, GapInRearHubCostsLittleMoreThanTheGapDistanceImplies) {
   SKIP_WITHOUT_WID();
   for (const char* trial : {"trial02", "trial04", "trial08"}) {
     for (const char* imu_name : {"IMU2", "IMU4"}) {
-      const test::WidHub hub = test::ImportWidHub(trial, imu_name, "wheelins_test_ekf_gaps_wid_", {"ekf"});
+      const test::WidHub hub =
+          test::ImportWidHub(trial, imu_name, "wheelins_test_ekf_gaps_wid_", {"ekf"});
       const RunConfig& config = hub.config;
       const EkfOptions& run_options = hub.ekf;
       const ImuData data = ReadImu(config.imu);

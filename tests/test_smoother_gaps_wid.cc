@@ -60,7 +60,8 @@ TEST(SmootherGapsWid, GapInRearHubIsBridgedByBothSmoothers) {
   for (const char* trial : {"trial02", "trial04", "trial08"}) {
     for (const char* imu_name : {"IMU2", "IMU4"}) {
       const test::WidHub hub =
-          test::ImportWidHub(trial, imu_name, "wheelins_test_smoother_gaps_wid_", {"ekf", "smoother"});
+          test::ImportWidHub(trial, imu_name, "wheelins_test_smoother_gaps_wid_",
+                             {"ekf", "smoother"});
       const ConfigReader& root = hub.root;
       const RunConfig& config = hub.config;
       const ekf::EkfOptions& ekf_options = hub.ekf;

@@ -205,7 +205,8 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
     if (gap != nullptr && gap->length() > options_.max_bridged_gap) {
       // Not bridged: the graph is split, the navigation after the gap starts
       // from the front end's state and covariance (Split in AddFactors).
-      splits_.push_back({nodes_.size() - 1, e.P().topLeftCorner<kNavDim, kNavDim>(), gap->length()});
+      splits_.push_back(
+          {nodes_.size() - 1, e.P().topLeftCorner<kNavDim, kNavDim>(), gap->length()});
     }
     for (const ekf::UpdateRecord& r : pending) {
       if (!r.accepted && !options_.use_rejected_updates) {
@@ -338,14 +339,13 @@ void BatchSmoother::AddFactors() {
     Node& b = nodes_[i + 1];
     IntervalGap gap;
     gap.seconds = gap_seconds_[i];
-    if (gap.seconds > 0.0) {
+    gap.split = next_split < splits_.size() && splits_[next_split].node == i + 1;
+    if (gap.seconds > 0.0 && !gap.split) {  // the gap factor's data
       gap.gyro_a_b = a.Errors().Correct(Raw(a.sample)).gyro;
       gap.gyro_b_b = b.Errors().Correct(Raw(b.sample)).gyro;
       gap.heading_change = GapHeadingChange(a.Nav().C_n_b(), b.Nav().C_n_b(),
                                             GapDirection(run_, ekf_options_.mode));
     }
-    const bool split = next_split < splits_.size() && splits_[next_split].node == i + 1;
-    gap.split = split;
     std::vector<std::tuple<const ceres::CostFunction*, FactorKind, std::string>> added;
     AddIntervalFactors(&P, &a, &b, preint_[i], gap, run_, ekf_options_.mode, layout_,
                        [&added](const ceres::CostFunction* c, FactorKind kind,
@@ -367,7 +367,7 @@ void BatchSmoother::AddFactors() {
         ++counts_.imu_error;
       }
     }
-    if (split) {
+    if (gap.split) {
       AddSplitPrior(splits_[next_split]);
       ++next_split;
     }

@@ -89,8 +89,9 @@ void AddNodeBlocks(ceres::Problem* P, Node* n, const factors::ErrorStateLayout& 
 }
 
 Vec3 GapDirection(const RunConfig& run, estimation::Mode mode) {
-  return mode == estimation::Mode::kWheelImu ? run.installation.axle_b()
-                                      : Vec3(run.body.C_v_b.transpose() * Vec3::UnitY());
+  return mode == estimation::Mode::kWheelImu
+             ? run.installation.axle_b()
+             : Vec3(run.body.C_v_b.transpose() * Vec3::UnitY());
 }
 
 double GapHeadingChange(const Mat3& C_n_b_a, const Mat3& C_n_b_b, const Vec3& d1_b) {

@@ -30,9 +30,8 @@ namespace smoother {
 
 class Preintegration;
 
-// The kinds of the graph's factors (counts, messages, the calibration's
-// residual kinds).
-enum class FactorKind { kPrior, kImu, kImuGap, kImuError, kMeasurement };
+// The kinds of the factors between two nodes (AddIntervalFactors).
+enum class FactorKind { kImu, kImuGap, kImuError };
 
 // "t = 12.500000 s" (messages).
 std::string GraphTimeString(double t);
