@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "app_flags.h"
+#include "wheelins/ekf/navigator.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"

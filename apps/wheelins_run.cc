@@ -35,6 +35,7 @@
 #include <utility>
 #include <vector>
 
+#include "wheelins/ekf/navigator.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
 #include "wheelins/core/imu_stream.h"
@@ -46,6 +47,7 @@
 #include "wheelins/estimation/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 #include "wheelins/evaluation/score.h"
+#include "wheelins/frontend/registry.h"
 #include "wheelins/smoother/sliding_window.h"
 #include "wheelins/smoother/batch_smoother.h"
 
@@ -68,6 +70,15 @@ double ImuRecordsInFile(const ImuSource& source) {
   std::error_code error;
   const std::uintmax_t bytes = std::filesystem::file_size(source.path, error);
   return binary && !error ? static_cast<double>(bytes / kWheelInsImuRecordBytes) : 0.0;
+}
+
+// The config sections other modules read: the estimators' and those of the
+// registered measurement kinds (frontend/registry.h).
+std::vector<std::string> ModuleSections() {
+  std::vector<std::string> sections = {"ekf", "smoother"};
+  for (const std::string& s : frontend::MeasurementRegistry::Global().sections())
+    sections.push_back(s);
+  return sections;
 }
 
 // Exit status of a run in which the divergence monitor fired (the outputs
@@ -120,6 +131,7 @@ std::string Summary(const RunConfig& run, estimation::Mode mode, const ekf::Erro
        counts(st.wheel));
   line("ZUPT", counts(st.zupt));
   line("ZIHR", counts(st.zihr));
+  for (const auto& [kind, c] : st.extension) line(kind->name.c_str(), counts(c));
   line("gaps", std::to_string(st.gaps) + " (" + std::to_string(st.gap_time) + " s)");
   line("re-acquisitions", std::to_string(st.reacquisitions) +
                               " (attitude about the axle from gravity, speed from the gyro)");
@@ -250,7 +262,7 @@ class StreamingScore {
 // the causal vehicle.txt, scores_smoothed.json the smoothed one.
 int RunSmoother() {
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
-  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother"});
+  const RunConfig run = LoadRunConfig(root, ModuleSections());
   const std::string out_dir = !FLAGS_output.empty() ? FLAGS_output : run.output_dir;
   if (out_dir.empty()) {
     throw InputError(run.config_path, "key output.dir", "no output folder: give --output DIR");
@@ -263,9 +275,11 @@ int RunSmoother() {
   const TruthScoring truth(run);
   constexpr std::size_t kCausal = 0, kSmoothed = 1;
   StreamingScore score(truth, 2);
+  const ekf::EkfOptions front_end = ekf::ReadEkfOptions(root.Child("ekf"));
   const smoother::WindowRunResult r = smoother::RunWindow(
-      root, run, out_dir, &progress, [&](const TrajectoryPoint& p) { score.Add(kCausal, p); },
-      [&](const TrajectoryPoint& p) { score.Add(kSmoothed, p); });
+      root, run, front_end, out_dir, &progress,
+      [&](const TrajectoryPoint& p) { score.Add(kCausal, p); },
+      [&](const TrajectoryPoint& p) { score.Add(kSmoothed, p); }, frontend::OpenSources(root, run));
   std::string summary = r.summary + EventsText(r.events, out_dir);
   if (score.enabled()) {
     const std::vector<evaluation::Scores> both = score.Finish();
@@ -293,12 +307,16 @@ int Run() {
   }
   const auto t_start = std::chrono::steady_clock::now();
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
-  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother"});
+  const RunConfig run = LoadRunConfig(root, ModuleSections());
   const ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
   // Read (and so checked) for either estimator.
   const smoother::SmootherOptions smoother_options =
       smoother::ReadSmootherOptions(root.Child("smoother"));
   smoother::ReadWindowOptions(root.Child("smoother"));  // the window keys: checked here too
+  // The sources of the registered measurement kinds the config has
+  // (frontend/registry.h), for either estimator.
+  std::vector<std::unique_ptr<frontend::MeasurementSource>> sources =
+      frontend::OpenSources(root, run);
   root.CheckNoUnknownKeys();
   const estimation::Mode mode = ekf::ResolveMode(options, run);
   ekf::EkfOptions resolved = options;
@@ -320,7 +338,7 @@ int Run() {
     progress.solve_lines = style == ProgressReporter::Style::kOff ? nullptr : &std::cerr;
     progress.label = "wheelins_run batch";
     const smoother::BatchRunResult batch =
-        smoother::RunBatch(run, options, smoother_options, out_dir, progress);
+        smoother::RunBatch(run, options, smoother_options, out_dir, progress, std::move(sources));
     std::string summary = batch.summary + EventsText(batch.events, out_dir);
     if (truth.enabled())
       summary += ScoresText(truth, ScoreTrajectory(truth, batch.vehicle), batch.label, batch.mode,
@@ -332,6 +350,7 @@ int Run() {
   // recording's length.
   ImuStream imu(run.imu);
   ekf::WheelInsFilter filter(run, resolved);
+  for (auto& source : sources) filter.AddSource(std::move(source));
   if (mode == estimation::Mode::kOdoIns) {
     if (run.odometer_path.empty()) {
       throw InputError(run.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");

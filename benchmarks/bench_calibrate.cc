@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "wheelins/ekf/navigator.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/io.h"
 #include "wheelins/ekf/ekf_options.h"

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <string>
 
+#include "wheelins/ekf/navigator.h"
 #include "wheelins/core/config.h"
 #include "wheelins/smoother/batch_smoother.h"
 

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <string>
 
+#include "wheelins/ekf/navigator.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/io.h"
 #include "wheelins/estimation/outputs.h"

@@ -13,7 +13,7 @@ wheelins_library(smoother
     ${CMAKE_CURRENT_SOURCE_DIR}/src/smoother_options.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_smoother.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_outputs.cc
-  PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::estimation wheelins::ekf Ceres::ceres Eigen3::Eigen
+  PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::estimation wheelins::frontend Ceres::ceres Eigen3::Eigen
   PRIVATE_DEPS glog::glog)
 
 # The installation calibration (calibration.h, docs/calibration.md, issue 10):

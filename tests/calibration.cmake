@@ -8,7 +8,7 @@ add_test(NAME calibration_smoke_dataset
                  --output ${WHEELINS_CALIBRATION_SMOKE_DIR} --minloglevel=1)
 set_tests_properties(calibration_smoke_dataset PROPERTIES FIXTURES_SETUP calibration_smoke)
 wheelins_test(test_smoother_calibration SOURCES test_smoother_calibration.cc
-  DEPS smoother_calibration smoother wheelins_core
+  DEPS smoother_calibration smoother ekf wheelins_core
   PROPERTIES FIXTURES_REQUIRED calibration_smoke)
 target_compile_definitions(test_smoother_calibration PRIVATE
   WHEELINS_CALIBRATION_SMOKE_DIR="${WHEELINS_CALIBRATION_SMOKE_DIR}")
@@ -23,4 +23,4 @@ if(TARGET wheelins_calibrate)
 endif()
 # The HAC covariance of the calibration (smoother/hac_covariance.h).
 wheelins_test(test_smoother_hac_covariance SOURCES test_smoother_hac_covariance.cc
-  DEPS smoother_calibration smoother)
+  DEPS smoother_calibration smoother ekf)

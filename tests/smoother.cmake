@@ -1,8 +1,8 @@
 # Area "smoother": IMU preintegration and its factors (issue 8).
 wheelins_test(test_smoother_preintegration SOURCES test_smoother_preintegration.cc
-  DEPS smoother simulator wheelins_testsupport)
+  DEPS smoother ekf simulator wheelins_testsupport)
 # Issue 8 part B: the full-batch smoother (node factors, end to end, bad input).
-wheelins_test(test_smoother_batch SOURCES test_smoother_batch.cc DEPS smoother simulator evaluation)
+wheelins_test(test_smoother_batch SOURCES test_smoother_batch.cc DEPS smoother ekf simulator evaluation)
 # The noise-free robot-track1 batch (1968 nodes) takes longer than a unit
 # test: DISABLED_ in the discovered list, run here with the label long.
 add_test(NAME test_smoother_batch_long COMMAND test_smoother_batch
@@ -10,7 +10,7 @@ add_test(NAME test_smoother_batch_long COMMAND test_smoother_batch
 set_tests_properties(test_smoother_batch_long PROPERTIES LABELS long)
 # Issue 21, item 1: both smoothers across gaps while driving (simulated route;
 # the gap factor's Jacobian); the WID version in test_smoother_gaps_wid.
-wheelins_test(test_smoother_gaps SOURCES test_smoother_gaps.cc DEPS smoother simulator importers)
+wheelins_test(test_smoother_gaps SOURCES test_smoother_gaps.cc DEPS smoother ekf simulator importers)
 # 36 smoother runs over real trials: too slow for the sanitizer stage (long).
-wheelins_test(test_smoother_gaps_wid SOURCES test_smoother_gaps_wid.cc DEPS smoother importers simulator
+wheelins_test(test_smoother_gaps_wid SOURCES test_smoother_gaps_wid.cc DEPS smoother ekf importers simulator
   PROPERTIES LABELS long)

@@ -16,7 +16,7 @@
 #include "wheelins/estimation/initialization.h"
 #include "wheelins/estimation/outputs.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
-#include "wheelins/ekf/window_average.h"
+#include "wheelins/frontend/window_average.h"
 #include "wheelins/factors/model_util.h"
 
 namespace wheelins {
@@ -29,7 +29,7 @@ TEST(WindowAverage, MeanOverTheWindowIndependentOfRate) {
   constexpr double kWindow = 0.1;
   constexpr double kA = 2.0, kB = 3.0;
   for (double rate : {100.0, 200.0, 400.0, 125.0}) {
-    WindowAverage avg(kWindow);
+    frontend::WindowAverage avg(kWindow);
     const double dt = 1.0 / rate;
     double t = 0.0;
     for (int k = 1; k <= static_cast<int>(rate); ++k) {
@@ -41,7 +41,7 @@ TEST(WindowAverage, MeanOverTheWindowIndependentOfRate) {
     EXPECT_NEAR(avg.Span(), kWindow, 0.5 * dt + 1e-12) << "rate " << rate;
     EXPECT_NEAR(avg.Mean().x(), kA + kB * (t - 0.5 * avg.Span()), 1e-9) << "rate " << rate;
   }
-  WindowAverage avg(kWindow);
+  frontend::WindowAverage avg(kWindow);
   avg.Add(0.01, 0.01, Vec3::Ones());
   EXPECT_FALSE(avg.Full());
   avg.Clear();
@@ -50,7 +50,7 @@ TEST(WindowAverage, MeanOverTheWindowIndependentOfRate) {
 
 TEST(UpdateScheduler, FiresEveryIntervalOnTheDataClock) {
   for (double rate : {200.0, 120.0}) {
-    UpdateScheduler s(0.5);
+    frontend::UpdateScheduler s(0.5);
     s.Start(0.0);
     int fired = 0;
     for (int k = 1; k <= static_cast<int>(10 * rate); ++k) {

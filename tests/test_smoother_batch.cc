@@ -17,6 +17,8 @@
 #include <sstream>
 #include <string>
 
+#include "wheelins/ekf/navigator.h"
+#include "wheelins/ekf/wheel_ins_filter.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
@@ -150,10 +152,10 @@ TEST(SmootherNodeFactors, ShiftedWheelModelJacobianAndShift) {
   run.mechanization.earth_rotation = true;
   run.mechanization.latitude = 0.5;
   const Vec3 gyro(12.0, 0.3, -0.2);  // spinning about the x axle
-  ShiftedModel<factors::WheelNhcModel> m;
+  frontend::ShiftedModel<factors::WheelNhcModel> m;
   m.model = factors::WheelMeasurement(gyro, run, 3.0 * kDegToRad);
   m.shift = Vec3(0.07, 0.0, 0.0);
-  using Cost = factors::ModelCost<ShiftedModel<factors::WheelNhcModel>>;
+  using Cost = factors::ModelCost<frontend::ShiftedModel<factors::WheelNhcModel>>;
   std::unique_ptr<ceres::CostFunction> cost(Cost::Create(m, run.installation));
   const Quat q = QuatFromRotVec(Vec3(0.3, 0.05, 1.2));
   double p[3] = {0, 0, 0}, v[3] = {3.0, 2.0, 0.1}, qd[4] = {q.x(), q.y(), q.z(), q.w()};

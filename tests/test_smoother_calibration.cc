@@ -11,6 +11,7 @@
 #include <iterator>
 #include <string>
 
+#include "wheelins/ekf/navigator.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "wheelins/ekf/navigator.h"
 #include "wheelins/core/config.h"
 #include "support/smoke_dataset.h"
 #include "support/smoother_gap_runs.h"

@@ -15,6 +15,7 @@
 #include <random>
 #include <vector>
 
+#include "wheelins/ekf/navigator.h"
 #include "wheelins/core/config.h"
 #include "support/nees.h"
 #include "support/smoke_dataset.h"

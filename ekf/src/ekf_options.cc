@@ -32,7 +32,19 @@ estimation::Mode ResolveMode(const EkfOptions& options, const RunConfig& config)
   return (!config.odometer_path.empty() && !has_wheel) ? estimation::Mode::kOdoIns : estimation::Mode::kWheelImu;
 }
 
-std::string ModeName(estimation::Mode mode) { return mode == estimation::Mode::kWheelImu ? "wheel_imu" : "odo_ins"; }
+frontend::FrontEndOptions FrontEndOptionsOf(const EkfOptions& o) {
+  frontend::FrontEndOptions f;
+  f.mode = o.mode;
+  f.stationary = o.stationary;
+  f.zupt = o.zupt;
+  f.zupt_std = o.zupt_std;
+  f.zihr = o.zihr;
+  f.zihr_rate_std = o.zihr_rate_std;
+  f.road_slope_std = o.road_slope_std;
+  f.speed_lag_compensation = o.speed_lag_compensation;
+  return f;
+}
+
 
 factors::ErrorStateLayout RunLayout(const EkfOptions& options, const RunConfig& config, estimation::Mode mode) {
   if (options.estimate_gyro_axle_coupling && mode == estimation::Mode::kWheelImu &&

@@ -13,11 +13,6 @@
 #include "wheelins/core/error.h"
 #include "wheelins/factors/error_state.h"
 #include "wheelins/factors/model_util.h"
-#include "wheelins/factors/odo_nhc.h"
-#include "wheelins/factors/wheel_measurement.h"
-#include "wheelins/factors/wheel_nhc.h"
-#include "wheelins/factors/zihr.h"
-#include "wheelins/factors/zupt.h"
 #include "filter_events.h"
 
 namespace wheelins {
@@ -56,15 +51,7 @@ WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& option
     : config_(config),
       options_(options),
       layout_(RunLayout(options, config, options.mode)),
-      speed_window_(config.speed_window),
-      velocity_window_(config.speed_window),
-      rate_window_(config.update_interval),
-      detector_([&] {
-        estimation::StationaryOptions s = options.stationary;
-        s.vrw = config.imu_noise.vrw;
-        return s;
-      }()),
-      scheduler_(config.update_interval),
+      front_(config, FrontEndOptionsOf(options)),
       monitor_(options.divergence) {
   // Zero white noise leaves the covariance without process noise: it
   // collapses, every later innovation is rejected and the filter diverges.
@@ -84,12 +71,11 @@ WheelInsFilter::WheelInsFilter(const RunConfig& config, const EkfOptions& option
 
 WheelInsFilter::~WheelInsFilter() = default;
 
-void WheelInsFilter::SetOdometer(const OdoSeries& odo) {
-  if (odo.empty()) {
-    throw InputError(config_.odometer_path, "", "the odometer record is empty (ODO/INS mode)");
-  }
-  odo_ = odo;
-  odo_cursor_ = 0;
+void WheelInsFilter::SetOdometer(const OdoSeries& odo) { front_.SetOdometer(odo); }
+
+void WheelInsFilter::AddSource(std::unique_ptr<frontend::MeasurementSource> source) {
+  stats_.extension.emplace_back(&source->kind(), UpdateCounts());
+  front_.AddSource(std::move(source));
 }
 
 void WheelInsFilter::AddImu(const ImuSample& raw_in, bool after_gap) {
@@ -186,13 +172,13 @@ void WheelInsFilter::Initialize() {
   // The detector's thresholds: at least kRestFactor x the statistics of the
   // static alignment period (stationary_detector.h).
   if (stats_.alignment.from_static)
-    detector_.SetRestStatistics(stats_.alignment.rest_gyro_rms, stats_.alignment.rest_accel_std);
+    front_.SetRestStatistics(stats_.alignment.rest_gyro_rms, stats_.alignment.rest_accel_std);
   initial_errors_ = errors;
   initial_std_ = sd;
   initialized_ = true;
   stats_.first_time = stats_.alignment.nav.t;
   stats_.last_time = stats_.first_time;
-  scheduler_.Start(stats_.first_time);
+  front_.Start(stats_.first_time);
   next_output_ = stats_.first_time;
   last_vehicle_p_ = VehiclePosition();
   LOG(INFO) << "EKF initialised at t = " << stats_.first_time << " s ("
@@ -237,34 +223,6 @@ TrajectoryPoint WheelInsFilter::Vehicle() const {
   return estimation::VehiclePoint(ekf_->nav(), ekf_->errors(), ekf_->corrected(), config_, options_.mode);
 }
 
-bool WheelInsFilter::OdometerSpeed(double t, double* speed) const {
-  if (odo_.empty() || t < odo_.front().t || t > odo_.back().t) return false;
-  while (odo_cursor_ + 1 < odo_.size() && odo_[odo_cursor_ + 1].t < t) ++odo_cursor_;
-  while (odo_cursor_ > 0 && odo_[odo_cursor_].t > t) --odo_cursor_;
-  const OdoSample& a = odo_[odo_cursor_];
-  if (odo_cursor_ + 1 >= odo_.size()) {
-    *speed = a.speed;
-    return true;
-  }
-  const OdoSample& b = odo_[odo_cursor_ + 1];
-  const double w = (t - a.t) / (b.t - a.t);
-  *speed = a.speed + w * (b.speed - a.speed);
-  return true;
-}
-
-double WheelInsFilter::CurrentSpeed(double t) const {
-  if (options_.mode == estimation::Mode::kOdoIns) {
-    double s = 0.0;
-    return OdometerSpeed(t, &s) ? s : 0.0;
-  }
-  const ImuSample avg = [&] {
-    ImuSample s;
-    s.gyro = speed_window_.Mean();
-    return ekf_->errors().Correct(s);
-  }();
-  return config_.installation.WheelSpeed(avg.gyro);
-}
-
 void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
   if (reacq_.active) {
     if (!after_gap) {
@@ -299,12 +257,8 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
     stats_.events.push_back(GapEvent(raw, "predicted across"));
     LOG(WARNING) << "IMU gap of " << raw.dt << " s before t = " << raw.t
                  << " s: prediction only across it, windows cleared";
-    speed_window_.Clear();
-    velocity_window_.Clear();
-    rate_window_.Clear();
-    detector_.Clear();
-    stationary_ = false;
-    scheduler_.Mark(raw.t);
+    front_.ClearWindows();
+    front_.MarkClock(raw.t);
     // Across a gap the one sample after it stands for the whole interval:
     // the specific force of a spinning wheel turns meanwhile, so the
     // prediction error is not covered by F and Q. Inflate P by an unknown
@@ -317,33 +271,7 @@ void WheelInsFilter::Step(const ImuSample& raw, bool after_gap) {
     ekf_->AddVariance(factors::kPos, Vec3::Constant(sp * sp));
     stats_.wheel.consecutive_rejections = options_.max_consecutive_rejections;
   } else {
-    speed_window_.Add(raw.t, raw.dt, raw.gyro);
-    rate_window_.Add(raw.t, raw.dt, raw.gyro);
-    // Mean predicted wheel-centre velocity over the sample's interval (trapezoid).
-    velocity_window_.Add(raw.t, raw.dt, 0.5 * (v_prev + VehicleVelocity()));
-    detector_.Add(raw);
-    if (scheduler_.Due(raw.t)) {
-      const double speed = CurrentSpeed(raw.t);
-      // Rates about what the gyro reads at rest: the current bias estimate
-      // plus the Earth rate (stationary_detector.h).
-      detector_.SetRestRate(ekf_->errors().bg + ekf_->nav().C_n_b().transpose() *
-                                                    config_.mechanization.omega_ie_n());
-      const bool stationary = (options_.zupt || options_.zihr) && detector_.Stationary(speed);
-      if (stationary) {
-        ++stats_.stationary_epochs;
-        StationaryUpdate();
-        scheduler_.Mark(raw.t);
-      } else {
-        stationary_ = false;
-        if (options_.mode == estimation::Mode::kOdoIns) {
-          OdometerUpdate(raw.t);
-          scheduler_.Mark(raw.t);
-        } else if (speed_window_.Full()) {
-          MonitoredWheelUpdate(raw.t, speed);
-          scheduler_.Mark(raw.t);
-        }
-      }
-    }
+    ApplyEpoch(front_.Add(raw, v_prev, *this));
   }
   if (!reacq_.active) {
     double value = 0.0;
@@ -384,7 +312,22 @@ void WheelInsFilter::EndOfSample(double t) {
   }
 }
 
-void WheelInsFilter::MonitoredWheelUpdate(double t, double measured_speed) {
+void WheelInsFilter::ApplyEpoch(const frontend::UpdateEpoch& epoch) {
+  if (epoch.stationary) ++stats_.stationary_epochs;
+  std::size_t next = 0;
+  if (epoch.wheel || epoch.wheel_degenerate) {
+    // The wheel-speed/NHC measurement is the epoch's first (front_end.h).
+    MonitoredWheelUpdate(epoch.t, epoch.speed,
+                         epoch.wheel ? epoch.measurements[next++] : nullptr);
+  }
+  // (A divergence found by the wheel update re-initialises: nothing more.)
+  for (; next < epoch.measurements.size() && !reacq_.active; ++next) {
+    Apply(epoch.measurements[next]);
+  }
+}
+
+void WheelInsFilter::MonitoredWheelUpdate(double t, double measured_speed,
+                                          const std::shared_ptr<const frontend::Measurement>& m) {
   Mat3 C_n_v;
   if (factors::LevelVehicleFromAxle<double>(ekf_->nav().C_n_b(), config_.installation.C_w_b(),
                                             config_.installation.axle, &C_n_v)) {
@@ -398,7 +341,11 @@ void WheelInsFilter::MonitoredWheelUpdate(double t, double measured_speed) {
     return stats_.wheel.accepted - stats_.wheel.forced - stats_.wheel.inflated;
   };
   const std::int64_t by_gate = passed_gate();
-  WheelUpdate(t);
+  if (m != nullptr) {
+    Apply(m);
+  } else {
+    ++stats_.wheel.degenerate;
+  }
   double value = 0.0;
   const bool accepted_by_gate = passed_gate() > by_gate;
   if (accepted_by_gate) {
@@ -412,25 +359,29 @@ void WheelInsFilter::MonitoredWheelUpdate(double t, double measured_speed) {
   if (reason != DivergenceReason::kNone) ReportDivergence(t, reason, value);
 }
 
-template <class Model>
-bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts, Inflation inflation,
-                                const Vec3* residual_shift) {
-  constexpr int kM = Model::kResidualDim;
-  factors::ResidualVector<Model> r;
-  factors::StateJacobian<Model> H;
-  if (!factors::Linearize(model, ekf_->nav(), ekf_->errors(), config_.installation, layout_, &r,
-                          &H)) {
+UpdateCounts* WheelInsFilter::CountsOf(const frontend::MeasurementKind& kind) {
+  if (&kind == &frontend::WheelNhcKind() || &kind == &frontend::OdoNhcKind()) {
+    return &stats_.wheel;
+  }
+  if (&kind == &frontend::ZuptKind()) return &stats_.zupt;
+  if (&kind == &frontend::ZihrKind()) return &stats_.zihr;
+  for (auto& [k, counts] : stats_.extension) {
+    if (k == &kind) return &counts;
+  }
+  stats_.extension.emplace_back(&kind, UpdateCounts());
+  return &stats_.extension.back().second;
+}
+
+bool WheelInsFilter::Apply(const std::shared_ptr<const frontend::Measurement>& m) {
+  UpdateCounts* counts = CountsOf(m->kind());
+  MeasVector r;
+  MeasJacobian Hm;
+  MeasCovariance R;
+  if (!m->Linearize(ekf_->nav(), ekf_->errors(), config_.installation, layout_, &r, &Hm, &R)) {
     ++counts->degenerate;
     return false;
   }
-  if (residual_shift != nullptr) {
-    for (int i = 0; i < kM && i < 3; ++i) r(i) -= (*residual_shift)(i);
-  }
   ++counts->attempted;
-  const Eigen::Matrix<double, kM, kM> L = model.SqrtInformation();
-  const Eigen::Matrix<double, kM, kM> R = (L.transpose() * L).inverse();
-  MeasJacobian Hm = MeasJacobian::Zero(kM, kStateMax);
-  Hm.leftCols(layout_.dim) = H;
   // After max_consecutive_rejections rejections in a row the gate is
   // skipped once (logged): a filter that has drifted away must not lock
   // itself out of every measurement.
@@ -441,32 +392,27 @@ bool WheelInsFilter::ApplyModel(const Model& model, UpdateCounts* counts, Inflat
                  << " consecutive updates rejected; accepting this one without the gate";
     ++counts->forced;
   }
-  UpdateResult res = ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), force ? 0.0 : gate_[kM]);
+  const double gate = force || !m->kind().gated ? 0.0 : gate_[r.size()];
+  UpdateResult res = ekf_->Update(r, Hm, R, gate);
   // Consistency inflation (header): a streak of gate failures says P is too
   // small for the data, not that the measurements are wrong.
-  const bool inflate = inflation == Inflation::kAllowed && !res.accepted && !force &&
-                       std::isfinite(res.nis) && options_.inflation_after_rejections > 0 &&
+  const bool inflate = m->kind().inflation == frontend::Inflation::kAllowed && !res.accepted &&
+                       !force && std::isfinite(res.nis) &&
+                       options_.inflation_after_rejections > 0 &&
                        counts->consecutive_rejections + 1 >= options_.inflation_after_rejections;
   if (inflate) {
-    const double lambda = ConsistentInflation(MeasVector(r), Hm, MeasCovariance(R));
+    const double lambda = ConsistentInflation(r, Hm, R);
     LOG(WARNING) << "t = " << ekf_->nav().t << " s: " << counts->consecutive_rejections + 1
                  << " consecutive updates failed the gate (NIS " << res.nis
                  << "): P is too small for the data, inflated by " << lambda;
     ekf_->ScaleCovariance(lambda);
-    res = ekf_->Update(MeasVector(r), Hm, MeasCovariance(R), 0.0);
+    res = ekf_->Update(r, Hm, R, 0.0);
     if (res.accepted) {
       ++counts->inflated;
       counts->max_inflation = std::max(counts->max_inflation, lambda);
     }
   }
-  if (update_callback_) {
-    UpdateRecord record;
-    record.t = ekf_->nav().t;
-    record.model = model;
-    if (residual_shift != nullptr) record.residual_shift = *residual_shift;
-    record.accepted = res.accepted;
-    update_callback_(record);
-  }
+  if (measurement_callback_) measurement_callback_({m, res.accepted});
   if (res.accepted) {
     ++counts->accepted;
     counts->nis_sum += res.nis;
@@ -497,70 +443,6 @@ double WheelInsFilter::ConsistentInflation(const MeasVector& r, const MeasJacobi
     (nis(std::exp(mid)) > target ? lo : hi) = mid;
   }
   return std::exp(hi);
-}
-
-void WheelInsFilter::WheelUpdate(double /*t*/) {
-  const factors::WheelNhcModel m =
-      factors::WheelMeasurement(speed_window_.Mean(), config_, options_.road_slope_std);
-  if (!options_.speed_lag_compensation || !velocity_window_.Full()) {
-    ApplyModel(m, &stats_.wheel, Inflation::kAllowed);
-    return;
-  }
-  // The measured speed is the mean over the window, i.e. the speed of about
-  // window/2 ago; compare it with the mean predicted forward velocity of the
-  // WHEEL CENTRE over the same window: r'_speed = r_speed - e_x^T C_v_n
-  // (v_wheel^n(t) - mean_window(v_wheel^n)), v_wheel^n = v^n + C_n_b
-  // (omega_nb^b x l^b) (docs/ekf.md). Not the IMU velocity: it carries the
-  // lever-arm velocity |omega| |l| that turns with the wheel (about 2 rad
-  // per 0.1 s window at 20 rad/s), whose window mean is not its value now.
-  Mat3 C_n_v;
-  if (!factors::LevelVehicleFromAxle<double>(ekf_->nav().C_n_b(), config_.installation.C_w_b(),
-                                             config_.installation.axle, &C_n_v)) {
-    ++stats_.wheel.degenerate;
-    return;
-  }
-  // Speed row only: the NHC rows hold at every instant (the mean velocity
-  // over the window has a lateral part in a turn that the constraint must
-  // not see).
-  const Vec3 shift(
-      (C_n_v.transpose() * (VehicleVelocity() - velocity_window_.Mean()))(
-          factors::WheelNhcModel::kRowSpeed),
-      0.0, 0.0);
-  ApplyModel(m, &stats_.wheel, Inflation::kAllowed, &shift);
-}
-
-void WheelInsFilter::OdometerUpdate(double t) {
-  factors::OdoNhcModel m;
-  if (!OdometerSpeed(t, &m.speed)) return;  // outside the odometer record
-  m.gyro_raw_b = speed_window_.Mean();
-  m.omega_ie_n = config_.mechanization.omega_ie_n();
-  m.body = config_.body;
-  m.sigma_speed = config_.wheel_speed_std.x();
-  m.sigma_lateral = config_.wheel_speed_std.y();
-  m.sigma_vertical = config_.wheel_speed_std.z();
-  ApplyModel(m, &stats_.wheel, Inflation::kAllowed);
-}
-
-void WheelInsFilter::StationaryUpdate() {
-  if (options_.zupt) {
-    factors::ZuptModel m;
-    m.sigma = options_.zupt_std;
-    ApplyModel(m, &stats_.zupt, Inflation::kNever);
-  }
-  // Zero heading rate over the gyro window of the last update_interval
-  // seconds (the windows of consecutive updates are disjoint: independent
-  // noises; with the default detector window equal to the interval, the
-  // whole window was found at rest).
-  if (options_.zihr && rate_window_.Span() > 0.0) {
-    factors::ZihrRateModel m;
-    m.gyro_raw_b = rate_window_.Mean();
-    m.omega_ie_n = config_.mechanization.omega_ie_n();
-    m.window = rate_window_.Span();
-    m.arw = config_.imu_noise.arw;
-    m.sigma_extra = options_.zihr_rate_std;
-    ApplyModel(m, &stats_.zihr, Inflation::kNever);
-  }
-  stationary_ = true;
 }
 
 void WheelInsFilter::Emit() {

@@ -92,11 +92,7 @@ void WheelInsFilter::BeginReacquisition(bool divergence) {
   reacq_.v_wheel_before = reacq_.velocity_known ? v : Vec3::Zero();
   reacq_.yaw_rate_before =
       reacq_.velocity_known && std::isfinite(axle_heading_rate_) ? axle_heading_rate_ : 0.0;
-  speed_window_.Clear();
-  velocity_window_.Clear();
-  rate_window_.Clear();
-  detector_.Clear();
-  stationary_ = false;
+  front_.ClearWindows();
 }
 
 void WheelInsFilter::FinishReacquisition() {
@@ -176,7 +172,7 @@ void WheelInsFilter::FinishReacquisition() {
                << (reacq_.divergence ? "" : std::to_string(gap) + " s");
   monitor_.Reset();
   stats_.wheel.consecutive_rejections = 0;
-  scheduler_.Mark(nav.t);
+  front_.MarkClock(nav.t);
   ++stats_.imu_samples;
   stats_.last_time = nav.t;
   EndOfSample(nav.t);

@@ -11,6 +11,8 @@
 
 namespace wheelins {
 namespace estimation {
+
+std::string ModeName(Mode mode) { return mode == Mode::kWheelImu ? "wheel_imu" : "odo_ins"; }
 namespace {
 // An axis within ~0.06 deg of the vertical has no usable heading.
 constexpr double kMinHorizontalNorm = 1e-3;

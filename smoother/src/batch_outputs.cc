@@ -177,7 +177,7 @@ void BatchSmoother::Epochs(const std::function<void(const estimation::OutputEpoc
       epoch.nav = nav;
       epoch.errors = errors;
       epoch.std = node.std;
-      epoch.vehicle = estimation::VehiclePoint(nav, errors, corrected, run_, ekf_options_.mode);
+      epoch.vehicle = estimation::VehiclePoint(nav, errors, corrected, run_, mode_);
       sink(epoch);
     }
   }
@@ -193,11 +193,11 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
   const RunConfig& run = s.run();
   const GraphCounts& c = s.counts();
   const SolveReport& r = s.report();
-  const ekf::FilterStats& st = s.ekf_stats();
+  const frontend::NavigationStats& st = s.navigation_stats();
   os << "wheelins_run summary\n";
   line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
-  line("estimator", "batch smoother, mode " + ekf::ModeName(s.mode()) + ", front end and initial "
-                    "guess: the EKF's run");
+  line("estimator", "batch smoother, mode " + estimation::ModeName(s.mode()) +
+                        ", front end and initial guess: " + s.navigator_description());
   line("imu samples", std::to_string(st.imu_samples));
   line("time span [s]", std::to_string(st.first_time) + " .. " + std::to_string(st.last_time));
   line("initialisation", st.alignment.attitude_from_config ? "configured attitude"
@@ -206,7 +206,9 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
   std::ostringstream f;
   f << c.imu << " IMU, " << c.imu_error << " IMU-error process, " << c.wheel
     << (s.mode() == estimation::Mode::kWheelImu ? " wheel-speed/NHC, " : " odometer/NHC, ") << c.zupt
-    << " ZUPT, " << c.zihr << " ZIHR, 1 prior (" << c.rejected_by_ekf
+    << " ZUPT, " << c.zihr << " ZIHR, ";
+  for (const auto& [kind, n] : c.extension) f << n << " " << kind->name << ", ";
+  f << "1 prior (" << c.rejected_by_ekf
     << " measurements rejected by the EKF's gate are used, " << c.dropped_rejected
     << " left out); " << c.gaps << " IMU intervals with a gap (" << c.gap_factors
     << " bridged by gap factors, " << c.splits << " split)";
@@ -245,12 +247,14 @@ std::string BatchTiming(const BatchSmoother& s, const SmootherOptions& o, double
 
 }  // namespace
 
-BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+BatchRunResult RunBatch(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                         const SmootherOptions& options, const std::string& out_dir,
-                        const BatchProgress& progress) {
+                        const BatchProgress& progress,
+                        std::vector<std::unique_ptr<frontend::MeasurementSource>> sources) {
   const auto t_start = std::chrono::steady_clock::now();
   const ImuData imu = ReadImu(run.imu);
-  BatchSmoother smoother(run, ekf_options, options);
+  BatchSmoother smoother(run, navigator, options);
+  for (auto& source : sources) smoother.AddSource(std::move(source));
   smoother.SetProgress(progress);
   OdoSeries odo;
   if (smoother.mode() == estimation::Mode::kOdoIns && !run.odometer_path.empty()) {
@@ -270,7 +274,7 @@ BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   result.summary = BatchSummary(smoother, options, outputs.epochs());
   result.timing = BatchTiming(smoother, options, seconds);
-  result.label = "batch " + ekf::ModeName(smoother.mode());
+  result.label = "batch " + estimation::ModeName(smoother.mode());
   result.mode = smoother.mode();
   result.events = smoother.events();
   return result;

@@ -28,7 +28,7 @@ namespace wheelins {
 namespace smoother {
 namespace {
 
-// Node times are the EKF's epoch times, copied from the IMU timestamps.
+// Node times are the navigator's epoch times, copied from the IMU timestamps.
 constexpr double kSampleTimeTolerance = 1e-9;  // [s]
 // Floor of the prior's variances: a configured std of 0 ("known exactly")
 // would give an infinite information.
@@ -86,8 +86,20 @@ class SolveProgressLines : public ceres::IterationCallback {
 
 struct BatchSmoother::Measurement {
   std::size_t node = 0;
-  ekf::UpdateRecord record;
+  frontend::AppliedMeasurement applied;
 };
+
+void GraphCounts::Count(const frontend::MeasurementKind& kind) {
+  if (&kind == &frontend::WheelNhcKind() || &kind == &frontend::OdoNhcKind()) {
+    ++wheel;
+  } else if (&kind == &frontend::ZuptKind()) {
+    ++zupt;
+  } else if (&kind == &frontend::ZihrKind()) {
+    ++zihr;
+  } else {
+    CountMeasurement(kind, &extension);
+  }
+}
 
 struct BatchSmoother::FactorInfo {
   ceres::ResidualBlockId id = nullptr;
@@ -128,22 +140,28 @@ void Node::Set(const NavState& nav, const ImuErrors& e) {
   put(e.sa, sa);
 }
 
-BatchSmoother::BatchSmoother(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+BatchSmoother::BatchSmoother(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                              const SmootherOptions& options)
-    : run_(run),
-      ekf_options_(ekf_options),
-      options_(options),
-      layout_(factors::ErrorStateLayout::FromDim(ekf_options.state_dim)) {
-  ekf_options_.mode = ekf::ResolveMode(ekf_options, run);
-  ekf_options_.mode_auto = false;
+    : run_(run), navigator_(navigator), options_(options) {
+  // What the graph takes from its navigator before it runs (a fresh one
+  // runs in Build).
+  const std::unique_ptr<frontend::Navigator> probe = navigator_(run_);
+  mode_ = probe->mode();
+  layout_ = probe->layout();
+  raw_gyro_offset_ = probe->raw_gyro_offset();
+  navigator_description_ = probe->description();
   P0_.setZero();
+}
+
+void BatchSmoother::AddSource(std::unique_ptr<frontend::MeasurementSource> source) {
+  sources_.push_back(std::move(source));
 }
 
 BatchSmoother::~BatchSmoother() = default;
 
 ImuSample BatchSmoother::Raw(std::size_t k) const {
   ImuSample s = imu_->samples[k];
-  s.gyro += ekf_options_.raw_gyro_offset;
+  s.gyro += raw_gyro_offset_;
   return s;
 }
 
@@ -153,26 +171,25 @@ std::size_t BatchSmoother::SampleAt(double t) const {
                              [](const ImuSample& a, double x) { return a.t < x; });
   if (it == s.end() || std::abs(it->t - t) > kSampleTimeTolerance) {
     throw InputError(imu_->file, GraphTimeString(t),
-                     "internal: the EKF epoch has no IMU sample at its time");
+                     "internal: the navigator's epoch has no IMU sample at its time");
   }
   return static_cast<std::size_t>(it - s.begin());
 }
 
 void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
-  ekf::EkfOptions front = ekf_options_;
-  front.output_interval = 0.0;  // an epoch callback after every sample
-  // The smoother's IMU factors have no gyro non-orthogonality: its front
-  // end runs without the EKF's axle-coupling states (docs/config.md).
-  front.estimate_gyro_axle_coupling = false;
-  ekf::WheelInsFilter filter(run_, front);
-  if (ekf_options_.mode == estimation::Mode::kOdoIns) {
+  const std::unique_ptr<frontend::Navigator> navigator = navigator_(run_);
+  frontend::Navigator& filter = *navigator;
+  if (mode_ == estimation::Mode::kOdoIns) {
     if (odometer == nullptr) {
       throw InputError(run_.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");
     }
     filter.SetOdometer(*odometer);
   }
-  std::vector<ekf::UpdateRecord> pending;
-  filter.SetUpdateCallback([&pending](const ekf::UpdateRecord& r) { pending.push_back(r); });
+  for (auto& source : sources_) filter.AddSource(std::move(source));
+  sources_.clear();
+  std::vector<frontend::AppliedMeasurement> pending;
+  filter.SetMeasurementCallback(
+      [&pending](const frontend::AppliedMeasurement& m) { pending.push_back(m); });
   // A node also at each end of an IMU gap (docs/smoother.md, "Gaps"): at
   // the last sample before it (added below, before the sample after the gap
   // reaches the front end) and at the first sample after it, the front end's
@@ -189,11 +206,10 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
     }
     return nullptr;
   };
-  filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) {
-    const ekf::ErrorStateEkf& e = f.ekf();
+  filter.SetEpochCallback([&](const frontend::Navigator& e) {
     const ImuGap* gap = nodes_.empty() ? nullptr : gap_sample_at(e.nav().t);
     if (nodes_.empty()) {  // the initial epoch: the prior's state and P0
-      P0_ = e.P().topLeftCorner<factors::kFull, factors::kFull>();
+      P0_ = e.Covariance();
       nav0_ = e.nav();
       errors0_ = e.errors();
     } else if (pending.empty() && gap == nullptr) {
@@ -206,9 +222,9 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
       // Not bridged: the graph is split, the navigation after the gap starts
       // from the front end's state and covariance (Split in AddFactors).
       splits_.push_back(
-          {nodes_.size() - 1, e.P().topLeftCorner<kNavDim, kNavDim>(), gap->length()});
+          {nodes_.size() - 1, e.Covariance().topLeftCorner<kNavDim, kNavDim>(), gap->length()});
     }
-    for (const ekf::UpdateRecord& r : pending) {
+    for (const frontend::AppliedMeasurement& r : pending) {
       if (!r.accepted && !options_.use_rejected_updates) {
         ++counts_.dropped_rejected;
         continue;
@@ -224,7 +240,7 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
       // gap (unless it is re-acquiring after an earlier gap: then the gap
       // factor spans the samples since the last node too).
       const double t_before = imu_->samples[i - 1].t;
-      const ekf::ErrorStateEkf& e = filter.ekf();
+      const frontend::Navigator& e = filter;
       if (std::abs(e.nav().t - t_before) <= kSampleTimeTolerance &&
           nodes_.back().t < t_before - kSampleTimeTolerance) {
         Node n;
@@ -237,7 +253,7 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
   }
   if (progress_.front_end != nullptr) progress_.front_end->Finish();
   filter.Finish();
-  ekf_stats_ = filter.stats();
+  navigation_stats_ = filter.navigation_stats();
   for (Node& n : nodes_) n.sample = SampleAt(n.t);
 }
 
@@ -260,8 +276,8 @@ void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
   }
   counts_.nodes = nodes_.size();
 
-  // Preintegration of every interval, linearised at the EKF's IMU errors of
-  // its first node.
+  // Preintegration of every interval, linearised at the navigator's IMU
+  // errors of its first node.
   PreintegrationParams params;
   params.mechanization = run_.mechanization;
   params.noise = run_.imu_noise;
@@ -318,7 +334,7 @@ void BatchSmoother::AddFactors() {
     NodePrior::SqrtInfo S;
     if (!NodePrior::SqrtInformationFromCovariance(P0, layout_.dim, &S)) {
       throw InputError(run_.config_path, GraphTimeString(nodes_[0].t),
-                       "prior: the EKF's initial covariance is not positive definite");
+                       "prior: the navigator's initial covariance is not positive definite");
     }
     Node& n = nodes_[0];
     FactorInfo f;
@@ -344,10 +360,10 @@ void BatchSmoother::AddFactors() {
       gap.gyro_a_b = a.Errors().Correct(Raw(a.sample)).gyro;
       gap.gyro_b_b = b.Errors().Correct(Raw(b.sample)).gyro;
       gap.heading_change = GapHeadingChange(a.Nav().C_n_b(), b.Nav().C_n_b(),
-                                            GapDirection(run_, ekf_options_.mode));
+                                            GapDirection(run_, mode_));
     }
     std::vector<std::tuple<const ceres::CostFunction*, FactorKind, std::string>> added;
-    AddIntervalFactors(&P, &a, &b, preint_[i], gap, run_, ekf_options_.mode, layout_,
+    AddIntervalFactors(&P, &a, &b, preint_[i], gap, run_, mode_, layout_,
                        [&added](const ceres::CostFunction* c, FactorKind kind,
                                 const std::string& name) { added.emplace_back(c, kind, name); });
     for (const auto& [cost, kind, name] : added) {
@@ -382,33 +398,27 @@ void BatchSmoother::AddFactors() {
       if (f.id == nullptr) f.id = ids.at(f.cost);
     }
   }
-  // Measurement factors: the EKF's models of each epoch.
+  // Measurement factors: the navigator's measurements of each epoch.
   for (const Measurement& m : measurements_) {
     Node& n = nodes_[m.node];
-    const ekf::UpdateRecord& r = m.record;
+    const frontend::Measurement& r = *m.applied.measurement;
     FactorInfo f;
     ceres::CostFunction* cost = nullptr;
     if (installation_blocks_ != nullptr) {
       InstallationBlocks& ib = *installation_blocks_;
-      cost = NewMeasurementCostWithInstallation(r, run_);
-      f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_), n.p_n, n.q_n_b, n.v_n, n.bg,
-                                n.sg, ib.lever_arm_b, ib.mount, ib.radius_scale);
+      cost = r.NewCostWithInstallation(run_.installation);
+      f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_, r.kind()), n.p_n, n.q_n_b,
+                                n.v_n, n.bg, n.sg, ib.lever_arm_b, ib.mount, ib.radius_scale);
     } else {
-      cost = NewMeasurementCost(r, run_);
-      f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_), n.p_n, n.q_n_b, n.v_n, n.bg,
-                                n.sg);
+      cost = r.NewCost(run_.installation);
+      f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_, r.kind()), n.p_n, n.q_n_b,
+                                n.v_n, n.bg, n.sg);
     }
-    f.kind = UpdateModelName(r.model);
+    f.kind = r.kind().name;
     f.t = n.t;
     f.residuals = cost->num_residuals();
     factors_.push_back(f);
-    if (std::holds_alternative<factors::ZuptModel>(r.model)) {
-      ++counts_.zupt;
-    } else if (std::holds_alternative<factors::ZihrRateModel>(r.model)) {
-      ++counts_.zihr;
-    } else {
-      ++counts_.wheel;
-    }
+    counts_.Count(r.kind());
   }
 }
 
@@ -421,7 +431,7 @@ void BatchSmoother::AddSplitPrior(const Split& split) {
   NodePrior::SqrtInfo S;
   if (!NodePrior::SqrtInformationFromCovariance(P, kNavDim, &S)) {
     throw InputError(run_.config_path, GraphTimeString(n.t),
-                     "split after an IMU gap: the EKF front end's covariance is not positive "
+                     "split after an IMU gap: the navigator's covariance is not positive "
                      "definite");
   }
   FactorInfo f;
@@ -435,8 +445,8 @@ void BatchSmoother::AddSplitPrior(const Split& split) {
   std::ostringstream detail;
   detail << "IMU gap of " << std::fixed << std::setprecision(3) << split.gap
          << " s, longer than smoother.max_bridged_gap = " << options_.max_bridged_gap
-         << " s: the graph is split, the navigation after it starts from the EKF front end's "
-            "state and covariance";
+         << " s: the graph is split, the navigation after it starts from the state and "
+            "covariance of the front end (" << navigator_description_ << ")";
   AddEvent(n.t, RunEventKind::kSplit, detail.str());
   LOG(WARNING) << "batch: " << GraphTimeString(n.t) << ": " << detail.str();
 }

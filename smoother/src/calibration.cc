@@ -295,14 +295,14 @@ void ObservabilityVerdicts(const RunConfig& run, const CalibrationOptions& opt,
 
 }  // namespace
 
-CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_options,
+CalibrationResult Calibrate(const RunConfig& run_in, const frontend::NavigatorFactory& navigator,
                             const SmootherOptions& smoother_options,
                             const CalibrationOptions& opt, const ImuData& imu,
                             const TruthSeries* reference, const std::string& reference_file,
                             const BatchProgress& progress) {
   CalibrationResult res;
   res.with_reference = reference != nullptr;
-  if (ekf::ResolveMode(ekf_options, run_in) != estimation::Mode::kWheelImu) {
+  if (navigator(run_in)->mode() != estimation::Mode::kWheelImu) {
     throw InputError(run_in.config_path, "installation",
                      "the calibration needs a wheel-IMU configuration (installation section)");
   }
@@ -311,7 +311,7 @@ CalibrationResult Calibrate(const RunConfig& run_in, const ekf::EkfOptions& ekf_
   const double nominal_radius = run.installation.wheel_radius;
   SmootherOptions so = smoother_options;
   so.covariance = false;  // node marginals not needed
-  BatchSmoother smoother(run, ekf_options, so);
+  BatchSmoother smoother(run, navigator, so);
   smoother.SetProgress(progress);
   CalibrationGraph graph;
   BuildCalibrationGraph(opt, res.guess, imu, &smoother, &graph);  // step 2

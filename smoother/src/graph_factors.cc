@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <sstream>
-#include <variant>
 
 #include "wheelins/core/rotation.h"
 #include "wheelins/factors/cost.h"
@@ -24,17 +23,9 @@ std::string GraphTimeString(double t) {
   return os.str();
 }
 
-std::string UpdateModelName(const ekf::UpdateRecord::Model& m) {
-  struct Namer {
-    std::string operator()(const factors::WheelNhcModel&) const { return "wheel-speed/NHC"; }
-    std::string operator()(const factors::OdoNhcModel&) const { return "odometer/NHC"; }
-    std::string operator()(const factors::ZuptModel&) const { return "ZUPT"; }
-    std::string operator()(const factors::ZihrRateModel&) const { return "ZIHR"; }
-  };
-  return std::visit(Namer{}, m);
-}
-
-ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& o) {
+ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& o,
+                                        const frontend::MeasurementKind& kind) {
+  if (kind.loss == frontend::SmootherLoss::kNone) return nullptr;
   switch (o.loss) {
     case RobustLoss::kHuber:
       return new ceres::HuberLoss(o.loss_scale);
@@ -46,30 +37,15 @@ ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& o) {
   return nullptr;
 }
 
-namespace {
-// The measurement factor of an EKF update as Cost (factors::ModelCost or
-// factors::ModelCostWithInstallation) of the ShiftedModel.
-template <template <class> class Cost>
-ceres::CostFunction* MeasurementCost(const ekf::UpdateRecord& r, const RunConfig& run) {
-  return std::visit(
-      [&](const auto& model) -> ceres::CostFunction* {
-        using M = std::decay_t<decltype(model)>;
-        ShiftedModel<M> shifted;
-        shifted.model = model;
-        shifted.shift = r.residual_shift;
-        return Cost<ShiftedModel<M>>::Create(shifted, run.installation);
-      },
-      r.model);
-}
-}  // namespace
-
-ceres::CostFunction* NewMeasurementCost(const ekf::UpdateRecord& r, const RunConfig& run) {
-  return MeasurementCost<factors::ModelCost>(r, run);
-}
-
-ceres::CostFunction* NewMeasurementCostWithInstallation(const ekf::UpdateRecord& r,
-                                                        const RunConfig& run) {
-  return MeasurementCost<factors::ModelCostWithInstallation>(r, run);
+void CountMeasurement(const frontend::MeasurementKind& kind,
+                      std::vector<std::pair<const frontend::MeasurementKind*, std::size_t>>* counts) {
+  for (auto& [k, n] : *counts) {
+    if (k == &kind) {
+      ++n;
+      return;
+    }
+  }
+  counts->emplace_back(&kind, 1);
 }
 
 void AddNodeBlocks(ceres::Problem* P, Node* n, const factors::ErrorStateLayout& layout,

@@ -41,24 +41,15 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 SlidingWindowSmoother::SlidingWindowSmoother(const RunConfig& run,
-                                             const ekf::EkfOptions& ekf_options,
+                                             const frontend::NavigatorFactory& navigator,
                                              const SmootherOptions& options,
                                              const WindowOptions& window)
-    : run_(run),
-      ekf_options_(ekf_options),
-      options_(options),
-      window_(window),
-      layout_(factors::ErrorStateLayout::FromDim(ekf_options.state_dim)) {
-  ekf_options_.mode = ekf::ResolveMode(ekf_options, run);
-  ekf_options_.mode_auto = false;
-  ekf::EkfOptions front = ekf_options_;
-  front.output_interval = 0.0;  // an epoch callback after every sample
-  // The smoother's IMU factors have no gyro non-orthogonality: its front
-  // end runs without the EKF's axle-coupling states (docs/config.md).
-  front.estimate_gyro_axle_coupling = false;
-  filter_ = std::make_unique<ekf::WheelInsFilter>(run_, front);
-  filter_->SetUpdateCallback([this](const ekf::UpdateRecord& r) { pending_.push_back(r); });
-  filter_->SetEpochCallback([this](const ekf::WheelInsFilter& f) { OnEpoch(f); });
+    : run_(run), options_(options), window_(window), filter_(navigator(run)) {
+  mode_ = filter_->mode();
+  layout_ = filter_->layout();
+  filter_->SetMeasurementCallback(
+      [this](const frontend::AppliedMeasurement& m) { pending_.push_back(m); });
+  filter_->SetEpochCallback([this](const frontend::Navigator& f) { OnEpoch(f); });
   quaternion_manifold_ = std::make_unique<ceres::EigenQuaternionManifold>();
   ceres::Problem::Options po;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -78,7 +69,17 @@ SlidingWindowSmoother::~SlidingWindowSmoother() = default;
 
 void SlidingWindowSmoother::SetOdometer(const OdoSeries& odo) { filter_->SetOdometer(odo); }
 
-const ekf::FilterStats& SlidingWindowSmoother::ekf_stats() const { return filter_->stats(); }
+void SlidingWindowSmoother::AddSource(std::unique_ptr<frontend::MeasurementSource> source) {
+  filter_->AddSource(std::move(source));
+}
+
+const frontend::NavigationStats& SlidingWindowSmoother::navigation_stats() const {
+  return filter_->navigation_stats();
+}
+
+std::string SlidingWindowSmoother::navigator_description() const {
+  return filter_->description();
+}
 
 std::vector<double*> SlidingWindowSmoother::Blocks(WNode* n) const {
   Node& x = n->node;
@@ -110,13 +111,13 @@ void SlidingWindowSmoother::AddNodeBlocks(WNode* n) {
 
 void SlidingWindowSmoother::AddImu(const ImuSample& raw_in, bool after_gap) {
   ImuSample raw = raw_in;
-  raw.gyro += ekf_options_.raw_gyro_offset;
+  raw.gyro += filter_->raw_gyro_offset();
   // A node at the last sample before a gap (docs/smoother.md, "Gaps"): the
   // front end's state is still that sample's epoch (unless it is
   // re-acquiring after an earlier gap: then the gap factor spans the
   // samples since the newest node too), and its samples are consumed.
   if (after_gap && started_ && buffer_.empty() && pending_.empty() && history_.size > 0 &&
-      std::abs(filter_->ekf().nav().t - history_.prev.t) <= kWindowTimeTolerance &&
+      std::abs(filter_->nav().t - history_.prev.t) <= kWindowTimeTolerance &&
       nodes_.back()->node.t < history_.prev.t - kWindowTimeTolerance) {
     AddNode(*filter_);
     NodeAdded(/*emit_causal=*/false);  // its sample's causal epoch is out already
@@ -163,12 +164,12 @@ void SlidingWindowSmoother::EmitCausal(const ImuSample& raw, bool after_gap) {
   e.nav = causal_nav_;
   e.errors = causal_errors_;
   e.std = causal_std_;
-  e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, ekf_options_.mode);
+  e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, mode_);
   causal_sink_(e);
 }
 
-void SlidingWindowSmoother::OnEpoch(const ekf::WheelInsFilter& f) {
-  const double t = f.ekf().nav().t;
+void SlidingWindowSmoother::OnEpoch(const frontend::Navigator& f) {
+  const double t = f.nav().t;
   // A node at every update epoch and at the first sample after an IMU gap
   // (the front end's state after its re-acquisition; docs/smoother.md,
   // "Gaps").
@@ -226,7 +227,7 @@ void SlidingWindowSmoother::NodeAdded(bool emit_causal) {
     e.nav = causal_nav_;
     e.errors = causal_errors_;
     e.std = causal_std_;
-    e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, ekf_options_.mode);
+    e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, mode_);
     causal_sink_(e);
   }
 }
@@ -245,11 +246,10 @@ void SlidingWindowSmoother::SeedMechanization(const WNode& n, Mechanization* mec
 }
 
 std::unique_ptr<SlidingWindowSmoother::WNode> SlidingWindowSmoother::NewNode(
-    const ekf::WheelInsFilter& f) {
+    const frontend::Navigator& f) {
   auto owned = std::make_unique<WNode>();
-  const ekf::ErrorStateEkf& e = f.ekf();
-  owned->node.Set(e.nav(), e.errors());
-  owned->front_C_n_b = e.nav().C_n_b();
+  owned->node.Set(f.nav(), f.errors());
+  owned->front_C_n_b = f.nav().C_n_b();
   owned->seed = history_;
   owned->coning = coning_;
   owned->records = std::move(pending_);
@@ -258,23 +258,23 @@ std::unique_ptr<SlidingWindowSmoother::WNode> SlidingWindowSmoother::NewNode(
   return owned;
 }
 
-void SlidingWindowSmoother::StartWindow(const ekf::WheelInsFilter& f) {
+void SlidingWindowSmoother::StartWindow(const frontend::Navigator& f) {
   auto owned = NewNode(f);
   WNode* n = owned.get();
-  const ekf::ErrorStateEkf& e = f.ekf();
-  Eigen::Matrix<double, factors::kFull, factors::kFull> P0 =
-      0.5 * (e.P() + e.P().transpose()).topLeftCorner<factors::kFull, factors::kFull>();
+  const frontend::ErrorCovariance P = f.Covariance();
+  Eigen::Matrix<double, factors::kFull, factors::kFull> P0 = 0.5 * (P + P.transpose());
   for (int k = 0; k < layout_.dim; ++k) P0(k, k) = std::max(P0(k, k), kPriorVarianceFloor);
   NodePrior::SqrtInfo S;
   if (!NodePrior::SqrtInformationFromCovariance(P0, layout_.dim, &S)) {
     throw InputError(run_.config_path, GraphTimeString(n->node.t),
-                     "sliding window: the EKF's covariance is not positive definite (window "
-                     "prior)");
+                     "sliding window: the navigator's covariance is not positive definite "
+                     "(window prior)");
   }
   Node& x = n->node;
-  ceres::CostFunction* prior = NodePrior::Create(e.nav(), e.errors(), S);
+  ceres::CostFunction* prior = NodePrior::Create(f.nav(), f.errors(), S);
   problem_->AddResidualBlock(prior, nullptr, x.p_n, x.q_n_b, x.v_n, x.bg, x.ba, x.sg, x.sa);
-  labels_[prior] = "window prior (EKF state and covariance) at " + GraphTimeString(x.t);
+  labels_[prior] = "window prior (the navigator's state and covariance) at " +
+                   GraphTimeString(x.t);
   n->costs.push_back(prior);
   prior_cost_ = nullptr;
   prior_x0_.clear();
@@ -289,16 +289,19 @@ void SlidingWindowSmoother::StartWindow(const ekf::WheelInsFilter& f) {
 
 void SlidingWindowSmoother::AddMeasurements(WNode* n) {
   Node& x = n->node;
-  for (const ekf::UpdateRecord& r : n->records) {
+  for (const frontend::AppliedMeasurement& r : n->records) {
     if (!r.accepted && !options_.use_rejected_updates) continue;
-    ceres::CostFunction* cost = NewMeasurementCost(r, run_);
-    problem_->AddResidualBlock(cost, NewMeasurementLoss(options_), x.p_n, x.q_n_b, x.v_n, x.bg, x.sg);
-    labels_[cost] = UpdateModelName(r.model) + " factor at " + GraphTimeString(x.t);
+    const frontend::Measurement& m = *r.measurement;
+    ceres::CostFunction* cost = m.NewCost(run_.installation);
+    problem_->AddResidualBlock(cost, NewMeasurementLoss(options_, m.kind()), x.p_n, x.q_n_b,
+                               x.v_n, x.bg, x.sg);
+    labels_[cost] = m.kind().name + " factor at " + GraphTimeString(x.t);
+    CountMeasurement(m.kind(), &stats_.measurements);
     n->costs.push_back(cost);
   }
 }
 
-void SlidingWindowSmoother::AddNode(const ekf::WheelInsFilter& f) {
+void SlidingWindowSmoother::AddNode(const frontend::Navigator& f) {
   WNode& a = *nodes_.back();
   if (!preint_ || preint_->num_samples() == 0) {
     throw InputError(run_.config_path, GraphTimeString(a.node.t),
@@ -325,9 +328,9 @@ void SlidingWindowSmoother::AddNode(const ekf::WheelInsFilter& f) {
     if (a.seed.size > 0) gap.gyro_a_b = x.Errors().Correct(a.seed.prev).gyro;
     if (b->seed.size > 0) gap.gyro_b_b = y.Errors().Correct(b->seed.prev).gyro;
     gap.heading_change = GapHeadingChange(a.front_C_n_b, b->front_C_n_b,
-                                          GapDirection(run_, ekf_options_.mode));
+                                          GapDirection(run_, mode_));
   }
-  AddIntervalFactors(problem_.get(), &x, &y, preint_, gap, run_, ekf_options_.mode, layout_,
+  AddIntervalFactors(problem_.get(), &x, &y, preint_, gap, run_, mode_, layout_,
                      [&](const ceres::CostFunction* c, FactorKind, const std::string& name) {
                        labels_[c] = name;
                        a.costs.push_back(c);
@@ -363,7 +366,7 @@ bool SlidingWindowSmoother::Solve(int max_iterations, std::string* failure) {
   for (const auto& n : nodes_) backup.push_back(n->node);
   ceres::Solver::Options so = SolverOptions(options_);
   so.max_num_iterations = max_iterations;
-  // Warm started from the previous solve (and the EKF for the newest node):
+  // Warm started from the previous solve (and the navigator for the newest node):
   // start Levenberg-Marquardt with almost no damping, i.e. Gauss-Newton
   // steps (LM still shrinks the region after a step that does not reduce
   // the cost). Ceres' default radius (1e4) damps the first steps of every
@@ -454,29 +457,30 @@ std::string SlidingWindowSmoother::FindBadFactor() const {
   return "";
 }
 
-void SlidingWindowSmoother::Restart(const ekf::WheelInsFilter& f, const std::string& failure) {
+void SlidingWindowSmoother::Restart(const frontend::Navigator& f, const std::string& failure) {
   LOG(WARNING) << "sliding window: " << failure
-               << "; the window restarts from the EKF front end's state and covariance";
+               << "; the window restarts from the state and covariance of the front end ("
+               << f.description() << ")";
   stats_.failures.push_back(failure);
   ++stats_.restarts;
-  AddEvent(f.ekf().nav().t, RunEventKind::kRestart, failure);
+  AddEvent(f.nav().t, RunEventKind::kRestart, failure);
   // Every node leaves (as it is: restored to its last good values); the
   // newest one's measurements start the new window.
-  std::vector<ekf::UpdateRecord> records = std::move(nodes_.back()->records);
+  std::vector<frontend::AppliedMeasurement> records = std::move(nodes_.back()->records);
   EndWindow(/*emit_newest=*/false);
   pending_ = std::move(records);
   --stats_.nodes;  // the newest node is made again by StartWindow (counted once)
   StartWindow(f);
 }
 
-void SlidingWindowSmoother::Split(const ekf::WheelInsFilter& f) {
+void SlidingWindowSmoother::Split(const frontend::Navigator& f) {
   std::ostringstream detail;
   detail << "IMU gap of " << std::fixed << std::setprecision(3) << interval_gap_
          << " s, longer than smoother.max_bridged_gap = " << options_.max_bridged_gap
-         << " s: the window is split, the navigation after it starts from the EKF front end's "
-            "state and covariance";
-  LOG(WARNING) << "sliding window: " << GraphTimeString(f.ekf().nav().t) << ": " << detail.str();
-  AddEvent(f.ekf().nav().t, RunEventKind::kSplit, detail.str());
+         << " s: the window is split, the navigation after it starts from the state and "
+            "covariance of the front end (" << f.description() << ")";
+  LOG(WARNING) << "sliding window: " << GraphTimeString(f.nav().t) << ": " << detail.str();
+  AddEvent(f.nav().t, RunEventKind::kSplit, detail.str());
   ++stats_.splits;
   if (since_solve_ > 0) {
     std::string failure;
@@ -521,7 +525,7 @@ void SlidingWindowSmoother::EmitSmoothed(const WNode& n) {
   e.std = n.node.std;
   if (n.seed.size >= 1) {
     e.nav = nav;
-    e.vehicle = estimation::VehiclePoint(nav, errors, errors.Correct(n.seed.prev), run_, ekf_options_.mode);
+    e.vehicle = estimation::VehiclePoint(nav, errors, errors.Correct(n.seed.prev), run_, mode_);
     smoothed_sink_(e);
   }
   const std::size_t end = n.closed && !n.samples.empty() ? n.samples.size() - 1 : n.samples.size();
@@ -530,7 +534,7 @@ void SlidingWindowSmoother::EmitSmoothed(const WNode& n) {
     const ImuSample corrected = errors.Correct(n.samples[k]);
     mech.Propagate(corrected, &nav);
     e.nav = nav;
-    e.vehicle = estimation::VehiclePoint(nav, errors, corrected, run_, ekf_options_.mode);
+    e.vehicle = estimation::VehiclePoint(nav, errors, corrected, run_, mode_);
     smoothed_sink_(e);
   }
 }

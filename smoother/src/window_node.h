@@ -22,7 +22,7 @@ struct SlidingWindowSmoother::WNode {
   std::vector<ImuSample> samples;  // raw samples (t_node, t_next] (to the end if last)
   std::vector<bool> after_gap;     // per sample
   bool closed = false;             // samples end at the next node's sample
-  std::vector<ekf::UpdateRecord> records;  // this epoch's measurements
+  std::vector<frontend::AppliedMeasurement> records;  // this epoch's measurements
   std::vector<const ceres::CostFunction*> costs;  // labelled costs removed with this node
   bool held_constant = false;
   Mat3 front_C_n_b = Mat3::Identity();  // the front end's attitude at the node's epoch

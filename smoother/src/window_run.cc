@@ -79,11 +79,11 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
   };
   const RunConfig& run = s.run();
   const WindowStats& st = s.stats();
-  const ekf::FilterStats& fs = s.ekf_stats();
+  const frontend::NavigationStats& fs = s.navigation_stats();
   os << "wheelins_run summary\n";
   line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
-  line("estimator", "sliding-window smoother, mode " + ekf::ModeName(s.mode()) +
-                        ", front end and initial guesses: the EKF's run");
+  line("estimator", "sliding-window smoother, mode " + estimation::ModeName(s.mode()) +
+                        ", front end and initial guesses: " + s.navigator_description());
   line("imu samples", std::to_string(fs.imu_samples));
   line("time span [s]", std::to_string(fs.first_time) + " .. " + std::to_string(fs.last_time));
   std::ostringstream win;
@@ -136,10 +136,11 @@ std::string WindowTiming(const SlidingWindowSmoother& s, const WindowOptions& w,
 }  // namespace
 
 WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
-                          const std::string& out_dir, ProgressReporter* progress,
-                          const VehicleSink& causal_vehicle, const VehicleSink& smoothed_vehicle) {
+                          const frontend::NavigatorFactory& navigator, const std::string& out_dir,
+                          ProgressReporter* progress, const VehicleSink& causal_vehicle,
+                          const VehicleSink& smoothed_vehicle,
+                          std::vector<std::unique_ptr<frontend::MeasurementSource>> sources) {
   const auto t_start = std::chrono::steady_clock::now();
-  const ekf::EkfOptions ekf_options = ekf::ReadEkfOptions(root.Child("ekf"));
   const SmootherOptions options = ReadSmootherOptions(root.Child("smoother"));
   const WindowOptions window = ReadWindowOptions(root.Child("smoother"));
   root.CheckNoUnknownKeys();
@@ -147,7 +148,8 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
   // written as they come: with the window's bounded state, memory does not
   // grow with the recording.
   ImuStream imu(run.imu);
-  SlidingWindowSmoother smoother(run, ekf_options, options, window);
+  SlidingWindowSmoother smoother(run, navigator, options, window);
+  for (auto& source : sources) smoother.AddSource(std::move(source));
   if (smoother.mode() == estimation::Mode::kOdoIns) {
     if (run.odometer_path.empty()) {
       throw InputError(run.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");
@@ -184,7 +186,7 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   result.summary = WindowSummary(smoother, options, window, outputs.epochs(), smoothed.rows());
   result.timing = WindowTiming(smoother, window, seconds);
-  result.label = "smoother " + ekf::ModeName(smoother.mode());
+  result.label = "smoother " + estimation::ModeName(smoother.mode());
   result.mode = smoother.mode();
   result.events = smoother.events();
   return result;

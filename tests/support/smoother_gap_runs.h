@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "support/gap_runs.h"
+#include "wheelins/ekf/navigator.h"
 #include "wheelins/core/rotation.h"
 #include "wheelins/core/run_events.h"
 #include "wheelins/smoother/batch_smoother.h"
@@ -52,7 +53,7 @@ inline SmootherTrack RunBatchTrack(const RunConfig& config, const ekf::EkfOption
   batch.Build(data);
   batch.Solve();
   batch.Epochs([&out](const estimation::OutputEpoch& e) { AddEpoch(e, &out); });
-  out.track.stats = batch.ekf_stats();
+  static_cast<frontend::NavigationStats&>(out.track.stats) = batch.navigation_stats();
   out.events = batch.events();
   return out;
 }
@@ -67,7 +68,7 @@ inline SmootherTrack RunWindowTrack(const RunConfig& config, const ekf::EkfOptio
   w.SetCausalSink([&out](const estimation::OutputEpoch& e) { AddEpoch(e, &out); });
   for (std::size_t i = 0; i < imu.samples.size(); ++i) w.AddImu(imu.samples[i], imu.after_gap[i]);
   w.Finish();
-  out.track.stats = w.ekf_stats();
+  static_cast<frontend::NavigationStats&>(out.track.stats) = w.navigation_stats();
   out.events = w.events();
   return out;
 }

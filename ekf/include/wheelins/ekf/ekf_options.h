@@ -13,6 +13,7 @@
 #include "wheelins/ekf/wheel_reacquisition.h"
 #include "wheelins/estimation/initialization.h"
 #include "wheelins/estimation/stationary_detector.h"
+#include "wheelins/frontend/front_end.h"
 
 namespace wheelins {
 namespace ekf {
@@ -119,7 +120,10 @@ struct EkfOptions {
 // Unknown keys are reported by the root's CheckNoUnknownKeys().
 EkfOptions ReadEkfOptions(const ConfigReader& section);
 
-std::string ModeName(estimation::Mode mode);
+// The front end's decision keys of the options (frontend/front_end.h).
+frontend::FrontEndOptions FrontEndOptionsOf(const EkfOptions& options);
+
+using estimation::ModeName;  // estimation/initialization.h
 
 // The mode of a run: options.mode, or for "auto" the rule above.
 estimation::Mode ResolveMode(const EkfOptions& options, const RunConfig& config);

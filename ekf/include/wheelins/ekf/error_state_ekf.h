@@ -97,20 +97,20 @@
 #include "wheelins/core/mechanization.h"
 #include "wheelins/core/types.h"
 #include "wheelins/factors/error_state.h"
+#include "wheelins/frontend/measurement.h"
 
 namespace wheelins {
 namespace ekf {
 
 constexpr int kStateMax = factors::kMaxDim;
-constexpr int kMaxMeasurementDim = 6;
+constexpr int kMaxMeasurementDim = frontend::kMaxMeasurementDim;
 using StateVector = Eigen::Matrix<double, kStateMax, 1>;
 using Covariance = Eigen::Matrix<double, kStateMax, kStateMax>;
-// m x kStateMax with m <= kMaxMeasurementDim, no heap allocation.
-using MeasJacobian =
-    Eigen::Matrix<double, Eigen::Dynamic, kStateMax, Eigen::RowMajor, kMaxMeasurementDim, kStateMax>;
-using MeasVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxMeasurementDim, 1>;
-using MeasCovariance =
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxMeasurementDim, kMaxMeasurementDim>;
+// m x kStateMax with m <= kMaxMeasurementDim, no heap allocation
+// (frontend/measurement.h: what a measurement's Linearize fills).
+using frontend::MeasCovariance;
+using frontend::MeasJacobian;
+using frontend::MeasVector;
 
 // Initial standard deviations of the error state (SI).
 struct InitialStd {

@@ -4,30 +4,17 @@
 // full description.
 //
 // Frames, signs, units: wheelins/core/conventions.h. Error state and
-// perturbation: wheelins/factors/error_state.h. Every H comes from the
-// measurement-model layer (factors::Linearize of the model), none is
-// hand-coded here:
-//   Wheel-IMU mode: factors::WheelNhcModel with the raw gyro averaged over
-//     RunConfig::speed_window seconds (WindowAverage);
-//   ODO/INS mode: the odometer speed (linearly interpolated at the update
-//     time) with the body IMU's NHC model;
-//   stationary: ZUPT (zero IMU velocity) and ZIHR (zero heading rate:
-//     factors::ZihrRateModel on the raw gyro averaged over the update
-//     interval, a measurement of the gyro errors; consecutive windows are
-//     disjoint, so repeated updates do not double-count).
-//   The wheel model gets RunConfig::wheel_speed_gyro_compensation and the
-//   road-slope noise (EkfOptions::road_slope_std at the measured speed).
-// An update is due every RunConfig::update_interval seconds of data time
-// (UpdateScheduler). Speed-window lag (EkfOptions::speed_lag_compensation):
-// the averaged gyro gives the mean speed over the window, about the speed of
-// window/2 earlier (0.05 s for the original's 0.1 s; the error it makes:
-// docs/ekf.md "Updates"); the residual is compared with the
-// mean of the predicted forward wheel-centre velocity over the same window,
-//   r'_speed = r_speed - e_x^T C_v_n (v_wheel^n(t) - mean_window(v_wheel^n)),
-//   v_wheel^n = v^n + C_n_b (omega_nb^b x l^b)  (not the IMU velocity, whose
-//   lever-arm part turns with the wheel within the window),
-// with C_v_n the models' level vehicle frame and H unchanged; the NHC rows
-// hold at every instant and are not shifted.
+// perturbation: wheelins/factors/error_state.h. The measurements, their
+// epochs and the decisions behind them come from the front end
+// (frontend/front_end.h: the update clock, the gyro windows, the
+// stationary detector, the wheel-speed/NHC, odometer/NHC, ZUPT and ZIHR
+// builders, the speed-lag shift, and the sources of registered kinds,
+// frontend/registry.h); the filter is its Estimate (it answers the rest
+// rate, the speed and the speed-lag queries from its own state) and applies
+// each measurement (frontend::Measurement::Linearize: every H comes from the
+// measurement-model layer, none is hand-coded here) with its kind's gate and
+// inflation policy. docs/ekf.md "Updates" gives the models and the
+// speed-lag compensation.
 // Gaps (an interval longer than ImuSource::max_gap), Wheel-IMU mode with
 // EkfOptions::gap_reacquisition (default): the wheel's rotation angle is lost
 // across the gap (docs/ekf.md "Updates", "Gaps while driving"), so the sample after it is NOT
@@ -73,9 +60,9 @@
 // Sequence per IMU sample k (raw, after_gap):
 //   raw' = raw + raw_gyro_offset
 //   ekf.Predict(raw', after_gap)
-//   windows += raw'
-//   if update due and not after_gap:
-//       stationary ? ZUPT (+ ZIHR) : wheel-speed/NHC (or odometer/NHC)
+//   if not after_gap: epoch = front_end.Add(raw', v_prev, *this)
+//       (a wheel-speed/NHC measurement under the divergence monitor, then
+//       the others in order: ZUPT, ZIHR or odometer/NHC, registered kinds)
 //   output epoch (every output_interval seconds)
 #pragma once
 
@@ -83,21 +70,17 @@
 #include <memory>
 #include <string>
 #include <vector>
-#include <variant>
 
 #include "wheelins/core/config.h"
 #include "wheelins/core/run_events.h"
-#include "wheelins/factors/odo_nhc.h"
-#include "wheelins/factors/wheel_nhc.h"
-#include "wheelins/factors/zihr.h"
-#include "wheelins/factors/zupt.h"
 #include "wheelins/ekf/divergence_monitor.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/ekf/error_state_ekf.h"
-#include "wheelins/ekf/window_average.h"
 #include "wheelins/estimation/initialization.h"
 #include "wheelins/estimation/outputs.h"
-#include "wheelins/estimation/stationary_detector.h"
+#include "wheelins/frontend/front_end.h"
+#include "wheelins/frontend/navigator.h"
+#include "wheelins/frontend/measurement.h"
 
 namespace wheelins {
 namespace ekf {
@@ -115,45 +98,28 @@ struct UpdateCounts {
   int consecutive_rejections = 0;
 };
 
-struct FilterStats {
-  std::int64_t imu_samples = 0;     // samples processed (after initialisation)
-  std::int64_t gaps = 0;
-  double gap_time = 0.0;            // [s] summed over the gaps
-  double first_time = 0.0;
-  double last_time = 0.0;
+// The navigator's counts (frontend/navigator.h: samples, gaps, time span,
+// distance, alignment, and every gap, divergence and re-acquisition with its
+// time, in time order, wheelins/core/run_events.h: gap at the first sample
+// after it, detail "IMU gap of <dt> s (<t - dt> .. <t> s)"; divergence at
+// the sample that showed it, detail the reason and value; re-acquisition at
+// the epoch it re-initialised, detail what it followed and the speed found)
+// and the EKF's own.
+struct FilterStats : frontend::NavigationStats {
   UpdateCounts wheel;               // wheel speed (or odometer) + NHC
   UpdateCounts zupt;
   UpdateCounts zihr;
+  // Measurements of registered kinds (frontend/registry.h), by kind in the
+  // order their sources were added.
+  std::vector<std::pair<const frontend::MeasurementKind*, UpdateCounts>> extension;
   std::int64_t stationary_epochs = 0;  // update epochs found stationary
-  std::int64_t reacquisitions = 0;  // re-initialisations after a gap or a divergence
   std::vector<DivergenceEvent> divergences;  // detected by the monitor (each recovered)
-  // Every gap, divergence and re-acquisition with its time, in time order
-  // (wheelins/core/run_events.h): gap at the first sample after it, detail
-  // "IMU gap of <dt> s (<t - dt> .. <t> s)"; divergence at the sample that
-  // showed it, detail the reason and value; re-acquisition at the epoch it
-  // re-initialised, detail what it followed and the speed found.
-  RunEvents events;
   bool Diverged() const { return !divergences.empty(); }
-  double distance = 0.0;            // travelled by the wheel centre / odometer point [m]
-  estimation::AlignmentResult alignment;
 };
 
-// One measurement update as the filter made it: the model with its
-// measurement and noise, the speed-lag shift subtracted from its first
-// residual rows (zero when none), and the gate's verdict. The batch smoother
-// builds its factors from these records (smoother/batch_smoother.h), so both
-// estimators use the same measurements at the same epochs. Updates whose
-// model reported a degenerate geometry are not recorded.
-struct UpdateRecord {
-  using Model = std::variant<factors::WheelNhcModel, factors::OdoNhcModel, factors::ZuptModel,
-                             factors::ZihrRateModel>;
-  double t = 0.0;  // [s] the update epoch (time of the IMU sample it follows)
-  Model model;
-  Vec3 residual_shift = Vec3::Zero();
-  bool accepted = false;
-};
-
-class WheelInsFilter {
+// The filter is the front end's estimate (frontend/front_end.h): it
+// answers the front end's queries from its own state.
+class WheelInsFilter : public frontend::Estimate {
  public:
   // Epoch callback: the filter after the epoch's prediction and update.
   using EpochCallback = std::function<void(const WheelInsFilter&)>;
@@ -164,9 +130,14 @@ class WheelInsFilter {
   // The odometer record (ODO/INS mode). Throws InputError when it is empty.
   void SetOdometer(const OdoSeries& odo);
   void SetEpochCallback(EpochCallback cb) { callback_ = std::move(cb); }
-  // Called at every update, before its epoch callback (UpdateRecord).
-  using UpdateCallback = std::function<void(const UpdateRecord&)>;
-  void SetUpdateCallback(UpdateCallback cb) { update_callback_ = std::move(cb); }
+  // Called at every measurement applied (degenerate ones are not), before
+  // its epoch callback, with the gate's verdict (frontend/measurement.h).
+  using MeasurementCallback = std::function<void(const frontend::AppliedMeasurement&)>;
+  void SetMeasurementCallback(MeasurementCallback cb) { measurement_callback_ = std::move(cb); }
+  // A source of a registered measurement kind (frontend/registry.h): its
+  // measurements are applied at the samples that reach their times, gated
+  // and inflated by their kind's policy, counted in FilterStats::extension.
+  void AddSource(std::unique_ptr<frontend::MeasurementSource> source);
 
   // Feeds one raw IMU sample (in time order). The first samples are
   // buffered until the static period is covered (or, with a configured
@@ -183,32 +154,33 @@ class WheelInsFilter {
   const EkfOptions& options() const { return options_; }
   TrajectoryPoint Vehicle() const;
   Vec3 VehiclePosition() const;  // p_n + C_n_b l^b
-  // v_n + C_n_b (omega_nb^b x l^b), omega_nb^b from the last corrected sample.
-  Vec3 VehicleVelocity() const;
+  // frontend::Estimate: the state, and v_n + C_n_b (omega_nb^b x l^b),
+  // omega_nb^b from the last corrected sample.
+  const NavState& nav() const override { return ekf_->nav(); }
+  const ImuErrors& errors() const override { return ekf_->errors(); }
+  Vec3 VehicleVelocity() const override;
 
  private:
   void Initialize();
   void Step(const ImuSample& raw, bool after_gap);
-  void WheelUpdate(double t);
-  void OdometerUpdate(double t);
-  void StationaryUpdate();
-  bool OdometerSpeed(double t, double* speed) const;
-  double CurrentSpeed(double t) const;
+  // The front end's measurements of the sample, in order.
+  void ApplyEpoch(const frontend::UpdateEpoch& epoch);
   // The factor lambda >= 1 with r^T (lambda H P H^T + R)^-1 r = dof (at most
   // EkfOptions::max_inflation).
   double ConsistentInflation(const MeasVector& r, const MeasJacobian& H,
                              const MeasCovariance& R) const;
-  // Whether a streak of gate failures of an update kind may inflate P
-  // (header: wheel-speed/NHC yes, the stationary ZUPT/ZIHR no).
-  enum class Inflation { kAllowed, kNever };
-  template <class Model>
-  bool ApplyModel(const Model& model, UpdateCounts* counts, Inflation inflation,
-                  const Vec3* residual_shift = nullptr);
+  // Linearises, gates (the kind's policy: frontend::MeasurementKind, a
+  // streak of gate failures inflates P for wheel-speed/NHC, never for the
+  // stationary ZUPT/ZIHR; header) and applies one measurement.
+  bool Apply(const std::shared_ptr<const frontend::Measurement>& m);
+  UpdateCounts* CountsOf(const frontend::MeasurementKind& kind);
   void Emit();
   // After each sample: distance and the epoch callback (none while re-acquiring).
   void EndOfSample(double t);
-  // Wheel update under the divergence monitor (`measured_speed` from the gyro).
-  void MonitoredWheelUpdate(double t, double measured_speed);
+  // Wheel update under the divergence monitor (`measured_speed` from the
+  // gyro; `m` null: the front end found no level vehicle frame).
+  void MonitoredWheelUpdate(double t, double measured_speed,
+                            const std::shared_ptr<const frontend::Measurement>& m);
   void ReportDivergence(double t, DivergenceReason reason, double value);
   // Gap / divergence: buffer ReacquisitionOptions::window seconds, then
   // re-initialise from them (wheel_reacquisition.h) and replay the rest.
@@ -219,11 +191,7 @@ class WheelInsFilter {
   EkfOptions options_;
   factors::ErrorStateLayout layout_;
   std::unique_ptr<ErrorStateEkf> ekf_;
-  WindowAverage speed_window_;     // raw gyro over the speed window
-  WindowAverage velocity_window_;  // predicted wheel-centre velocity over the same window
-  WindowAverage rate_window_;      // raw gyro over the update interval (ZIHR)
-  estimation::StationaryDetector detector_;
-  UpdateScheduler scheduler_;
+  frontend::FrontEnd front_;  // clock, windows, detector, measurement builders
   DivergenceMonitor monitor_;
   struct Reacquisition {
     bool active = false;
@@ -251,17 +219,14 @@ class WheelInsFilter {
   bool have_axle_heading_ = false;
   double last_axle_heading_ = 0.0;  // [rad] heading of the axle in n
   double axle_heading_rate_ = 0.0;  // [rad/s] its smoothed rate (the vehicle's yaw rate)
-  OdoSeries odo_;
-  mutable std::size_t odo_cursor_ = 0;
   ImuSeries init_buffer_;
   std::vector<bool> init_buffer_gaps_;
   bool initialized_ = false;
   double gate_[kMaxMeasurementDim + 1] = {};  // chi-square gate by dof
-  bool stationary_ = false;    // the last update epoch was stationary
   double next_output_ = 0.0;
   Vec3 last_vehicle_p_ = Vec3::Zero();
   EpochCallback callback_;
-  UpdateCallback update_callback_;
+  MeasurementCallback measurement_callback_;
   FilterStats stats_;
 };
 

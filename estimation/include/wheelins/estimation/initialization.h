@@ -50,6 +50,8 @@ namespace wheelins {
 namespace estimation {
 
 enum class Mode { kWheelImu, kOdoIns };
+// "wheel_imu" / "odo_ins" (the config words, ekf.mode).
+std::string ModeName(Mode mode);
 
 struct AlignmentResult {
   NavState nav;           // t, p_n, v_n = 0, q_n_b

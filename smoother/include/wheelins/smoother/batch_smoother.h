@@ -1,20 +1,23 @@
 // The full-batch smoother: every node of a run optimised at once with Ceres
 // (docs/smoother.md, "Full-batch smoother").
 //
-// Front end = the EKF's run over the same data (ekf::WheelInsFilter with an
-// update callback, ekf::UpdateRecord):
-//   - a node at every update epoch of the EKF (every updates.interval
-//     seconds: wheel-speed/NHC or odometer/NHC, or ZUPT/ZIHR when its
-//     stationary detector fires), plus the first node at the initialisation
+// Front end = a navigator's run over the same data (frontend/navigator.h;
+// the program chooses it: the EKF, ekf/navigator.h, for the EKF's
+// decisions):
+//   - a node at every epoch at which the navigator applied measurements
+//     (the front end's update epochs, every updates.interval seconds:
+//     wheel-speed/NHC or odometer/NHC, or ZUPT/ZIHR when its stationary
+//     detector fires, and the epochs of registered kinds,
+//     frontend/registry.h), plus the first node at the initialisation
 //     epoch t0;
-//   - each node's measurement factors are the EKF's models of that epoch,
-//     with the same window-averaged gyro, noise and speed-lag shift
-//     (factors::ModelCost of the model, ShiftedModel for the shift); the
-//     updates the EKF's gate rejected are kept (smoother.use_rejected_updates);
-//   - the prior on the first node is the EKF's initialisation: the static
-//     alignment's state and the EKF's initial covariance P0 (NodePrior);
-//   - the initial guess of every node is the EKF's (filtered) state after
-//     that epoch's update.
+//   - each node's measurement factors are the navigator's measurements of
+//     that epoch (frontend::Measurement::NewCost: the same model, noise and
+//     speed-lag shift); the ones its gate rejected are kept
+//     (smoother.use_rejected_updates);
+//   - the prior on the first node is the navigator's initialisation: its
+//     state and covariance at t0 (NodePrior);
+//   - the initial guess of every node is the navigator's state after that
+//     epoch's measurements.
 // Between consecutive nodes: the IMU factor (preintegration.h, imu_factor.h)
 // over the raw samples (t_i, t_j] and the Gauss-Markov factors of the IMU
 // errors (imu_error_factor.h).
@@ -51,9 +54,8 @@
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/core/progress.h"
 #include "wheelins/core/run_events.h"
-#include "wheelins/ekf/ekf_options.h"
 #include "wheelins/estimation/outputs.h"
-#include "wheelins/ekf/wheel_ins_filter.h"
+#include "wheelins/frontend/navigator.h"
 #include "wheelins/smoother/smoother_options.h"
 
 namespace ceres {
@@ -106,7 +108,12 @@ struct GraphCounts {
   std::size_t wheel = 0;     // wheel-speed/NHC (or odometer/NHC)
   std::size_t zupt = 0;
   std::size_t zihr = 0;
-  std::size_t rejected_by_ekf = 0;  // of the above, rejected by the EKF's gate
+  // Measurement factors of registered kinds (frontend/registry.h), by kind
+  // in the order they first appear.
+  std::vector<std::pair<const frontend::MeasurementKind*, std::size_t>> extension;
+  // Counts one factor of `kind` (built-in or registered).
+  void Count(const frontend::MeasurementKind& kind);
+  std::size_t rejected_by_ekf = 0;  // of the above, rejected by the navigator's gate
   std::size_t dropped_rejected = 0; // rejected ones left out (use_rejected_updates false)
   std::size_t gaps = 0;             // IMU intervals with a gap (each bridged by a gap factor or split)
   std::size_t splits = 0;           // of them, gaps longer than smoother.max_bridged_gap: split
@@ -130,7 +137,7 @@ struct SolveReport {
 
 // Progress of Build and Solve on long data (wheelins_run --estimator
 // batch, wheelins_calibrate). `front_end` (wheelins/core/progress.h) gets
-// Update(samples done) while the EKF front end runs and Finish() after it;
+// Update(samples done) while the front end runs and Finish() after it;
 // `solve_lines` one line per solver iteration, at most every
 // `solve_line_seconds` (iteration 0, the initial cost, always), and one when
 // each pass ends:
@@ -146,11 +153,16 @@ struct BatchProgress {
 
 class BatchSmoother {
  public:
-  BatchSmoother(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+  // `navigator`: the front end's estimator (frontend/navigator.h; e.g. the
+  // EKF's options, ekf/navigator.h).
+  BatchSmoother(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                 const SmootherOptions& options);
   ~BatchSmoother();
 
-  // Runs the EKF front end over `imu` and builds the graph. `odometer` is
+  // A source of a registered measurement kind (frontend/registry.h), given
+  // to the navigator at Build.
+  void AddSource(std::unique_ptr<frontend::MeasurementSource> source);
+  // Runs the navigator over `imu` and builds the graph. `odometer` is
   // needed in ODO/INS mode. Throws InputError (degenerate window, ...).
   void Build(const ImuData& imu, const OdoSeries* odometer = nullptr);
   // Checks every factor at the current node values, optimises, re-integrates
@@ -166,18 +178,20 @@ class BatchSmoother {
   std::vector<Node>& mutable_nodes() { return nodes_; }
   const GraphCounts& counts() const { return counts_; }
   const SolveReport& report() const { return report_; }
-  const ekf::FilterStats& ekf_stats() const { return ekf_stats_; }
-  // The run's events (wheelins/core/run_events.h) in time order: the EKF
-  // front end's gaps, divergences and re-acquisitions and the graph's own
+  // The navigator's counts after Build.
+  const frontend::NavigationStats& navigation_stats() const { return navigation_stats_; }
+  const std::string& navigator_description() const { return navigator_description_; }
+  // The run's events (wheelins/core/run_events.h) in time order: the
+  // navigator's gaps, divergences and re-acquisitions and the graph's own
   // (AddEvent: a split where a gap cannot be bridged).
-  RunEvents events() const { return MergeRunEvents(ekf_stats_.events, events_); }
+  RunEvents events() const { return MergeRunEvents(navigation_stats_.events, events_); }
   // Records an event of the graph (e.g. AddEvent(t, RunEventKind::kSplit,
   // "IMU gap of 4.000 s: two chains")); listed in summary.txt, events.csv
   // and scores.json by wheelins_run.
   void AddEvent(double t, RunEventKind kind, std::string detail) {
     events_.push_back({t, kind, std::move(detail)});
   }
-  estimation::Mode mode() const { return ekf_options_.mode; }
+  estimation::Mode mode() const { return mode_; }
   const RunConfig& run() const { return run_; }
   // Calibration hook (calibration.h): set before Build; the blocks must
   // outlive the smoother. problem() lets the caller add factors on the node
@@ -205,12 +219,16 @@ class BatchSmoother {
   void CheckFactors(const char* when) const;
   void ComputeStd();
   std::size_t SampleAt(double t) const;
-  ImuSample Raw(std::size_t k) const;  // raw sample + ekf.raw_gyro_offset
+  ImuSample Raw(std::size_t k) const;  // raw sample + the navigator's raw_gyro_offset
 
   RunConfig run_;
-  ekf::EkfOptions ekf_options_;
+  frontend::NavigatorFactory navigator_;
   SmootherOptions options_;
+  estimation::Mode mode_ = estimation::Mode::kWheelImu;
   factors::ErrorStateLayout layout_;
+  Vec3 raw_gyro_offset_ = Vec3::Zero();
+  std::string navigator_description_;
+  std::vector<std::unique_ptr<frontend::MeasurementSource>> sources_;
   const ImuData* imu_ = nullptr;
   std::vector<Node> nodes_;
   std::vector<Measurement> measurements_;
@@ -234,14 +252,14 @@ class BatchSmoother {
   ImuErrors errors0_;
   GraphCounts counts_;
   SolveReport report_;
-  ekf::FilterStats ekf_stats_;
+  frontend::NavigationStats navigation_stats_;
   RunEvents events_;  // the graph's own (AddEvent)
   InstallationBlocks* installation_blocks_ = nullptr;
   BatchProgress progress_;
 };
 
 // wheelins_run --estimator batch: with the run config (native or original
-// layout) and the `ekf` and `smoother` sections read, reads the IMU data
+// layout) and the `smoother` section read, reads the IMU data
 // (and the odometer in ODO/INS mode), runs the batch smoother, writes the
 // outputs (estimation/outputs.h) into `out_dir` and returns the summary (the
 // solver report included) and the vehicle trajectory for scoring.
@@ -253,9 +271,11 @@ struct BatchRunResult {
   estimation::Mode mode = estimation::Mode::kWheelImu;
   RunEvents events;  // BatchSmoother::events()
 };
-BatchRunResult RunBatch(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+// `sources`: of registered measurement kinds (frontend::OpenSources).
+BatchRunResult RunBatch(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                         const SmootherOptions& options, const std::string& out_dir,
-                        const BatchProgress& progress = BatchProgress());
+                        const BatchProgress& progress = BatchProgress(),
+                        std::vector<std::unique_ptr<frontend::MeasurementSource>> sources = {});
 
 }  // namespace smoother
 }  // namespace wheelins

@@ -111,7 +111,7 @@
 #include "wheelins/core/config.h"
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/core/types.h"
-#include "wheelins/ekf/ekf_options.h"
+#include "wheelins/frontend/navigator.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/hac_covariance.h"
 #include "wheelins/smoother/smoother_options.h"
@@ -216,7 +216,9 @@ TruthSeries ReadWheelCentreReference(const std::string& path);
 // Steps 1-5. `reference` may be null (self-calibration); `reference_file`
 // names it in messages. `progress`: the front end's and the solve's progress
 // (batch_smoother.h BatchProgress; none by default).
-CalibrationResult Calibrate(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+// `navigator`: the front end's estimator (frontend/navigator.h; e.g. the
+// EKF's options, ekf/navigator.h).
+CalibrationResult Calibrate(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                             const SmootherOptions& smoother_options,
                             const CalibrationOptions& options, const ImuData& imu,
                             const TruthSeries* reference, const std::string& reference_file,

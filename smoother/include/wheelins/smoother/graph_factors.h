@@ -1,8 +1,8 @@
 // Pieces of the smoother's factor graph that any estimator over nodes needs
 // (the sliding window, sliding_window.h; written so that the batch smoother,
 // batch_smoother.cc, can use the same ones): a node's parameter blocks, the
-// factors between two nodes, a measurement factor from an EKF update
-// record, and the names used in messages.
+// factors between two nodes, a measurement factor from a front-end
+// measurement (frontend/measurement.h), and the names used in messages.
 //
 // Node blocks and factor definitions: batch_smoother.h, imu_factor.h,
 // imu_error_factor.h, node_factors.h. Frames, signs, units:
@@ -13,7 +13,7 @@
 #include <string>
 
 #include "wheelins/core/config.h"
-#include "wheelins/ekf/wheel_ins_filter.h"
+#include "wheelins/frontend/measurement.h"
 #include "wheelins/factors/error_state.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/smoother_options.h"
@@ -35,18 +35,15 @@ enum class FactorKind { kImu, kImuGap, kImuError };
 
 // "t = 12.500000 s" (messages).
 std::string GraphTimeString(double t);
-// "wheel-speed/NHC", "odometer/NHC", "ZUPT", "ZIHR".
-std::string UpdateModelName(const ekf::UpdateRecord::Model& model);
-// The configured robust loss of the measurement factors (nullptr: none).
-ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& options);
-// The measurement factor of an EKF update (factors::ModelCost of the
-// ShiftedModel with the record's speed-lag shift) over p, q, v, bg, sg.
-ceres::CostFunction* NewMeasurementCost(const ekf::UpdateRecord& record, const RunConfig& run);
-// The same with the installation free: factors::ModelCostWithInstallation
-// over p, q, v, bg, sg, lever_arm_b, mount, radius_scale (nominal: the run's
-// installation; the calibration, calibration.h).
-ceres::CostFunction* NewMeasurementCostWithInstallation(const ekf::UpdateRecord& record,
-                                                        const RunConfig& run);
+// The robust loss of a kind's measurement factors (nullptr: none): the
+// configured one (smoother.loss), unless the kind asks for none
+// (frontend::SmootherLoss).
+ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& options,
+                                        const frontend::MeasurementKind& kind);
+
+// ++ the count of `kind` in `counts` (appended at its first factor).
+void CountMeasurement(const frontend::MeasurementKind& kind,
+                      std::vector<std::pair<const frontend::MeasurementKind*, std::size_t>>* counts);
 
 // Adds a node's blocks (q with `quaternion`), holding constant the blocks
 // the layout does not estimate.

@@ -99,25 +99,5 @@ class NodePrior {
   SqrtInfo S_;
 };
 
-// A measurement model (factors/model_state.h) whose first residual rows are
-// reduced by a constant: r' = r - shift. The EKF front end records the
-// speed-lag shift of each wheel update (ekf::UpdateRecord); the smoother's
-// factor subtracts the same number, so both compare the same quantities.
-template <class Model>
-struct ShiftedModel {
-  static constexpr int kResidualDim = Model::kResidualDim;
-  Model model;
-  Vec3 shift = Vec3::Zero();  // rows 0..min(2, kResidualDim - 1)
-
-  template <typename T>
-  bool operator()(const factors::ModelState<T>& x, const factors::ModelInstallation<T>& inst,
-                  T* residual) const {
-    if (!model(x, inst, residual)) return false;
-    for (int i = 0; i < kResidualDim && i < 3; ++i) residual[i] -= T(shift(i));
-    return true;
-  }
-  auto SqrtInformation() const { return model.SqrtInformation(); }
-};
-
 }  // namespace smoother
 }  // namespace wheelins

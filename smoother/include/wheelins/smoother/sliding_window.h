@@ -1,15 +1,16 @@
 // The sliding-window smoother (docs/smoother.md, "Sliding-window smoother";
 // `wheelins_run --estimator smoother`).
 //
-// Streaming, causal: the EKF runs as the front end over the same samples
-// (as the batch smoother's, batch_smoother.h), and at every EKF update epoch
-// a node joins the window, with the same factors as the batch: the IMU
-// factor (preintegration.h, imu_factor.h; weighted across an IMU gap as the
-// batch does) and the Gauss-Markov factors (imu_error_factor.h) to the
-// previous node, and the EKF's measurement models of that epoch
-// (factors::ModelCost of ShiftedModel, node_factors.h). The first node gets
-// the EKF's initialisation as its prior (NodePrior). A new node's initial
-// guess is the EKF's state at its epoch.
+// Streaming, causal: a navigator (frontend/navigator.h; the EKF for the
+// EKF's decisions, ekf/navigator.h) runs the front end over the same
+// samples (as the batch smoother's, batch_smoother.h), and at every epoch at
+// which it applied measurements a node joins the window, with the same
+// factors as the batch: the IMU factor (preintegration.h, imu_factor.h) and
+// the Gauss-Markov factors (imu_error_factor.h) to the previous node, and
+// the navigator's measurements of that epoch (frontend::Measurement::
+// NewCost). The first node gets the navigator's initialisation as its prior
+// (NodePrior). A new node's initial guess is the navigator's state at its
+// epoch.
 //
 // Window: the nodes of the last WindowOptions::window seconds (at least the
 // newest one). Ceres solves it every `solve_every` new nodes (and at the
@@ -40,9 +41,8 @@
 // fails (MarginalizationError) is logged (glog WARNING) with the time, the
 // factor and the cause, counted in WindowStats::failures, and the window
 // restarts: every node is dropped, and the newest node starts a new window
-// with the EKF front end's state and covariance at that epoch as its prior
-// (the front end never depends on the window, so that state is always
-// good). The run goes on. An IMU gap longer than the window leaves a
+// with the navigator's state and covariance at that epoch as its prior (the
+// navigator never depends on the window, so that state is always good). The run goes on. An IMU gap longer than the window leaves a
 // window of the one node after it, with the prior marginalised across the
 // gap-weighted IMU factor.
 //
@@ -65,9 +65,8 @@
 #include "wheelins/core/mechanization.h"
 #include "wheelins/core/progress.h"
 #include "wheelins/core/run_events.h"
-#include "wheelins/ekf/ekf_options.h"
 #include "wheelins/estimation/outputs.h"
-#include "wheelins/ekf/wheel_ins_filter.h"
+#include "wheelins/frontend/navigator.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/marginalization.h"
 #include "wheelins/smoother/preintegration.h"
@@ -126,6 +125,9 @@ struct WindowStats {
   std::size_t restarts = 0;
   std::size_t splits = 0;          // gaps longer than smoother.max_bridged_gap
   std::size_t gaps = 0;
+  // Measurement factors added, by kind (built-in and registered,
+  // frontend/measurement.h) in the order they first appear.
+  std::vector<std::pair<const frontend::MeasurementKind*, std::size_t>> measurements;
   std::vector<std::string> failures;  // one line each (time, factor, cause)
   std::vector<double> solve_seconds;  // per solve (Ceres time)
   std::vector<double> marginalization_seconds;  // per leaving node
@@ -144,7 +146,9 @@ class SlidingWindowSmoother {
   // (zero when WindowOptions::covariance is false).
   using NodeSink = std::function<void(const Node&, const NodeCovariance&)>;
 
-  SlidingWindowSmoother(const RunConfig& run, const ekf::EkfOptions& ekf_options,
+  // `navigator`: the front end's estimator (frontend/navigator.h; e.g. the
+  // EKF's options, ekf/navigator.h).
+  SlidingWindowSmoother(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                         const SmootherOptions& options, const WindowOptions& window);
   ~SlidingWindowSmoother();
 
@@ -153,6 +157,9 @@ class SlidingWindowSmoother {
   void SetNodeSink(NodeSink sink) { node_sink_ = std::move(sink); }
   // ODO/INS mode.
   void SetOdometer(const OdoSeries& odo);
+  // A source of a registered measurement kind (frontend/registry.h), given
+  // to the navigator; before the first AddImu.
+  void AddSource(std::unique_ptr<frontend::MeasurementSource> source);
   // Fault injection (tests of the restart path): called with the newest
   // node just before and just after each window solve; a hook that writes a
   // NaN into the node makes the solve fail (before) or leaves a non-finite
@@ -168,33 +175,34 @@ class SlidingWindowSmoother {
   void Finish();
 
   const WindowStats& stats() const { return stats_; }
-  const ekf::FilterStats& ekf_stats() const;
-  // The run's events (wheelins/core/run_events.h) in time order: the EKF
-  // front end's gaps, divergences and re-acquisitions and the window's own:
+  const frontend::NavigationStats& navigation_stats() const;
+  std::string navigator_description() const;
+  // The run's events (wheelins/core/run_events.h) in time order: the
+  // navigator's gaps, divergences and re-acquisitions and the window's own:
   // each restart (at the epoch of the node that failed, detail the failure)
   // and what AddEvent records (a split where a gap cannot be bridged).
-  RunEvents events() const { return MergeRunEvents(ekf_stats().events, events_); }
+  RunEvents events() const { return MergeRunEvents(navigation_stats().events, events_); }
   void AddEvent(double t, RunEventKind kind, std::string detail) {
     events_.push_back({t, kind, std::move(detail)});
   }
-  estimation::Mode mode() const { return ekf_options_.mode; }
+  estimation::Mode mode() const { return mode_; }
   const RunConfig& run() const { return run_; }
 
  private:
   struct WNode;
-  void OnEpoch(const ekf::WheelInsFilter& f);
+  void OnEpoch(const frontend::Navigator& f);
   void Consume(const ImuSample& raw, bool after_gap);
   void EmitCausal(const ImuSample& raw, bool after_gap);
-  void StartWindow(const ekf::WheelInsFilter& f);
+  void StartWindow(const frontend::Navigator& f);
   void AddMeasurements(WNode* n);
-  void AddNode(const ekf::WheelInsFilter& f);
+  void AddNode(const frontend::Navigator& f);
   bool Solve(int max_iterations, std::string* failure);
   void LeaveOldNodes();
   void Leave(bool marginalize);
-  void Restart(const ekf::WheelInsFilter& f, const std::string& failure);
+  void Restart(const frontend::Navigator& f, const std::string& failure);
   // A gap longer than smoother.max_bridged_gap: every node leaves and a new
   // window starts at the front end's state and covariance after the gap.
-  void Split(const ekf::WheelInsFilter& f);
+  void Split(const frontend::Navigator& f);
   // Every node leaves (smoothed sink; the newest only if emit_newest), the
   // problem is emptied.
   void EndWindow(bool emit_newest);
@@ -216,20 +224,20 @@ class SlidingWindowSmoother {
   void AddNodeBlocks(WNode* n);
   // A node at the filter's current state, taking the pending update records
   // and the coning history, its blocks added to the problem.
-  std::unique_ptr<WNode> NewNode(const ekf::WheelInsFilter& f);
+  std::unique_ptr<WNode> NewNode(const frontend::Navigator& f);
   std::vector<double*> Blocks(WNode* n) const;
 
   RunConfig run_;
-  ekf::EkfOptions ekf_options_;
   SmootherOptions options_;
   WindowOptions window_;
+  std::unique_ptr<frontend::Navigator> filter_;
+  estimation::Mode mode_ = estimation::Mode::kWheelImu;
   factors::ErrorStateLayout layout_;
-  std::unique_ptr<ekf::WheelInsFilter> filter_;
   std::unique_ptr<ceres::EigenQuaternionManifold> quaternion_manifold_;
   std::unique_ptr<ceres::Problem> problem_;
   std::deque<std::unique_ptr<WNode>> nodes_;
   std::unordered_map<const ceres::CostFunction*, std::string> labels_;
-  std::vector<ekf::UpdateRecord> pending_;
+  std::vector<frontend::AppliedMeasurement> pending_;
   // The interval after the newest node: its preintegration (made at the
   // first sample after the node) and raw samples.
   std::shared_ptr<Preintegration> preint_;
@@ -257,8 +265,8 @@ class SlidingWindowSmoother {
   RunEvents events_;  // the window's own (AddEvent)
 };
 
-// wheelins_run --estimator smoother: reads the config (sections `ekf` and
-// `smoother`), runs the window over the data, writes the causal outputs
+// wheelins_run --estimator smoother: reads the config's `smoother` section
+// (the caller has read the navigator's), runs the window over the data, writes the causal outputs
 // (estimation/outputs.h files) and traj_smoothed.txt / vehicle_smoothed.txt into
 // `out_dir`, and returns the summary. Each causal / smoothed vehicle epoch
 // also goes to `causal_vehicle` / `smoothed_vehicle` (may be null; the
@@ -273,10 +281,13 @@ struct WindowRunResult {
   RunEvents events;             // SlidingWindowSmoother::events()
 };
 using VehicleSink = std::function<void(const TrajectoryPoint&)>;
+// `sources`: of registered measurement kinds (frontend::OpenSources).
 WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
+                          const frontend::NavigatorFactory& navigator,
                           const std::string& out_dir, ProgressReporter* progress = nullptr,
                           const VehicleSink& causal_vehicle = nullptr,
-                          const VehicleSink& smoothed_vehicle = nullptr);
+                          const VehicleSink& smoothed_vehicle = nullptr,
+                          std::vector<std::unique_ptr<frontend::MeasurementSource>> sources = {});
 
 // Mean, 99th percentile and maximum of a list of timings (0s when empty).
 struct TimingSummary {

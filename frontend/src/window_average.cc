@@ -1,8 +1,8 @@
 // Time-window averaging; see window_average.h.
-#include "wheelins/ekf/window_average.h"
+#include "wheelins/frontend/window_average.h"
 
 namespace wheelins {
-namespace ekf {
+namespace frontend {
 namespace {
 // The running sums are recomputed from the items now and then so that
 // rounding does not accumulate over a long run.
@@ -49,5 +49,5 @@ Vec3 WindowAverage::Mean() const {
   return sum_ / span_;
 }
 
-}  // namespace ekf
+}  // namespace frontend
 }  // namespace wheelins

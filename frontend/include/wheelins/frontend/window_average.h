@@ -19,7 +19,7 @@
 #include "wheelins/core/types.h"
 
 namespace wheelins {
-namespace ekf {
+namespace frontend {
 
 class WindowAverage {
  public:
@@ -65,5 +65,5 @@ class UpdateScheduler {
   double last_ = 0.0;
 };
 
-}  // namespace ekf
+}  // namespace frontend
 }  // namespace wheelins

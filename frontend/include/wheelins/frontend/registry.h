@@ -1,0 +1,94 @@
+// The open registry of measurements: a model of factors/ plus ONE
+// registration reaches the EKF, the batch smoother and the sliding window,
+// with no edit in ekf/ or smoother/ (docs/adding_a_factor.md, whose code is
+// tests/extension/).
+//
+// A registration names
+//   kind            its MeasurementKind (measurement.h): name, count key,
+//                   the EKF's gating and inflation policy, the smoothers'
+//                   robust loss;
+//   section, keys   its config section (a top-level mapping of the run
+//                   config, e.g. `baro:`) and the keys it reads there (the
+//                   documentation of the section; every key is read through
+//                   the ConfigReader, so an unknown one is an error naming
+//                   the file and key as everywhere else);
+//   open            the reader of its input stream: from the section and
+//                   the run config it returns the MeasurementSource that
+//                   the front end polls (it reads its file there, and
+//                   throws InputError naming the file, line and key).
+// A run opens the source of every registered kind whose section is in its
+// config (OpenSources); a program hands them to its estimator
+// (ekf::WheelInsFilter::AddSource, the smoothers' AddSource, which pass
+// them to their front end). What a kind's measurement touches:
+// measurement.h ("Blocks a measurement touches").
+//
+// Registering: at namespace scope of the extension's source file,
+//   const frontend::MeasurementKind& kBaroKind =
+//       frontend::MeasurementRegistry::Global().Register({...});
+// (static initialisation; an object file linked into the program, not a
+// static-library member the linker may drop).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wheelins/core/config.h"
+#include "wheelins/frontend/measurement.h"
+
+namespace wheelins {
+namespace frontend {
+
+// A stream of measurements of one kind. The front end calls Poll after the
+// prediction of every IMU sample with the sample's time: the source appends
+// the measurements whose epochs are in (previous t, t] (their Measurement::t
+// is `t`: a measurement is applied at the IMU sample that reaches its time,
+// as the wheel updates are). Called in time order; `t` jumps across a gap.
+class MeasurementSource {
+ public:
+  virtual ~MeasurementSource() = default;
+  virtual void Poll(double t, std::vector<std::shared_ptr<const Measurement>>* out) = 0;
+  // Counted by the front end (FrontEndStats::extension) under this kind.
+  virtual const MeasurementKind& kind() const = 0;
+};
+
+struct MeasurementRegistration {
+  MeasurementKind kind;
+  std::string section;
+  std::vector<std::string> keys;
+  std::function<std::unique_ptr<MeasurementSource>(const ConfigReader& section,
+                                                   const RunConfig& run,
+                                                   const MeasurementKind& kind)>
+      open;
+};
+
+class MeasurementRegistry {
+ public:
+  // The program's registry (the built-in kinds are not in it: the front end
+  // makes them itself).
+  static MeasurementRegistry& Global();
+  // Registers a kind; returns the registry's own kind object (stable: the
+  // registry never moves or removes it). Throws std::invalid_argument for a
+  // name or section already registered, an empty name or section, or no
+  // open function.
+  const MeasurementKind& Register(MeasurementRegistration registration);
+  // nullptr when none.
+  const MeasurementRegistration* FindSection(const std::string& section) const;
+  std::vector<const MeasurementRegistration*> registrations() const;
+  // The sections of every registration (the run config's module sections,
+  // LoadRunConfig).
+  std::vector<std::string> sections() const;
+
+ private:
+  std::vector<std::unique_ptr<MeasurementRegistration>> entries_;
+};
+
+// The sources of every registered kind whose section `root` has, in
+// registration order.
+std::vector<std::unique_ptr<MeasurementSource>> OpenSources(
+    const ConfigReader& root, const RunConfig& run,
+    const MeasurementRegistry& registry = MeasurementRegistry::Global());
+
+}  // namespace frontend
+}  // namespace wheelins

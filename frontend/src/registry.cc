@@ -1,0 +1,65 @@
+// The measurement registry (registry.h).
+#include "wheelins/frontend/registry.h"
+
+#include <stdexcept>
+
+namespace wheelins {
+namespace frontend {
+
+MeasurementRegistry& MeasurementRegistry::Global() {
+  static MeasurementRegistry registry;
+  return registry;
+}
+
+const MeasurementKind& MeasurementRegistry::Register(MeasurementRegistration r) {
+  if (r.kind.name.empty() || r.section.empty()) {
+    throw std::invalid_argument("measurement registry: a registration needs a name and a section");
+  }
+  if (!r.open) {
+    throw std::invalid_argument("measurement registry: '" + r.kind.name +
+                                "' has no open function (the reader of its input)");
+  }
+  for (const auto& e : entries_) {
+    if (e->kind.name == r.kind.name || e->section == r.section) {
+      throw std::invalid_argument("measurement registry: '" + r.kind.name + "' (section '" +
+                                  r.section + "') clashes with the registered '" + e->kind.name +
+                                  "' (section '" + e->section + "')");
+    }
+  }
+  if (r.kind.count_key.empty()) r.kind.count_key = r.section;
+  entries_.push_back(std::make_unique<MeasurementRegistration>(std::move(r)));
+  return entries_.back()->kind;
+}
+
+const MeasurementRegistration* MeasurementRegistry::FindSection(const std::string& section) const {
+  for (const auto& e : entries_) {
+    if (e->section == section) return e.get();
+  }
+  return nullptr;
+}
+
+std::vector<const MeasurementRegistration*> MeasurementRegistry::registrations() const {
+  std::vector<const MeasurementRegistration*> out;
+  for (const auto& e : entries_) out.push_back(e.get());
+  return out;
+}
+
+std::vector<std::string> MeasurementRegistry::sections() const {
+  std::vector<std::string> out;
+  for (const auto& e : entries_) out.push_back(e->section);
+  return out;
+}
+
+std::vector<std::unique_ptr<MeasurementSource>> OpenSources(const ConfigReader& root,
+                                                           const RunConfig& run,
+                                                           const MeasurementRegistry& registry) {
+  std::vector<std::unique_ptr<MeasurementSource>> sources;
+  for (const MeasurementRegistration* r : registry.registrations()) {
+    if (!root.Has(r->section)) continue;
+    sources.push_back(r->open(root.Child(r->section), run, r->kind));
+  }
+  return sources;
+}
+
+}  // namespace frontend
+}  // namespace wheelins
