@@ -5,3 +5,5 @@
 wheelins_test(test_extension_baro
   SOURCES extension/test_extension_baro.cc extension/baro_source.cc
   DEPS ekf smoother simulator)
+# The code blocks of docs/adding_a_factor.md are those sources (DocsCode).
+wheelins_test(test_docs_code SOURCES extension/test_docs_code.cc DEPS wheelins_core)
