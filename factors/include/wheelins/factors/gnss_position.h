@@ -1,5 +1,5 @@
-// GNSS antenna position with a lever arm: the worked example of adding an
-// aiding source (docs/adding_a_factor.md).
+// GNSS antenna position with a lever arm (no estimator uses it yet: the
+// GNSS issue registers it as a measurement kind, docs/adding_a_factor.md).
 //
 // Frames, signs, units: wheelins/core/conventions.h.
 //
