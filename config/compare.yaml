@@ -22,9 +22,15 @@ estimators:
   smoother:                    # sliding-window Ceres smoother
     run: smoother
     input: wheel
+    variants:                  # whose decisions (docs/smoother.md "Decisions")
+      shared: {}               # the EKF's (the default)
+      own: {smoother: {decisions: own}}
   batch:                       # full-batch Ceres smoother
     run: batch
     input: wheel
+    variants:
+      shared: {}
+      own: {smoother: {decisions: own}}
 
 metrics: [drift_mean_pct, drift_std_pct, heading_rms_deg, final_pct, horizontal_rms_m, wall_s, samples_per_s]
 

@@ -14,3 +14,4 @@ wheelins_test(test_smoother_gaps SOURCES test_smoother_gaps.cc DEPS smoother ekf
 # 36 smoother runs over real trials: too slow for the sanitizer stage (long).
 wheelins_test(test_smoother_gaps_wid SOURCES test_smoother_gaps_wid.cc DEPS smoother ekf importers simulator
   PROPERTIES LABELS long)
+wheelins_test(test_smoother_decisions SOURCES test_smoother_decisions.cc DEPS smoother ekf simulator)

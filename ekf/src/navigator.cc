@@ -36,6 +36,9 @@ class FilterNavigator final : public frontend::Navigator {
     return factors::ErrorStateLayout::FromDim(options_.state_dim);
   }
   Vec3 raw_gyro_offset() const override { return options_.raw_gyro_offset; }
+  frontend::FrontEndOptions front_end_options() const override {
+    return FrontEndOptionsOf(options_);
+  }
   std::string description() const override { return "the EKF's run"; }
 
  private:

@@ -1,6 +1,7 @@
 // The measurement registry (registry.h).
 #include "wheelins/frontend/registry.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace wheelins {
@@ -56,7 +57,16 @@ std::vector<std::unique_ptr<MeasurementSource>> OpenSources(const ConfigReader& 
   std::vector<std::unique_ptr<MeasurementSource>> sources;
   for (const MeasurementRegistration* r : registry.registrations()) {
     if (!root.Has(r->section)) continue;
-    sources.push_back(r->open(root.Child(r->section), run, r->kind));
+    const ConfigReader section = root.Child(r->section);
+    for (const std::string& key : section.Keys()) {
+      if (std::find(r->keys.begin(), r->keys.end(), key) == r->keys.end()) {
+        std::string known;
+        for (const std::string& k : r->keys) known += (known.empty() ? "" : ", ") + k;
+        throw section.Error(key, "not a key of the '" + r->kind.name + "' measurement (its keys: " +
+                                     known + ")");
+      }
+    }
+    sources.push_back(r->open(section, run, r->kind));
   }
   return sources;
 }

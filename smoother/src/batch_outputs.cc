@@ -146,12 +146,22 @@ void BatchSmoother::ComputeStd() {
 }
 
 void BatchSmoother::Epochs(const std::function<void(const estimation::OutputEpoch&)>& sink) const {
+  EmitEpochs(sink, /*predicted_at_nodes=*/false);
+}
+
+void BatchSmoother::EmitEpochs(const std::function<void(const estimation::OutputEpoch&)>& sink,
+                               bool predicted_at_nodes) const {
   if (nodes_.empty()) return;
   const std::size_t n_samples = imu_->samples.size();
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     const Node& node = nodes_[i];
     const ImuErrors errors = node.Errors();
-    const std::size_t k_end = i + 1 < nodes_.size() ? nodes_[i + 1].sample : n_samples;
+    // predicted_at_nodes: a node's own sample (but the first's) is the
+    // previous interval's end, propagated from the previous node.
+    const std::size_t k_begin = predicted_at_nodes && i > 0 ? node.sample + 1 : node.sample;
+    const std::size_t k_end = i + 1 < nodes_.size()
+                                  ? nodes_[i + 1].sample + (predicted_at_nodes ? 1 : 0)
+                                  : n_samples;
     NavState nav = node.Nav();
     // The mechanization's coning memory is seeded with the node's sample
     // and the one before (the propagation of a scratch state is discarded).
@@ -173,6 +183,7 @@ void BatchSmoother::Epochs(const std::function<void(const estimation::OutputEpoc
         if (imu_->AfterGap(k)) mech.Reset();
         mech.Propagate(corrected, &nav);
       }
+      if (k < k_begin) continue;
       estimation::OutputEpoch epoch;
       epoch.nav = nav;
       epoch.errors = errors;
@@ -213,6 +224,11 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
     << " left out); " << c.gaps << " IMU intervals with a gap (" << c.gap_factors
     << " bridged by gap factors, " << c.splits << " split)";
   line("factors", f.str());
+  if (o.decisions == Decisions::kOwn) {
+    line("decisions", "own: a second graph from the batch's own front end over the solution "
+                      "with the navigator's decisions, every measurement used (passes, "
+                      "iterations and times of both)");
+  }
   line("robust loss", RobustLossName(o.loss) +
                           (o.loss == RobustLoss::kNone ? "" : " (scale " + std::to_string(o.loss_scale) + ")"));
   line("linear solver", r.linear_solver);

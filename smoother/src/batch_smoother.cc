@@ -23,6 +23,7 @@
 #include "wheelins/smoother/imu_factor.h"
 #include "wheelins/smoother/node_factors.h"
 #include "wheelins/smoother/preintegration.h"
+#include "replay_navigator.h"
 
 namespace wheelins {
 namespace smoother {
@@ -185,8 +186,12 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
     }
     filter.SetOdometer(*odometer);
   }
-  for (auto& source : sources_) filter.AddSource(std::move(source));
-  sources_.clear();
+  // With own decisions the registered sources go to the second pass's
+  // front end (Redecide), whose measurements the graph keeps.
+  if (options_.decisions == Decisions::kShared || redecided_) {
+    for (auto& source : sources_) filter.AddSource(std::move(source));
+    sources_.clear();
+  }
   std::vector<frontend::AppliedMeasurement> pending;
   filter.SetMeasurementCallback(
       [&pending](const frontend::AppliedMeasurement& m) { pending.push_back(m); });
@@ -221,8 +226,8 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
     if (gap != nullptr && gap->length() > options_.max_bridged_gap) {
       // Not bridged: the graph is split, the navigation after the gap starts
       // from the front end's state and covariance (Split in AddFactors).
-      splits_.push_back(
-          {nodes_.size() - 1, e.Covariance().topLeftCorner<kNavDim, kNavDim>(), gap->length()});
+      splits_.push_back({nodes_.size() - 1, e.Covariance().topLeftCorner<kNavDim, kNavDim>(),
+                         gap->length(), e.nav(), e.errors()});
     }
     for (const frontend::AppliedMeasurement& r : pending) {
       if (!r.accepted && !options_.use_rejected_updates) {
@@ -259,6 +264,7 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
 
 void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
   imu_ = &imu;
+  odometer_ = odometer;
   nodes_.clear();
   splits_.clear();
   events_.clear();
@@ -501,6 +507,55 @@ void BatchSmoother::CheckFactors(const char* when) const {
 
 const SolveReport& BatchSmoother::Solve() {
   if (!problem_) throw std::logic_error("BatchSmoother::Solve before Build");
+  SolveGraph();
+  if (options_.decisions == Decisions::kOwn && !redecided_) Redecide();
+  return report_;
+}
+
+void BatchSmoother::Redecide() {
+  // The solution with the navigator's decisions, replayed (replay_navigator.h):
+  // a second graph whose measurements the batch's own front end makes from
+  // it, solved from it.
+  auto trajectory = std::make_shared<ReplayedTrajectory>();
+  trajectory->nav.reserve(imu_->samples.size());
+  EmitEpochs([&](const estimation::OutputEpoch& e) { trajectory->Add(e); },
+             /*predicted_at_nodes=*/true);
+  trajectory->priors.push_back({nodes_.front().t, nav0_, errors0_, P0_});
+  for (const Split& split : splits_) {
+    ReplayedTrajectory::Prior prior;
+    prior.t = nodes_[split.node].t;
+    prior.nav = split.nav;
+    prior.errors = split.errors;
+    prior.P.topLeftCorner<kNavDim, kNavDim>() = split.P_nav;
+    trajectory->priors.push_back(prior);
+  }
+  const SolveReport first = report_;
+  const std::unique_ptr<frontend::Navigator> probe = navigator_(run_);
+  ReplayNavigator::Identity identity;
+  identity.mode = mode_;
+  identity.layout = layout_;
+  identity.raw_gyro_offset = raw_gyro_offset_;
+  identity.front_end = probe->front_end_options();
+  identity.description = navigator_description_;
+  const frontend::NavigationStats stats = navigation_stats_;
+  const frontend::NavigatorFactory shared = navigator_;
+  navigator_ = frontend::NavigatorFactory([&](const RunConfig& run) {
+    return std::make_unique<ReplayNavigator>(run, identity, trajectory, stats);
+  });
+  redecided_ = true;
+  Build(*imu_, odometer_);
+  navigator_ = shared;
+  SolveGraph();
+  report_.passes += first.passes;
+  report_.iterations += first.iterations;
+  report_.initial_cost = first.initial_cost;
+  report_.solve_seconds += first.solve_seconds;
+  report_.evaluation_seconds += first.evaluation_seconds;
+  report_.linear_solver_seconds += first.linear_solver_seconds;
+  report_.covariance_seconds += first.covariance_seconds;
+}
+
+void BatchSmoother::SolveGraph() {
   CheckFactors("at the initial guess");
   const ceres::Solver::Options so = SolverOptions(options_);
   report_ = SolveReport();
@@ -551,7 +606,6 @@ const SolveReport& BatchSmoother::Solve() {
     VLOG(1) << "batch: " << moved << " IMU re-integrations in pass " << pass + 1;
   }
   if (options_.covariance) ComputeStd();
-  return report_;
 }
 
 }  // namespace smoother

@@ -311,6 +311,9 @@ CalibrationResult Calibrate(const RunConfig& run_in, const frontend::NavigatorFa
   const double nominal_radius = run.installation.wheel_radius;
   SmootherOptions so = smoother_options;
   so.covariance = false;  // node marginals not needed
+  // The calibration adds its own factors to the graph it built: one graph,
+  // on the navigator's decisions (smoother.decisions own would rebuild it).
+  so.decisions = Decisions::kShared;
   BatchSmoother smoother(run, navigator, so);
   smoother.SetProgress(progress);
   CalibrationGraph graph;

@@ -47,8 +47,15 @@ SlidingWindowSmoother::SlidingWindowSmoother(const RunConfig& run,
     : run_(run), options_(options), window_(window), filter_(navigator(run)) {
   mode_ = filter_->mode();
   layout_ = filter_->layout();
-  filter_->SetMeasurementCallback(
-      [this](const frontend::AppliedMeasurement& m) { pending_.push_back(m); });
+  if (options_.decisions == Decisions::kOwn) {
+    // The window's own front end, asked about its causal estimate
+    // (smoother_options.h); the navigator's measurements are not used.
+    own_front_ = std::make_unique<frontend::FrontEnd>(run_, filter_->front_end_options());
+    causal_estimate_ = std::make_unique<CausalEstimate>(this);
+  } else {
+    filter_->SetMeasurementCallback(
+        [this](const frontend::AppliedMeasurement& m) { pending_.push_back(m); });
+  }
   filter_->SetEpochCallback([this](const frontend::Navigator& f) { OnEpoch(f); });
   quaternion_manifold_ = std::make_unique<ceres::EigenQuaternionManifold>();
   ceres::Problem::Options po;
@@ -67,11 +74,35 @@ SlidingWindowSmoother::SlidingWindowSmoother(const RunConfig& run,
 
 SlidingWindowSmoother::~SlidingWindowSmoother() = default;
 
-void SlidingWindowSmoother::SetOdometer(const OdoSeries& odo) { filter_->SetOdometer(odo); }
+void SlidingWindowSmoother::SetOdometer(const OdoSeries& odo) {
+  filter_->SetOdometer(odo);
+  if (own_front_) own_front_->SetOdometer(odo);
+}
 
 void SlidingWindowSmoother::AddSource(std::unique_ptr<frontend::MeasurementSource> source) {
-  filter_->AddSource(std::move(source));
+  if (own_front_) {
+    own_front_->AddSource(std::move(source));
+  } else {
+    filter_->AddSource(std::move(source));
+  }
 }
+
+// The window's causal estimate as the own front end's Estimate
+// (frontend/front_end.h): the newest node propagated to the current sample.
+class SlidingWindowSmoother::CausalEstimate final : public frontend::Estimate {
+ public:
+  explicit CausalEstimate(const SlidingWindowSmoother* w) : w_(w) {}
+  const NavState& nav() const override { return w_->causal_nav_; }
+  const ImuErrors& errors() const override { return w_->causal_errors_; }
+  Vec3 VehicleVelocity() const override {
+    return estimation::VehiclePoint(w_->causal_nav_, w_->causal_errors_, w_->causal_corrected_,
+                                    w_->run_, w_->mode_)
+        .v_n;
+  }
+
+ private:
+  const SlidingWindowSmoother* w_;
+};
 
 const frontend::NavigationStats& SlidingWindowSmoother::navigation_stats() const {
   return filter_->navigation_stats();
@@ -157,15 +188,46 @@ void SlidingWindowSmoother::Consume(const ImuSample& raw, bool after_gap) {
 
 void SlidingWindowSmoother::EmitCausal(const ImuSample& raw, bool after_gap) {
   if (!have_causal_ || !causal_sink_) return;
+  causal_sink_(PropagateCausal(raw, after_gap));
+}
+
+estimation::OutputEpoch SlidingWindowSmoother::PropagateCausal(const ImuSample& raw,
+                                                               bool after_gap) {
   if (after_gap) causal_mech_->Reset();
-  const ImuSample corrected = causal_errors_.Correct(raw);
-  causal_mech_->Propagate(corrected, &causal_nav_);
+  causal_corrected_ = causal_errors_.Correct(raw);
+  causal_mech_->Propagate(causal_corrected_, &causal_nav_);
   estimation::OutputEpoch e;
   e.nav = causal_nav_;
   e.errors = causal_errors_;
   e.std = causal_std_;
-  e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, mode_);
-  causal_sink_(e);
+  e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, causal_corrected_, run_, mode_);
+  return e;
+}
+
+void SlidingWindowSmoother::ConsumeOwn(double t, bool gap_epoch) {
+  // Every buffered sample up to this epoch: consumed, propagated by the
+  // causal estimate and seen by the own front end; its measurements are
+  // used, none gated. The last sample's causal epoch waits when it becomes
+  // a node (NodeAdded emits it from the solved node).
+  while (!buffer_.empty() && buffer_.front().first.t <= t + kWindowTimeTolerance) {
+    const auto [raw, after_gap] = buffer_.front();
+    buffer_.pop_front();
+    Consume(raw, after_gap);
+    if (!have_causal_) continue;
+    const Vec3 v_prev = causal_estimate_->VehicleVelocity();
+    const estimation::OutputEpoch e = PropagateCausal(raw, after_gap);
+    if (after_gap) {
+      own_front_->ClearWindows();
+      own_front_->MarkClock(raw.t);
+    } else {
+      for (auto& m : own_front_->Add(raw, v_prev, *causal_estimate_).measurements) {
+        pending_.push_back({std::move(m), true});
+      }
+    }
+    const bool node = std::abs(raw.t - t) <= kWindowTimeTolerance &&
+                      (!pending_.empty() || gap_epoch);
+    if (!node && causal_sink_) causal_sink_(e);
+  }
 }
 
 void SlidingWindowSmoother::OnEpoch(const frontend::Navigator& f) {
@@ -178,6 +240,7 @@ void SlidingWindowSmoother::OnEpoch(const frontend::Navigator& f) {
     if (raw.t > t + kWindowTimeTolerance) break;
     if (after_gap && std::abs(raw.t - t) <= kWindowTimeTolerance) gap_epoch = started_;
   }
+  if (own_front_) ConsumeOwn(t, gap_epoch);
   const bool node_epoch = !started_ || !pending_.empty() || gap_epoch;
   // Every buffered sample up to this epoch joins the interval after the
   // newest node; all but a node's own sample are causal epochs.
@@ -191,6 +254,11 @@ void SlidingWindowSmoother::OnEpoch(const frontend::Navigator& f) {
   if (!started_) {
     started_ = true;
     StartWindow(f);
+    if (own_front_) {  // its clock and rest statistics from the initialisation
+      own_front_->Start(t);
+      const estimation::AlignmentResult& a = f.navigation_stats().alignment;
+      if (a.from_static) own_front_->SetRestStatistics(a.rest_gyro_rms, a.rest_accel_std);
+    }
   } else {
     AddNode(f);
   }
@@ -221,6 +289,7 @@ void SlidingWindowSmoother::NodeAdded(bool emit_causal) {
   causal_mech_ = std::make_unique<Mechanization>(run_.mechanization);
   SeedMechanization(n, causal_mech_.get());
   have_causal_ = true;
+  if (history_.size > 0) causal_corrected_ = causal_errors_.Correct(history_.prev);
   if (emit_causal && causal_sink_ && history_.size > 0) {
     const ImuSample corrected = causal_errors_.Correct(history_.prev);
     estimation::OutputEpoch e;
@@ -248,7 +317,14 @@ void SlidingWindowSmoother::SeedMechanization(const WNode& n, Mechanization* mec
 std::unique_ptr<SlidingWindowSmoother::WNode> SlidingWindowSmoother::NewNode(
     const frontend::Navigator& f) {
   auto owned = std::make_unique<WNode>();
-  owned->node.Set(f.nav(), f.errors());
+  // The initial guess: the navigator's state, or with own decisions the
+  // window's causal estimate (the newest node propagated to this sample;
+  // a new window starts from the navigator's, StartWindow).
+  if (own_front_ && have_causal_ && !nodes_.empty()) {
+    owned->node.Set(causal_nav_, causal_errors_);
+  } else {
+    owned->node.Set(f.nav(), f.errors());
+  }
   owned->front_C_n_b = f.nav().C_n_b();
   owned->seed = history_;
   owned->coning = coning_;

@@ -24,6 +24,10 @@ std::string RobustLossName(RobustLoss loss) {
   return "none";
 }
 
+std::string DecisionsName(Decisions decisions) {
+  return decisions == Decisions::kOwn ? "own" : "shared";
+}
+
 SmootherOptions ReadSmootherOptions(const ConfigReader& s) {
   SmootherOptions o;
   const std::string loss = s.Choice("loss", "none", {"none", "huber", "cauchy"});
@@ -31,6 +35,8 @@ SmootherOptions ReadSmootherOptions(const ConfigReader& s) {
                            : (loss == "cauchy" ? RobustLoss::kCauchy : RobustLoss::kNone);
   o.loss_scale = s.Number("loss_scale", o.loss_scale, 1e-6, kMaxLossScale);
   o.use_rejected_updates = s.Bool("use_rejected_updates", o.use_rejected_updates);
+  o.decisions = s.Choice("decisions", "shared", {"shared", "own"}) == "own" ? Decisions::kOwn
+                                                                          : Decisions::kShared;
   o.max_iterations = s.Integer("max_iterations", o.max_iterations, 1, kMaxIterations);
   o.threads = s.Integer("threads", o.threads, 1, kMaxThreads);
   o.function_tolerance = s.Number("function_tolerance", o.function_tolerance, 0.0, 1.0);

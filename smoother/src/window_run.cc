@@ -95,6 +95,10 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
   line("nodes", std::to_string(st.nodes) + " (" + std::to_string(st.gaps) +
                     " IMU intervals with a gap: " + std::to_string(st.gaps - st.splits) +
                     " bridged by gap factors, " + std::to_string(st.splits) + " split)");
+  if (o.decisions == Decisions::kOwn) {
+    line("decisions", "own: the window's front end on its causal estimate, every measurement "
+                      "used (the navigator's state for the initialisation, splits and restarts)");
+  }
   line("robust loss", RobustLossName(o.loss));
   line("solves", std::to_string(st.solves) + ", " + std::to_string(st.iterations) +
                      " iterations, " + std::to_string(st.no_convergence) +

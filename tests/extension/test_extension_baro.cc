@@ -127,6 +127,20 @@ TEST(ExtensionBaro, RegisteredBySectionAndOpenedFromTheConfig) {
   EXPECT_EQ(r->kind.count_key, "baro");
   // A second registration of the same section is refused.
   EXPECT_THROW(frontend::MeasurementRegistry::Global().Register(*r), std::invalid_argument);
+  // A key the registration does not name is an error naming the file and the key.
+  const std::string dir = TempDir("keys");
+  std::ofstream(dir + "/baro.txt") << "1.0 2.0\n";
+  std::ofstream(dir + "/run.yaml") << "baro:\n  path: baro.txt\n  sigma: 0.1\n";
+  const ConfigReader root = ConfigReader::Load(dir + "/run.yaml");
+  try {
+    frontend::OpenSources(root, RunConfig());
+    FAIL() << "an unknown key must be an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("baro.sigma"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("path, std"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/run.yaml") << "baro:\n  path: baro.txt\n  std: 0.1\n";
+  EXPECT_EQ(frontend::OpenSources(ConfigReader::Load(dir + "/run.yaml"), RunConfig()).size(), 1u);
 }
 
 // --- through the three estimators -----------------------------------------

@@ -30,6 +30,7 @@
 #include "wheelins/core/run_events.h"
 #include "wheelins/estimation/initialization.h"
 #include "wheelins/factors/error_state.h"
+#include "wheelins/frontend/front_end.h"
 #include "wheelins/frontend/measurement.h"
 #include "wheelins/frontend/registry.h"
 
@@ -79,6 +80,9 @@ class Navigator {
   virtual factors::ErrorStateLayout layout() const = 0;
   // Added to every raw gyro sample before use [rad/s] (ekf.raw_gyro_offset).
   virtual Vec3 raw_gyro_offset() const = 0;
+  // The options of its front end (a smoother with decisions of its own
+  // runs a front end of its own with the same keys).
+  virtual FrontEndOptions front_end_options() const = 0;
   // "the EKF's run": how summaries name the front end.
   virtual std::string description() const = 0;
 };

@@ -8,10 +8,10 @@
 //                   the EKF's gating and inflation policy, the smoothers'
 //                   robust loss;
 //   section, keys   its config section (a top-level mapping of the run
-//                   config, e.g. `baro:`) and the keys it reads there (the
-//                   documentation of the section; every key is read through
-//                   the ConfigReader, so an unknown one is an error naming
-//                   the file and key as everywhere else);
+//                   config, e.g. `baro:`) and the keys it may hold
+//                   (OpenSources rejects any other, naming the file, the
+//                   key and the kind's keys; `open` reads them through the
+//                   ConfigReader, with its range checks);
 //   open            the reader of its input stream: from the section and
 //                   the run config it returns the MeasurementSource that
 //                   the front end polls (it reads its file there, and

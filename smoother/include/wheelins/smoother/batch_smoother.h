@@ -18,6 +18,11 @@
 //     state and covariance at t0 (NodePrior);
 //   - the initial guess of every node is the navigator's state after that
 //     epoch's measurements.
+// With smoother.decisions: own (smoother_options.h), Solve() then replays
+// that solution through the batch's own front end (replay_navigator.h:
+// the stationary detector, the speed and the speed-lag shift asked about
+// the smoothed states, every measurement used) and solves the graph it
+// makes, from that solution.
 // Between consecutive nodes: the IMU factor (preintegration.h, imu_factor.h)
 // over the raw samples (t_i, t_j] and the Gauss-Markov factors of the IMU
 // errors (imu_error_factor.h).
@@ -166,7 +171,10 @@ class BatchSmoother {
   // needed in ODO/INS mode. Throws InputError (degenerate window, ...).
   void Build(const ImuData& imu, const OdoSeries* odometer = nullptr);
   // Checks every factor at the current node values, optimises, re-integrates
-  // and computes the marginal std. Throws InputError on failure.
+  // and computes the marginal std. Throws InputError on failure. With own
+  // decisions (SmootherOptions::decisions), then builds the graph again from
+  // the batch's own front end over that solution and solves it (the report
+  // sums both).
   const SolveReport& Solve();
   // Set before Build (the front end) or Solve (the iteration lines).
   void SetProgress(const BatchProgress& progress) { progress_ = progress; }
@@ -217,6 +225,13 @@ class BatchSmoother {
   struct Split;
   void AddSplitPrior(const Split& split);
   void CheckFactors(const char* when) const;
+  void SolveGraph();
+  void Redecide();
+  // Epochs(); with predicted_at_nodes, a node's sample (but the first's) has
+  // the state propagated from the previous node, as a filter's prediction
+  // (the replayed trajectory of Redecide: continuous where the nodes are).
+  void EmitEpochs(const std::function<void(const estimation::OutputEpoch&)>& sink,
+                  bool predicted_at_nodes) const;
   void ComputeStd();
   std::size_t SampleAt(double t) const;
   ImuSample Raw(std::size_t k) const;  // raw sample + the navigator's raw_gyro_offset
@@ -229,6 +244,8 @@ class BatchSmoother {
   Vec3 raw_gyro_offset_ = Vec3::Zero();
   std::string navigator_description_;
   std::vector<std::unique_ptr<frontend::MeasurementSource>> sources_;
+  const OdoSeries* odometer_ = nullptr;  // Build's
+  bool redecided_ = false;  // own decisions: the second graph is built
   const ImuData* imu_ = nullptr;
   std::vector<Node> nodes_;
   std::vector<Measurement> measurements_;
@@ -241,6 +258,8 @@ class BatchSmoother {
     std::size_t node = 0;
     Eigen::Matrix<double, kNavDim, kNavDim> P_nav;
     double gap = 0.0;  // [s]
+    NavState nav;      // the navigator's state there (the prior's mean)
+    ImuErrors errors;
   };
   std::vector<Split> splits_;
   std::vector<const ImuFactor*> imu_factors_;             // owned by problem_

@@ -10,7 +10,10 @@
 // the navigator's measurements of that epoch (frontend::Measurement::
 // NewCost). The first node gets the navigator's initialisation as its prior
 // (NodePrior). A new node's initial guess is the navigator's state at its
-// epoch.
+// epoch. With smoother.decisions: own (smoother_options.h) the window's
+// own front end makes the measurements, asked about the window's causal
+// estimate (the newest node propagated), every measurement used, and a new
+// node's initial guess is that causal estimate.
 //
 // Window: the nodes of the last WindowOptions::window seconds (at least the
 // newest one). Ceres solves it every `solve_every` new nodes (and at the
@@ -66,6 +69,7 @@
 #include "wheelins/core/progress.h"
 #include "wheelins/core/run_events.h"
 #include "wheelins/estimation/outputs.h"
+#include "wheelins/frontend/front_end.h"
 #include "wheelins/frontend/navigator.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/marginalization.h"
@@ -193,6 +197,11 @@ class SlidingWindowSmoother {
   void OnEpoch(const frontend::Navigator& f);
   void Consume(const ImuSample& raw, bool after_gap);
   void EmitCausal(const ImuSample& raw, bool after_gap);
+  // The causal estimate propagated by one raw sample, as an output epoch.
+  estimation::OutputEpoch PropagateCausal(const ImuSample& raw, bool after_gap);
+  // Own decisions (SmootherOptions::decisions): the buffered samples up to
+  // t through the causal estimate and the own front end.
+  void ConsumeOwn(double t, bool gap_epoch);
   void StartWindow(const frontend::Navigator& f);
   void AddMeasurements(WNode* n);
   void AddNode(const frontend::Navigator& f);
@@ -258,6 +267,11 @@ class SlidingWindowSmoother {
   ImuErrors causal_errors_;
   std::array<double, factors::kFull> causal_std_{};
   bool have_causal_ = false;
+  ImuSample causal_corrected_;  // the last sample the causal estimate used, corrected
+  // Own decisions: the window's front end and its Estimate (the causal state).
+  class CausalEstimate;
+  std::unique_ptr<frontend::FrontEnd> own_front_;
+  std::unique_ptr<CausalEstimate> causal_estimate_;
   EpochSink causal_sink_, smoothed_sink_;
   NodeSink node_sink_;
   SolveHook solve_hook_;

@@ -1,10 +1,10 @@
 // Options of the full-batch smoother, read from the `smoother:` section of a
 // native configuration (docs/config.md, "Smoother"); an original Wheel-INS
-// config has no such section and gets the defaults below. The smoother also
-// reads the `ekf:` section: its front end is the EKF's run (node epochs,
-// measurements, stationary detector, initial guess, prior), and
-// `ekf.state_dim` (21 / 15 / 9) chooses the estimated node blocks the same
-// way it chooses the EKF's error states (batch_smoother.h).
+// config has no such section and gets the defaults below. The program also
+// gives the smoother its navigator (frontend/navigator.h; the EKF's run,
+// from the `ekf:` section: node epochs, measurements, initial guess,
+// priors), and `ekf.state_dim` (21 / 15 / 9) chooses the estimated node
+// blocks the same way it chooses the EKF's error states (batch_smoother.h).
 //
 // Frames, signs, units: wheelins/core/conventions.h.
 #pragma once
@@ -20,6 +20,21 @@ namespace smoother {
 
 enum class RobustLoss { kNone, kHuber, kCauchy };
 
+// Whose decisions the smoother's measurements follow (docs/smoother.md
+// "Decisions"): the state-dependent ones of the front end
+// (frontend/front_end.h: the stationary detector's rest rate, the speed,
+// the speed-lag shift) and the gate.
+//   kShared: the navigator's (the EKF's): its measurements with its gate
+//            verdicts (use_rejected_updates), at its epochs;
+//   kOwn:    the smoother's own front end, asked about the smoother's own
+//            estimate (the window: its causal estimate; the batch: its
+//            smoothed solution with the shared decisions, then a second
+//            solve), every measurement used (no gate: the robust loss is
+//            the smoother's protection). The navigator still gives the
+//            initialisation, the priors after a split or a restart and the
+//            re-acquisition after a gap.
+enum class Decisions { kShared, kOwn };
+
 struct SmootherOptions {
   // Robust loss on the measurement factors (wheel/NHC, odometer/NHC, ZUPT,
   // ZIHR); never on the IMU, bias-process and prior factors. The scale is in
@@ -29,6 +44,7 @@ struct SmootherOptions {
   // Also use the updates that the EKF's chi-square gate rejected (the
   // smoother sees every epoch; false keeps only the accepted ones).
   bool use_rejected_updates = true;
+  Decisions decisions = Decisions::kShared;  // smoother.decisions: shared | own
   // Ceres: Levenberg-Marquardt, sparse normal Cholesky (SuiteSparse when
   // Ceres has it, else Eigen's sparse Cholesky).
   int max_iterations = 100;
@@ -64,6 +80,7 @@ SmootherOptions ReadSmootherOptions(const ConfigReader& section);
 ceres::Solver::Options SolverOptions(const SmootherOptions& options);
 
 std::string RobustLossName(RobustLoss loss);
+std::string DecisionsName(Decisions decisions);  // "shared", "own"
 
 }  // namespace smoother
 }  // namespace wheelins
