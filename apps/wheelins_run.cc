@@ -45,6 +45,7 @@
 #include "wheelins/core/run_events.h"
 #include "wheelins/ekf/ekf_options.h"
 #include "wheelins/estimation/outputs.h"
+#include "wheelins/estimation/summary.h"
 #include "wheelins/ekf/wheel_ins_filter.h"
 #include "wheelins/evaluation/score.h"
 #include "wheelins/frontend/registry.h"
@@ -103,21 +104,13 @@ std::string AxleCouplingText(const ekf::ErrorStateEkf& e) {
 
 std::string Summary(const RunConfig& run, estimation::Mode mode, const ekf::ErrorStateEkf& ekf,
                     const ekf::FilterStats& st, std::size_t epochs) {
-  std::ostringstream os;
-  const auto line = [&os](const char* key, const std::string& value) {
-    os << "  " << key << ": " << value << "\n";
-  };
-  os << "wheelins_run summary\n";
-  line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
-  line("estimator", "ekf, mode " + ekf::ModeName(mode) + ", " + std::to_string(ekf.layout().dim) +
-                        " states" +
-                        (ekf.layout().has_axle_coupling ? " (21 + gyro axle coupling)" : ""));
-  if (ekf.layout().has_axle_coupling) line("gyro axle coupling", AxleCouplingText(ekf));
-  line("imu samples", std::to_string(st.imu_samples));
-  line("time span [s]", std::to_string(st.first_time) + " .. " + std::to_string(st.last_time));
-  line("distance (estimate) [m]", std::to_string(st.distance));
-  line("initialisation", st.alignment.attitude_from_config ? "configured attitude"
-                                                           : "static alignment");
+  estimation::SummaryWriter w = estimation::SummaryWriter::Run(
+      run, "ekf, mode " + ekf::ModeName(mode) + ", " + std::to_string(ekf.layout().dim) +
+               " states" + (ekf.layout().has_axle_coupling ? " (21 + gyro axle coupling)" : ""));
+  if (ekf.layout().has_axle_coupling) w.Line("gyro axle coupling", AxleCouplingText(ekf));
+  w.Span(st.imu_samples, st.first_time, st.last_time);
+  w.Line("distance (estimate) [m]", std::to_string(st.distance));
+  w.Initialisation(st.alignment);
   const auto counts = [](const ekf::UpdateCounts& c) {
     std::ostringstream s;
     s << c.accepted << " accepted (" << c.forced << " forced after a rejection streak, "
@@ -127,14 +120,14 @@ std::string Summary(const RunConfig& run, estimation::Mode mode, const ekf::Erro
     if (c.accepted > 0) s << ", mean NIS " << c.nis_sum / static_cast<double>(c.accepted);
     return s.str();
   };
-  line(mode == estimation::Mode::kWheelImu ? "wheel-speed/NHC updates" : "odometer/NHC updates",
-       counts(st.wheel));
-  line("ZUPT", counts(st.zupt));
-  line("ZIHR", counts(st.zihr));
-  for (const auto& [kind, c] : st.extension) line(kind->name.c_str(), counts(c));
-  line("gaps", std::to_string(st.gaps) + " (" + std::to_string(st.gap_time) + " s)");
-  line("re-acquisitions", std::to_string(st.reacquisitions) +
-                              " (attitude about the axle from gravity, speed from the gyro)");
+  w.Line(mode == estimation::Mode::kWheelImu ? "wheel-speed/NHC updates" : "odometer/NHC updates",
+         counts(st.wheel));
+  w.Line("ZUPT", counts(st.zupt));
+  w.Line("ZIHR", counts(st.zihr));
+  for (const auto& [kind, c] : st.extension) w.Line(kind->name, counts(c));
+  w.Line("gaps", std::to_string(st.gaps) + " (" + std::to_string(st.gap_time) + " s)");
+  w.Line("re-acquisitions", std::to_string(st.reacquisitions) +
+                                " (attitude about the axle from gravity, speed from the gyro)");
   if (st.Diverged()) {
     std::ostringstream d;
     d << "DIVERGED " << st.divergences.size() << " time(s), recovered by re-initialisation; the "
@@ -143,21 +136,22 @@ std::string Summary(const RunConfig& run, estimation::Mode mode, const ekf::Erro
       d << " t = " << e.t << " s (" << ekf::DivergenceReasonName(e.reason) << ", " << e.value
         << ");";
     }
-    line("divergence", d.str() + " exit status " + std::to_string(kExitDiverged));
+    w.Line("divergence", d.str() + " exit status " + std::to_string(kExitDiverged));
   } else {
-    line("divergence", "none detected");
+    w.Line("divergence", "none detected");
   }
-  line("epochs written", std::to_string(epochs));
-  return os.str();
+  w.Line("epochs written", std::to_string(epochs));
+  return w.str();
 }
 
 // The EKF run's wall-clock time (timing.txt).
 std::string EkfTiming(const ekf::FilterStats& st, double seconds) {
-  std::ostringstream os;
-  os << "wheelins_run timing (wall clock, differs from run to run)\n  run time: " << seconds
-     << " s (" << static_cast<double>(st.imu_samples) / seconds
-     << " IMU samples/s, I/O included)\n";
-  return os.str();
+  std::ostringstream run_time;
+  run_time << seconds << " s (" << static_cast<double>(st.imu_samples) / seconds
+           << " IMU samples/s, I/O included)";
+  estimation::SummaryWriter w = estimation::SummaryWriter::Timing();
+  w.Line("run time", run_time.str());
+  return w.str();
 }
 
 // The summary, printed and written to summary.txt, and the run's wall-clock

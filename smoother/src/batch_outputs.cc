@@ -20,6 +20,7 @@
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/mechanization.h"
+#include "wheelins/estimation/summary.h"
 #include "wheelins/factors/cost.h"
 #include "wheelins/smoother/graph_factors.h"
 #include "wheelins/smoother/imu_error_factor.h"
@@ -31,17 +32,7 @@ namespace wheelins {
 namespace smoother {
 namespace {
 
-using factors::kAtt;
-using factors::kBa;
-using factors::kBg;
-using factors::kPos;
-using factors::kSa;
-using factors::kSg;
-using factors::kVel;
-
-// The quaternion tangent of ceres::EigenQuaternionManifold is phi / 2.
-constexpr double kPhiPerQuatTangent = 2.0;
-constexpr int kBlock = 3;
+constexpr int kBlock = 3;  // tangent size of every node block
 
 }  // namespace
 
@@ -57,28 +48,16 @@ void BatchSmoother::ComputeStd() {
   //   Sigma_N = S_N^-1,  Sigma_i = S_i^-1 + S_i^-1 B_i Sigma_{i+1} B_i^T S_i^-1.
   // Exact (the same numbers as ceres::Covariance) in O(N d^3) instead of a
   // sparse QR of the whole Jacobian.
-  struct Entry {
-    int index;    // error-state index
-    double unit;  // tangent -> error state
-    double* (*block)(Node&);
-  };
-  const Entry all[] = {
-      {kPos, 1.0, [](Node& n) { return n.p_n; }},
-      {kAtt, kPhiPerQuatTangent, [](Node& n) { return n.q_n_b; }},
-      {kVel, 1.0, [](Node& n) { return n.v_n; }},
-      {kBg, 1.0, [](Node& n) { return n.bg; }},
-      {kBa, 1.0, [](Node& n) { return n.ba; }},
-      {kSg, 1.0, [](Node& n) { return n.sg; }},
-      {kSa, 1.0, [](Node& n) { return n.sa; }},
-  };
-  std::vector<Entry> entries;
-  for (const Entry& e : all) {
-    if (!problem_->IsParameterBlockConstant(e.block(nodes_[0]))) entries.push_back(e);
+  // The estimated blocks (kNodeBlocks indices, graph_factors.h).
+  std::vector<std::size_t> estimated;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(kNodeBlockCount); ++k) {
+    if (!problem_->IsParameterBlockConstant(NodeBlocks(&nodes_[0])[k])) estimated.push_back(k);
   }
-  const int d = kBlock * static_cast<int>(entries.size());
+  const int d = kBlock * static_cast<int>(estimated.size());
   ceres::Problem::EvaluateOptions eo;
   for (Node& n : nodes_) {
-    for (const Entry& e : entries) eo.parameter_blocks.push_back(e.block(n));
+    const std::array<double*, kNodeBlockCount> blocks = NodeBlocks(&n);
+    for (std::size_t k : estimated) eo.parameter_blocks.push_back(blocks[k]);
   }
   eo.apply_loss_function = true;
   eo.num_threads = options_.threads;
@@ -133,11 +112,12 @@ void BatchSmoother::ComputeStd() {
     }
     Node& n = nodes_[i];
     n.std.fill(0.0);
-    for (std::size_t k = 0; k < entries.size(); ++k) {
+    for (std::size_t k = 0; k < estimated.size(); ++k) {
+      const NodeBlock& block = kNodeBlocks[estimated[k]];
       for (int j = 0; j < kBlock; ++j) {
         const int c = kBlock * static_cast<int>(k) + j;
-        n.std[static_cast<std::size_t>(entries[k].index + j)] =
-            entries[k].unit * std::sqrt(std::max(0.0, Sigma(c, c)));
+        n.std[static_cast<std::size_t>(block.error_index + j)] =
+            block.error_per_tangent * std::sqrt(std::max(0.0, Sigma(c, c)));
       }
     }
   }
@@ -153,20 +133,10 @@ void BatchSmoother::Epochs(const std::function<void(const estimation::OutputEpoc
     const ImuErrors errors = node.Errors();
     const std::size_t k_end = i + 1 < nodes_.size() ? nodes_[i + 1].sample : n_samples;
     NavState nav = node.Nav();
-    // The mechanization's coning memory is seeded with the node's sample
-    // and the one before (the propagation of a scratch state is discarded).
+    // The mechanization's coning memory from the node's sample and the one
+    // before (graph_factors.h).
     Mechanization mech(run_.mechanization);
-    {
-      NavState scratch = nav;
-      for (std::size_t h = (node.sample >= 1 ? node.sample - 1 : 0); h <= node.sample; ++h) {
-        if (imu_->AfterGap(h)) {  // its interval is the gap: no coning predecessor
-          mech.Reset();
-          continue;
-        }
-        scratch.t = imu_->samples[h].t - imu_->samples[h].dt;
-        mech.Propagate(errors.Correct(Raw(h)), &scratch);
-      }
-    }
+    SeedConing(Coning(node.sample), errors, nav, &mech);
     for (std::size_t k = node.sample; k < k_end; ++k) {
       const ImuSample corrected = errors.Correct(Raw(k));
       if (k > node.sample) {
@@ -186,23 +156,15 @@ void BatchSmoother::Epochs(const std::function<void(const estimation::OutputEpoc
 namespace {
 
 std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::size_t epochs) {
-  std::ostringstream os;
-  const auto line = [&os](const char* key, const std::string& value) {
-    os << "  " << key << ": " << value << "\n";
-  };
-  const RunConfig& run = s.run();
   const GraphCounts& c = s.counts();
   const SolveReport& r = s.report();
   const frontend::NavigationStats& st = s.navigation_stats();
-  os << "wheelins_run summary\n";
-  line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
-  line("estimator", "batch smoother, mode " + estimation::ModeName(s.mode()) +
-                        ", front end and initial guess: " + s.navigator_description());
-  line("imu samples", std::to_string(st.imu_samples));
-  line("time span [s]", std::to_string(st.first_time) + " .. " + std::to_string(st.last_time));
-  line("initialisation", st.alignment.attitude_from_config ? "configured attitude"
-                                                           : "static alignment");
-  line("nodes", std::to_string(c.nodes));
+  estimation::SummaryWriter w = estimation::SummaryWriter::Run(
+      s.run(), "batch smoother, mode " + estimation::ModeName(s.mode()) +
+                   ", front end and initial guess: " + s.navigator_description());
+  w.Span(st.imu_samples, st.first_time, st.last_time);
+  w.Initialisation(st.alignment);
+  w.Line("nodes", std::to_string(c.nodes));
   std::ostringstream f;
   f << c.imu << " IMU, " << c.imu_error << " IMU-error process, " << c.wheel
     << (s.mode() == estimation::Mode::kWheelImu ? " wheel-speed/NHC, " : " odometer/NHC, ") << c.zupt
@@ -212,37 +174,38 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
     << " measurements rejected by the EKF's gate are used, " << c.dropped_rejected
     << " left out); " << c.gaps << " IMU intervals with a gap (" << c.gap_factors
     << " bridged by gap factors, " << c.splits << " split)";
-  line("factors", f.str());
-  line("robust loss", RobustLossName(o.loss) +
-                          (o.loss == RobustLoss::kNone ? "" : " (scale " + std::to_string(o.loss_scale) + ")"));
-  line("linear solver", r.linear_solver);
-  line("solver passes", std::to_string(r.passes) + " (1 + IMU re-integrations)");
-  line("iterations", std::to_string(r.iterations));
+  w.Line("factors", f.str());
+  w.Line("robust loss",
+         RobustLossName(o.loss) +
+             (o.loss == RobustLoss::kNone ? "" : " (scale " + std::to_string(o.loss_scale) + ")"));
+  w.Line("linear solver", r.linear_solver);
+  w.Line("solver passes", std::to_string(r.passes) + " (1 + IMU re-integrations)");
+  w.Line("iterations", std::to_string(r.iterations));
   std::ostringstream cost;
   cost.precision(9);
   cost << r.initial_cost << " -> " << r.final_cost;
-  line("cost (initial -> final)", cost.str());
-  line("termination", r.termination);
-  line("IMU re-integrations", std::to_string(r.reintegrations));
-  line("std", o.covariance ? "node marginals of the information at the solution, held between nodes"
-                           : "not computed (smoother.std: none), zeros");
-  line("solver report", r.brief);
-  line("epochs written", std::to_string(epochs));
-  return os.str();
+  w.Line("cost (initial -> final)", cost.str());
+  w.Line("termination", r.termination);
+  w.Line("IMU re-integrations", std::to_string(r.reintegrations));
+  w.Line("std", o.covariance
+                    ? "node marginals of the information at the solution, held between nodes"
+                    : "not computed (smoother.std: none), zeros");
+  w.Line("solver report", r.brief);
+  w.Line("epochs written", std::to_string(epochs));
+  return w.str();
 }
 
 // The wall-clock figures (timing.txt; out of the summary, which is then the
 // same in every run of the same data and config).
 std::string BatchTiming(const BatchSmoother& s, const SmootherOptions& o, double seconds) {
   const SolveReport& r = s.report();
-  std::ostringstream os;
-  os << "wheelins_run timing (wall clock, differs from run to run)\n";
-  os << "  solver time [s]: " << std::to_string(r.solve_seconds) << " (factor evaluation "
-     << std::to_string(r.evaluation_seconds) << ", linear solver "
-     << std::to_string(r.linear_solver_seconds) << ")\n";
-  if (o.covariance) os << "  std time [s]: " << std::to_string(r.covariance_seconds) << "\n";
-  os << "  run time: " << std::to_string(seconds) << " s (EKF front end, solve and I/O)\n";
-  return os.str();
+  estimation::SummaryWriter w = estimation::SummaryWriter::Timing();
+  w.Line("solver time [s]", std::to_string(r.solve_seconds) + " (factor evaluation " +
+                                std::to_string(r.evaluation_seconds) + ", linear solver " +
+                                std::to_string(r.linear_solver_seconds) + ")");
+  if (o.covariance) w.Line("std time [s]", std::to_string(r.covariance_seconds));
+  w.Line("run time", std::to_string(seconds) + " s (EKF front end, solve and I/O)");
+  return w.str();
 }
 
 }  // namespace

@@ -30,9 +30,6 @@ namespace {
 
 // Node times are the navigator's epoch times, copied from the IMU timestamps.
 constexpr double kSampleTimeTolerance = 1e-9;  // [s]
-// Floor of the prior's variances: a configured std of 0 ("known exactly")
-// would give an infinite information.
-constexpr double kPriorVarianceFloor = 1e-18;
 
 // BatchProgress::solve_lines: one line per iteration of a pass (rate
 // limited by solve_line_seconds), the end of the pass by Done().
@@ -104,7 +101,8 @@ void GraphCounts::Count(const frontend::MeasurementKind& kind) {
 struct BatchSmoother::FactorInfo {
   ceres::ResidualBlockId id = nullptr;
   const ceres::CostFunction* cost = nullptr;
-  std::string kind;
+  FactorKind kind = FactorKind::kPrior;
+  const frontend::MeasurementKind* measurement = nullptr;  // kMeasurement: its kind
   double t = 0.0;       // node time (IMU factors: the interval's start)
   double t_end = -1.0;  // IMU factors: the interval's end
   int residuals = 0;
@@ -163,6 +161,18 @@ ImuSample BatchSmoother::Raw(std::size_t k) const {
   ImuSample s = imu_->samples[k];
   s.gyro += raw_gyro_offset_;
   return s;
+}
+
+ImuHistory BatchSmoother::Coning(std::size_t k) const {
+  ImuHistory history;
+  for (std::size_t h = (k >= 1 ? k - 1 : 0); h <= k; ++h) {
+    if (imu_->AfterGap(h)) {  // its interval is the gap: no coning predecessor
+      history = ImuHistory();
+      continue;
+    }
+    history.Push(Raw(h));
+  }
+  return history;
 }
 
 std::size_t BatchSmoother::SampleAt(double t) const {
@@ -289,17 +299,8 @@ void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
       throw InputError(imu.file, GraphTimeString(nodes_[i].t),
                        "degenerate window: the IMU interval to the next node has no sample");
     }
-    // The coning history: the node's sample and the one before, cut at a
-    // gap as the mechanization's Reset() (none if the interval starts with
-    // a gap).
-    ImuHistory history;
-    for (std::size_t h = (k0 >= 1 ? k0 - 1 : 0); h <= k0; ++h) {
-      if (imu.AfterGap(h)) {  // its interval is the gap: no coning predecessor
-        history = ImuHistory();
-        continue;
-      }
-      history.Push(Raw(h));
-    }
+    // The coning history of the node (none if the interval starts with a gap).
+    ImuHistory history = Coning(k0);
     if (imu.AfterGap(k0 + 1)) history = ImuHistory();
     auto pre =
         std::make_shared<Preintegration>(params, nodes_[i].t, nodes_[i].Errors(), history);
@@ -329,18 +330,13 @@ void BatchSmoother::AddFactors() {
   for (Node& n : nodes_) AddNodeBlocks(&P, &n, layout_, quaternion_manifold_.get());
   // Prior on the first node.
   {
-    Eigen::Matrix<double, factors::kFull, factors::kFull> P0 = 0.5 * (P0_ + P0_.transpose());
-    for (int k = 0; k < layout_.dim; ++k) P0(k, k) = std::max(P0(k, k), kPriorVarianceFloor);
-    NodePrior::SqrtInfo S;
-    if (!NodePrior::SqrtInformationFromCovariance(P0, layout_.dim, &S)) {
-      throw InputError(run_.config_path, GraphTimeString(nodes_[0].t),
-                       "prior: the navigator's initial covariance is not positive definite");
-    }
     Node& n = nodes_[0];
     FactorInfo f;
-    f.id = P.AddResidualBlock(NodePrior::Create(nav0_, errors0_, S), nullptr, n.p_n, n.q_n_b,
-                              n.v_n, n.bg, n.ba, n.sg, n.sa);
-    f.kind = "prior";
+    f.id = P.AddResidualBlock(
+        NewNodePrior(nav0_, errors0_, P0_, layout_.dim, run_.config_path, GraphTimeString(n.t),
+                     "prior: the navigator's initial covariance is not positive definite"),
+        nullptr, n.p_n, n.q_n_b, n.v_n, n.bg, n.ba, n.sg, n.sa);
+    f.kind = FactorKind::kPrior;
     f.t = n.t;
     f.residuals = NodePrior::kResidualDim;
     factors_.push_back(f);
@@ -369,7 +365,7 @@ void BatchSmoother::AddFactors() {
     for (const auto& [cost, kind, name] : added) {
       FactorInfo f;
       f.cost = cost;  // its residual block id is looked up below
-      f.kind = name.substr(0, name.find(" factor "));
+      f.kind = kind;
       f.t = a.t;
       f.t_end = b.t;
       f.residuals = cost->num_residuals();
@@ -414,7 +410,8 @@ void BatchSmoother::AddFactors() {
       f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_, r.kind()), n.p_n, n.q_n_b,
                                 n.v_n, n.bg, n.sg);
     }
-    f.kind = r.kind().name;
+    f.kind = FactorKind::kMeasurement;
+    f.measurement = &r.kind();
     f.t = n.t;
     f.residuals = cost->num_residuals();
     factors_.push_back(f);
@@ -424,20 +421,14 @@ void BatchSmoother::AddFactors() {
 
 void BatchSmoother::AddSplitPrior(const Split& split) {
   Node& n = nodes_[split.node];
-  Eigen::Matrix<double, factors::kFull, factors::kFull> P =
-      Eigen::Matrix<double, factors::kFull, factors::kFull>::Zero();
-  P.topLeftCorner<kNavDim, kNavDim>() = 0.5 * (split.P_nav + split.P_nav.transpose());
-  for (int k = 0; k < kNavDim; ++k) P(k, k) = std::max(P(k, k), kPriorVarianceFloor);
-  NodePrior::SqrtInfo S;
-  if (!NodePrior::SqrtInformationFromCovariance(P, kNavDim, &S)) {
-    throw InputError(run_.config_path, GraphTimeString(n.t),
-                     "split after an IMU gap: the navigator's covariance is not positive "
-                     "definite");
-  }
+  frontend::ErrorCovariance P = frontend::ErrorCovariance::Zero();
+  P.topLeftCorner<kNavDim, kNavDim>() = split.P_nav;
   FactorInfo f;
-  f.id = problem_->AddResidualBlock(NodePrior::Create(n.Nav(), n.Errors(), S), nullptr, n.p_n,
-                                    n.q_n_b, n.v_n, n.bg, n.ba, n.sg, n.sa);
-  f.kind = "prior";
+  f.id = problem_->AddResidualBlock(
+      NewNodePrior(n.Nav(), n.Errors(), P, kNavDim, run_.config_path, GraphTimeString(n.t),
+                   "split after an IMU gap: the navigator's covariance is not positive definite"),
+      nullptr, n.p_n, n.q_n_b, n.v_n, n.bg, n.ba, n.sg, n.sa);
+  f.kind = FactorKind::kPrior;
   f.t = n.t;
   f.residuals = NodePrior::kResidualDim;
   factors_.push_back(f);
@@ -460,6 +451,7 @@ std::vector<BatchSmoother::FactorTag> BatchSmoother::factor_tags() const {
     FactorTag tag;
     tag.id = f.id;
     tag.kind = f.kind;
+    tag.measurement = f.measurement;
     tag.node = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
         it - nodes_.begin(), static_cast<std::ptrdiff_t>(nodes_.size()) - 1));
     tags.push_back(tag);
@@ -477,13 +469,14 @@ void BatchSmoother::CheckFactors(const char* when) const {
     if (!problem_->EvaluateResidualBlock(f.id, /*apply_loss_function=*/false, &cost,
                                          residuals.data(), nullptr)) {
       throw InputError(run_.config_path, where,
-                       f.kind + " factor cannot be evaluated " + when +
-                           " (a non-finite state or residual, or a degenerate geometry)");
+                       FactorKindName(f.kind, f.measurement) + " factor cannot be evaluated " +
+                           when + " (a non-finite state or residual, or a degenerate geometry)");
     }
     if (!std::isfinite(cost) ||
         !std::all_of(residuals.begin(), residuals.end(), [](double x) { return std::isfinite(x); })) {
       throw InputError(run_.config_path, where,
-                       f.kind + " factor has a non-finite (NaN/Inf) residual " + when);
+                       FactorKindName(f.kind, f.measurement) +
+                           " factor has a non-finite (NaN/Inf) residual " + when);
     }
   }
   // The node states themselves (a block no factor reads would go unnoticed).

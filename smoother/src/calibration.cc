@@ -21,6 +21,7 @@
 #include "wheelins/factors/wheel_centre_position.h"
 #include "wheelins/estimation/wheel_geometry.h"
 #include "wheelins/smoother/batch_smoother.h"
+#include "wheelins/smoother/graph_factors.h"
 #include "wheelins/smoother/hac_covariance.h"
 #include "calibration_internal.h"
 
@@ -172,9 +173,12 @@ Eigen::MatrixXd CalibrationCovariance(const RunConfig& run, const SmootherOption
   if (with_td) cov_blocks.push_back(g->time_offset);
   std::vector<EpochResidualBlock> tagged;
   for (const BatchSmoother::FactorTag& f : smoother->factor_tags()) {
-    tagged.push_back({f.id, f.kind == "prior" ? -1 : static_cast<int>(f.node), f.kind});
+    tagged.push_back({f.id, f.kind == FactorKind::kPrior ? -1 : static_cast<int>(f.node),
+                      FactorKindName(f.kind, f.measurement)});
   }
-  for (ceres::ResidualBlockId id : g->calibration_priors) tagged.push_back({id, -1, "prior"});
+  for (ceres::ResidualBlockId id : g->calibration_priors) {
+    tagged.push_back({id, -1, FactorKindName(FactorKind::kPrior)});
+  }
   for (const auto& [node, id] : g->reference_blocks) tagged.push_back({id, static_cast<int>(node), "reference"});
   HacOptions ho;
   ho.threads = smoother_options.threads;

@@ -3,9 +3,12 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
+#include "wheelins/core/error.h"
+#include "wheelins/core/mechanization.h"
 #include "wheelins/core/rotation.h"
 #include "wheelins/factors/cost.h"
 #include "wheelins/smoother/gap_factor.h"
@@ -16,6 +19,75 @@
 
 namespace wheelins {
 namespace smoother {
+namespace {
+// Floor of a prior's variances (NewNodePrior).
+constexpr double kPriorVarianceFloor = 1e-18;
+// The quaternion tangent of ceres::EigenQuaternionManifold is phi / 2.
+constexpr double kPhiPerQuatTangent = 2.0;
+}  // namespace
+
+std::string FactorKindName(FactorKind kind, const frontend::MeasurementKind* measurement) {
+  switch (kind) {
+    case FactorKind::kPrior:
+      return "prior";
+    case FactorKind::kImu:
+      return "IMU";
+    case FactorKind::kImuGap:
+      return "IMU gap";
+    case FactorKind::kGyroBiasProcess:
+      return "gyro-bias process";
+    case FactorKind::kAccelBiasProcess:
+      return "accel-bias process";
+    case FactorKind::kGyroScaleProcess:
+      return "gyro-scale process";
+    case FactorKind::kAccelScaleProcess:
+      return "accel-scale process";
+    case FactorKind::kMeasurement:
+      break;
+  }
+  return measurement != nullptr ? measurement->name : std::string("measurement");
+}
+
+const NodeBlock kNodeBlocks[kNodeBlockCount] = {
+    {"p_n", 3, factors::kPos, 1.0}, {"q_n_b", 4, factors::kAtt, kPhiPerQuatTangent},
+    {"v_n", 3, factors::kVel, 1.0}, {"bg", 3, factors::kBg, 1.0},
+    {"ba", 3, factors::kBa, 1.0},   {"sg", 3, factors::kSg, 1.0},
+    {"sa", 3, factors::kSa, 1.0}};
+
+std::array<double*, kNodeBlockCount> NodeBlocks(Node* n) {
+  return {n->p_n, n->q_n_b, n->v_n, n->bg, n->ba, n->sg, n->sa};
+}
+
+int NodeBlockIndex(const Node& n, const double* block) {
+  const std::array<double*, kNodeBlockCount> blocks = NodeBlocks(const_cast<Node*>(&n));
+  for (int k = 0; k < kNodeBlockCount; ++k) {
+    if (blocks[static_cast<std::size_t>(k)] == block) return k;
+  }
+  return -1;
+}
+
+ceres::CostFunction* NewNodePrior(const NavState& nav, const ImuErrors& errors,
+                                  const frontend::ErrorCovariance& P, int dim,
+                                  const std::string& file, const std::string& where,
+                                  const std::string& what) {
+  frontend::ErrorCovariance Ps = 0.5 * (P + P.transpose());
+  for (int k = 0; k < dim; ++k) Ps(k, k) = std::max(Ps(k, k), kPriorVarianceFloor);
+  NodePrior::SqrtInfo S;
+  if (!NodePrior::SqrtInformationFromCovariance(Ps, dim, &S)) throw InputError(file, where, what);
+  return NodePrior::Create(nav, errors, S);
+}
+
+void SeedConing(const ImuHistory& coning, const ImuErrors& errors, const NavState& nav,
+                Mechanization* mech) {
+  NavState scratch = nav;
+  const auto push = [&](const ImuSample& s) {
+    scratch.t = s.t - s.dt;
+    mech->Propagate(errors.Correct(s), &scratch);
+  };
+  if (coning.size >= 2) push(coning.prev2);
+  if (coning.size >= 1) push(coning.prev);
+}
+
 std::string GraphTimeString(double t) {
   std::ostringstream os;
   os.precision(6);
@@ -110,32 +182,32 @@ void AddIntervalFactors(ceres::Problem* P, Node* a, Node* b, std::shared_ptr<Pre
   } else if (gap.seconds > 0.0) {
     ceres::CostFunction* c = GapFactor::Create(GapData(*a, *b, gap, run, mode), GapMotion());
     P->AddResidualBlock(c, nullptr, a->p_n, a->q_n_b, a->v_n, b->p_n, b->q_n_b, b->v_n);
-    added(c, FactorKind::kImuGap, "IMU gap factor " + span);
+    added(c, FactorKind::kImuGap, FactorKindName(FactorKind::kImuGap) + " factor " + span);
   } else {
     ceres::CostFunction* imu = ImuFactor::Create(pre);
     P->AddResidualBlock(imu, nullptr, a->p_n, a->q_n_b, a->v_n, a->bg, a->ba, a->sg, a->sa,
                         b->p_n, b->q_n_b, b->v_n);
-    added(imu, FactorKind::kImu, "IMU factor " + span);
+    added(imu, FactorKind::kImu, FactorKindName(FactorKind::kImu) + " factor " + span);
   }
   const ImuNoise& nz = run.imu_noise;
   struct Process {
     bool estimated;
     double* x_i;
     double* x_j;
-    ImuErrorKind kind;
-    const char* name;
+    ImuErrorKind error;
+    FactorKind kind;
   };
   const Process processes[] = {
-      {layout.has_bias, a->bg, b->bg, ImuErrorKind::kGyroBias, "gyro-bias process"},
-      {layout.has_bias, a->ba, b->ba, ImuErrorKind::kAccelBias, "accel-bias process"},
-      {layout.has_scale, a->sg, b->sg, ImuErrorKind::kGyroScale, "gyro-scale process"},
-      {layout.has_scale, a->sa, b->sa, ImuErrorKind::kAccelScale, "accel-scale process"}};
+      {layout.has_bias, a->bg, b->bg, ImuErrorKind::kGyroBias, FactorKind::kGyroBiasProcess},
+      {layout.has_bias, a->ba, b->ba, ImuErrorKind::kAccelBias, FactorKind::kAccelBiasProcess},
+      {layout.has_scale, a->sg, b->sg, ImuErrorKind::kGyroScale, FactorKind::kGyroScaleProcess},
+      {layout.has_scale, a->sa, b->sa, ImuErrorKind::kAccelScale, FactorKind::kAccelScaleProcess}};
   for (const Process& pr : processes) {
     if (!pr.estimated) continue;
     ceres::CostFunction* c =
-        ImuErrorFactor::Create(a->t, b->t, nz.corr_time, GaussMarkovStd(nz, pr.kind));
+        ImuErrorFactor::Create(a->t, b->t, nz.corr_time, GaussMarkovStd(nz, pr.error));
     P->AddResidualBlock(c, nullptr, pr.x_i, pr.x_j);
-    added(c, FactorKind::kImuError, std::string(pr.name) + " factor " + span);
+    added(c, pr.kind, FactorKindName(pr.kind) + " factor " + span);
   }
 }
 

@@ -30,9 +30,6 @@ namespace {
 
 constexpr double kWarmStartTrustRegionRadius = 1e10;  // Ceres' LM: 1 / initial damping
 constexpr double kWindowTimeTolerance = 1e-9;  // [s]
-// As the batch smoother (batch_smoother.cc): a configured std of 0 would give
-// an infinite prior information.
-constexpr double kPriorVarianceFloor = 1e-18;
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -82,20 +79,13 @@ std::string SlidingWindowSmoother::navigator_description() const {
 }
 
 std::vector<double*> SlidingWindowSmoother::Blocks(WNode* n) const {
-  Node& x = n->node;
-  return {x.p_n, x.q_n_b, x.v_n, x.bg, x.ba, x.sg, x.sa};
+  const std::array<double*, kNodeBlockCount> blocks = NodeBlocks(&n->node);
+  return {blocks.begin(), blocks.end()};
 }
 
 namespace {
-// The blocks of Blocks() by name, with their sizes.
-struct NodeBlock {
-  const char* name;
-  int size;
-};
-constexpr NodeBlock kNodeBlocks[] = {{"p_n", 3}, {"q_n_b", 4}, {"v_n", 3}, {"bg", 3},
-                                     {"ba", 3},  {"sg", 3},    {"sa", 3}};
-
-// The first block of `blocks` (in Blocks() order) holding a non-finite value; null if none.
+// The first block of `blocks` (in Blocks() order, that of kNodeBlocks,
+// graph_factors.h) holding a non-finite value; null if none.
 const char* NonFiniteBlock(const std::vector<double*>& blocks) {
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     for (int k = 0; k < kNodeBlocks[i].size; ++k)
@@ -233,16 +223,9 @@ void SlidingWindowSmoother::NodeAdded(bool emit_causal) {
 }
 
 void SlidingWindowSmoother::SeedMechanization(const WNode& n, Mechanization* mech) const {
-  // The coning memory from the node's sample and the one before (a scratch
-  // propagation, discarded), as the batch smoother's Epochs().
-  const ImuErrors errors = n.node.Errors();
-  NavState scratch = n.node.Nav();
-  const auto push = [&](const ImuSample& s) {
-    scratch.t = s.t - s.dt;
-    mech->Propagate(errors.Correct(s), &scratch);
-  };
-  if (n.coning.size >= 2) push(n.coning.prev2);
-  if (n.coning.size >= 1) push(n.coning.prev);
+  // The coning memory from the node's sample and the one before, as the
+  // batch smoother's Epochs() (graph_factors.h).
+  SeedConing(n.coning, n.node.Errors(), n.node.Nav(), mech);
 }
 
 std::unique_ptr<SlidingWindowSmoother::WNode> SlidingWindowSmoother::NewNode(
@@ -261,17 +244,11 @@ std::unique_ptr<SlidingWindowSmoother::WNode> SlidingWindowSmoother::NewNode(
 void SlidingWindowSmoother::StartWindow(const frontend::Navigator& f) {
   auto owned = NewNode(f);
   WNode* n = owned.get();
-  const frontend::ErrorCovariance P = f.Covariance();
-  Eigen::Matrix<double, factors::kFull, factors::kFull> P0 = 0.5 * (P + P.transpose());
-  for (int k = 0; k < layout_.dim; ++k) P0(k, k) = std::max(P0(k, k), kPriorVarianceFloor);
-  NodePrior::SqrtInfo S;
-  if (!NodePrior::SqrtInformationFromCovariance(P0, layout_.dim, &S)) {
-    throw InputError(run_.config_path, GraphTimeString(n->node.t),
-                     "sliding window: the navigator's covariance is not positive definite "
-                     "(window prior)");
-  }
   Node& x = n->node;
-  ceres::CostFunction* prior = NodePrior::Create(f.nav(), f.errors(), S);
+  ceres::CostFunction* prior = NewNodePrior(
+      f.nav(), f.errors(), f.Covariance(), layout_.dim, run_.config_path, GraphTimeString(x.t),
+      "sliding window: the navigator's covariance is not positive definite "
+      "(window prior)");
   problem_->AddResidualBlock(prior, nullptr, x.p_n, x.q_n_b, x.v_n, x.bg, x.ba, x.sg, x.sa);
   labels_[prior] = "window prior (the navigator's state and covariance) at " +
                    GraphTimeString(x.t);

@@ -28,9 +28,20 @@ namespace wheelins {
 namespace smoother {
 namespace {
 
-
-constexpr double kPhiPerQuatTangent = 2.0;  // ceres::EigenQuaternionManifold tangent = phi / 2
 constexpr int kBlock = 3;  // a 3-vector block
+
+// Puts the tangent covariance T of the node blocks a, b (their rows and
+// columns at offsets ta, tb) at their error states in P (kNodeBlocks,
+// graph_factors.h); blocks that are not x's are skipped.
+void PlaceNodeBlock(const Node& x, const double* a, const double* b, const Eigen::MatrixXd& T,
+                    Eigen::Index ta, Eigen::Index tb, NodeCovariance* P) {
+  const int ia = NodeBlockIndex(x, a), ib = NodeBlockIndex(x, b);
+  if (ia < 0 || ib < 0) return;
+  const NodeBlock& ba = kNodeBlocks[ia];
+  const NodeBlock& bb = kNodeBlocks[ib];
+  P->block<kBlock, kBlock>(ba.error_index, bb.error_index) =
+      ba.error_per_tangent * bb.error_per_tangent * T.block(ta, tb, kBlock, kBlock);
+}
 
 }  // namespace
 
@@ -144,27 +155,8 @@ bool SlidingWindowSmoother::NewestCovarianceByCholesky(NodeCovariance* P_out) {
   const Eigen::VectorXd d_b = d.tail(m);
   const Eigen::MatrixXd T = d_b.asDiagonal() * (L_inv.transpose() * L_inv) * d_b.asDiagonal();
   *P_out = NodeCovariance::Zero();
-  const auto place = [&](const double* b, int* index, double* unit) {
-    const std::pair<const double*, std::pair<int, double>> entries[] = {
-        {x.p_n, {factors::kPos, 1.0}}, {x.v_n, {factors::kVel, 1.0}},
-        {x.q_n_b, {factors::kAtt, kPhiPerQuatTangent}}, {x.bg, {factors::kBg, 1.0}},
-        {x.ba, {factors::kBa, 1.0}}, {x.sg, {factors::kSg, 1.0}}, {x.sa, {factors::kSa, 1.0}}};
-    for (const auto& e : entries) {
-      if (e.first == b) {
-        *index = e.second.first;
-        *unit = e.second.second;
-        return;
-      }
-    }
-  };
   for (const auto& a : offsets) {
-    int ia = 0, ib = 0;
-    double ua = 1.0, ub = 1.0;
-    place(a.first, &ia, &ua);
-    for (const auto& b : offsets) {
-      place(b.first, &ib, &ub);
-      P_out->block<kBlock, kBlock>(ia, ib) = ua * ub * T.block<kBlock, kBlock>(a.second, b.second);
-    }
+    for (const auto& b : offsets) PlaceNodeBlock(x, a.first, b.first, T, a.second, b.second, P_out);
   }
   return P_out->allFinite();
 }
@@ -239,36 +231,10 @@ NodeCovariance SlidingWindowSmoother::NewestCovarianceByElimination() {
   if (last.empty()) return P;
   const Eigen::MatrixXd H = last.Information();
   const Eigen::MatrixXd T = H.completeOrthogonalDecomposition().pseudoInverse();
-  Node& x = nodes_.back()->node;
-  struct Entry {
-    const double* block;
-    int index;
-    double unit;
-  };
-  const Entry entries[] = {{x.p_n, factors::kPos, 1.0},       {x.v_n, factors::kVel, 1.0},
-                           {x.q_n_b, factors::kAtt, kPhiPerQuatTangent},
-                           {x.bg, factors::kBg, 1.0},         {x.ba, factors::kBa, 1.0},
-                           {x.sg, factors::kSg, 1.0},         {x.sa, factors::kSa, 1.0}};
-  const auto find = [&](const double* b, int* index, double* unit) {
-    for (const Entry& e : entries) {
-      if (e.block == b) {
-        *index = e.index;
-        *unit = e.unit;
-        return true;
-      }
-    }
-    return false;
-  };
+  const Node& x = nodes_.back()->node;
   for (const MarginalPrior::Block& a : last.blocks) {
-    int ia = 0;
-    double ua = 1.0;
-    if (!find(a.values, &ia, &ua)) continue;
     for (const MarginalPrior::Block& b : last.blocks) {
-      int ib = 0;
-      double ub = 1.0;
-      if (!find(b.values, &ib, &ub)) continue;
-      P.block<kBlock, kBlock>(ia, ib) =
-          ua * ub * T.block(a.tangent_offset, b.tangent_offset, kBlock, kBlock);
+      PlaceNodeBlock(x, a.values, b.values, T, a.tangent_offset, b.tangent_offset, &P);
     }
   }
   return P;

@@ -71,6 +71,7 @@ namespace smoother {
 
 class ImuFactor;
 class Preintegration;
+struct ImuHistory;
 
 // Parameter blocks of one node.
 struct Node {
@@ -88,6 +89,22 @@ struct Node {
   NavState Nav() const;
   ImuErrors Errors() const;
   void Set(const NavState& nav, const ImuErrors& errors);
+};
+
+// The kinds of the graph's factors: a node's prior (NewNodePrior), the
+// factors between two nodes (AddIntervalFactors: the IMU or IMU gap factor
+// and the Gauss-Markov process of each estimated IMU error), and a
+// measurement factor (its frontend::MeasurementKind names it). Names:
+// FactorKindName (graph_factors.h).
+enum class FactorKind {
+  kPrior,
+  kImu,
+  kImuGap,
+  kGyroBiasProcess,
+  kAccelBiasProcess,
+  kGyroScaleProcess,
+  kAccelScaleProcess,
+  kMeasurement
 };
 
 // The installation as free parameter blocks (factors/cost.h sizes), for the
@@ -200,11 +217,13 @@ class BatchSmoother {
   ceres::Problem* problem() { return problem_.get(); }
   // The graph's factors after Build, for the calibration's covariance of
   // correlated residuals (calibration.h): the residual block, its kind
-  // ("prior", "IMU", "IMU error", the measurement model's name) and its node
-  // (an interval factor: the interval's first node).
+  // (graph_factors.h; a measurement factor: its measurement kind too,
+  // FactorKindName names both) and its node (an interval factor: the
+  // interval's first node).
   struct FactorTag {
     ceres::internal::ResidualBlock* id = nullptr;
-    std::string kind;
+    FactorKind kind = FactorKind::kPrior;
+    const frontend::MeasurementKind* measurement = nullptr;
     std::size_t node = 0;
   };
   std::vector<FactorTag> factor_tags() const;
@@ -220,6 +239,9 @@ class BatchSmoother {
   void ComputeStd();
   std::size_t SampleAt(double t) const;
   ImuSample Raw(std::size_t k) const;  // raw sample + the navigator's raw_gyro_offset
+  // The coning memory of a node at sample k (graph_factors.h SeedConing):
+  // its raw sample and the one before, none across a gap.
+  ImuHistory Coning(std::size_t k) const;
 
   RunConfig run_;
   frontend::NavigatorFactory navigator_;

@@ -1,14 +1,16 @@
-// Pieces of the smoother's factor graph that any estimator over nodes needs
-// (the sliding window, sliding_window.h; written so that the batch smoother,
-// batch_smoother.cc, can use the same ones): a node's parameter blocks, the
-// factors between two nodes, a measurement factor from a front-end
-// measurement (frontend/measurement.h), and the names used in messages.
+// Pieces of the smoother's chain graph that both estimators over nodes use
+// (the batch smoother, batch_smoother.h, and the sliding window,
+// sliding_window.h): a node's parameter blocks and their map to the error
+// state, the prior from a covariance, the factors between two nodes, a
+// measurement factor's loss, the coning memory of an output propagation
+// from a node, and the names of the factor kinds used in messages.
 //
 // Node blocks and factor definitions: batch_smoother.h, imu_factor.h,
 // imu_error_factor.h, node_factors.h. Frames, signs, units:
 // wheelins/core/conventions.h.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <string>
 
@@ -26,15 +28,58 @@ class Problem;
 }  // namespace ceres
 
 namespace wheelins {
+class Mechanization;
+
 namespace smoother {
 
 class Preintegration;
+struct ImuHistory;
 
-// The kinds of the factors between two nodes (AddIntervalFactors).
-enum class FactorKind { kImu, kImuGap, kImuError };
+// The name of a factor kind (FactorKind, batch_smoother.h) in messages,
+// labels and the calibration's residual kinds: "prior", "IMU", "IMU gap",
+// "gyro-bias process", "accel-bias process", "gyro-scale process",
+// "accel-scale process", or the measurement kind's name (`measurement`,
+// needed for kMeasurement).
+std::string FactorKindName(FactorKind kind, const frontend::MeasurementKind* measurement = nullptr);
+
+// A node's parameter blocks in storage order (Node: p_n, q_n_b, v_n, bg,
+// ba, sg, sa; factors/cost.h) with their place in the error state
+// (factors/error_state.h): the one map from node blocks to error-state
+// indices, for the marginal covariances of the batch and the window.
+struct NodeBlock {
+  const char* name;          // "q_n_b" (messages)
+  int size;                  // stored values (q: 4)
+  int error_index;           // its first error state (factors::kAtt), 3 of them
+  double error_per_tangent;  // error state per tangent unit (q: the tangent of
+                             // ceres::EigenQuaternionManifold is phi / 2)
+};
+inline constexpr int kNodeBlockCount = 7;
+extern const NodeBlock kNodeBlocks[kNodeBlockCount];
+// n's blocks in kNodeBlocks order.
+std::array<double*, kNodeBlockCount> NodeBlocks(Node* n);
+// The index in kNodeBlocks of `block` if it is one of n's blocks, else -1.
+int NodeBlockIndex(const Node& n, const double* block);
 
 // "t = 12.500000 s" (messages).
 std::string GraphTimeString(double t);
+
+// A NodePrior (node_factors.h) on a node at (nav, errors) with the
+// covariance P of its error state's leading `dim` states (symmetrised, its
+// variances floored at 1e-18: a configured std of 0 would give an infinite
+// information). Throws InputError(file, where, what) if that block is not
+// positive definite.
+ceres::CostFunction* NewNodePrior(const NavState& nav, const ImuErrors& errors,
+                                  const frontend::ErrorCovariance& P, int dim,
+                                  const std::string& file, const std::string& where,
+                                  const std::string& what);
+
+// The coning memory of `mech` (wheelins/core/mechanization.h) for an output
+// propagation from a node at `nav` with IMU errors `errors`: the node's raw
+// samples in `coning` (its own sample and the one before, none across a
+// gap) propagated, corrected, on a scratch copy of `nav` that is discarded.
+void SeedConing(const ImuHistory& coning, const ImuErrors& errors, const NavState& nav,
+                Mechanization* mech);
+
 // The robust loss of a kind's measurement factors (nullptr: none): the
 // configured one (smoother.loss), unless the kind asks for none
 // (frontend::SmootherLoss).
