@@ -328,19 +328,8 @@ void BatchSmoother::AddFactors() {
   imu_factors_.clear();
   ceres::Problem& P = *problem_;
   for (Node& n : nodes_) AddNodeBlocks(&P, &n, layout_, quaternion_manifold_.get());
-  // Prior on the first node.
-  {
-    Node& n = nodes_[0];
-    FactorInfo f;
-    f.id = P.AddResidualBlock(
-        NewNodePrior(nav0_, errors0_, P0_, layout_.dim, run_.config_path, GraphTimeString(n.t),
-                     "prior: the navigator's initial covariance is not positive definite"),
-        nullptr, n.p_n, n.q_n_b, n.v_n, n.bg, n.ba, n.sg, n.sa);
-    f.kind = FactorKind::kPrior;
-    f.t = n.t;
-    f.residuals = NodePrior::kResidualDim;
-    factors_.push_back(f);
-  }
+  AddPrior(&nodes_[0], nav0_, errors0_, P0_, layout_.dim,
+           "prior: the navigator's initial covariance is not positive definite");
   // IMU (or, across an IMU gap, gap) and IMU-error factors between
   // consecutive nodes (graph_factors.h); a gap longer than
   // smoother.max_bridged_gap splits the graph: the node after it gets a
@@ -419,19 +408,24 @@ void BatchSmoother::AddFactors() {
   }
 }
 
+void BatchSmoother::AddPrior(Node* n, const NavState& nav, const ImuErrors& errors,
+                             const frontend::ErrorCovariance& P, int dim, const char* what) {
+  FactorInfo f;
+  f.id = problem_->AddResidualBlock(
+      NewNodePrior(nav, errors, P, dim, run_.config_path, GraphTimeString(n->t), what), nullptr,
+      n->p_n, n->q_n_b, n->v_n, n->bg, n->ba, n->sg, n->sa);
+  f.kind = FactorKind::kPrior;
+  f.t = n->t;
+  f.residuals = NodePrior::kResidualDim;
+  factors_.push_back(f);
+}
+
 void BatchSmoother::AddSplitPrior(const Split& split) {
   Node& n = nodes_[split.node];
   frontend::ErrorCovariance P = frontend::ErrorCovariance::Zero();
   P.topLeftCorner<kNavDim, kNavDim>() = split.P_nav;
-  FactorInfo f;
-  f.id = problem_->AddResidualBlock(
-      NewNodePrior(n.Nav(), n.Errors(), P, kNavDim, run_.config_path, GraphTimeString(n.t),
-                   "split after an IMU gap: the navigator's covariance is not positive definite"),
-      nullptr, n.p_n, n.q_n_b, n.v_n, n.bg, n.ba, n.sg, n.sa);
-  f.kind = FactorKind::kPrior;
-  f.t = n.t;
-  f.residuals = NodePrior::kResidualDim;
-  factors_.push_back(f);
+  AddPrior(&n, n.Nav(), n.Errors(), P, kNavDim,
+           "split after an IMU gap: the navigator's covariance is not positive definite");
   ++counts_.splits;
   std::ostringstream detail;
   detail << "IMU gap of " << std::fixed << std::setprecision(3) << split.gap

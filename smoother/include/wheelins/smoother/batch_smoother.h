@@ -234,6 +234,11 @@ class BatchSmoother {
   void RunFrontEnd(const OdoSeries* odometer);
   void AddFactors();
   struct Split;
+  // A NodePrior on n at (nav, errors) with the covariance P of its leading
+  // dim states (NewNodePrior, graph_factors.h; `what`: the message if P is
+  // not positive definite).
+  void AddPrior(Node* n, const NavState& nav, const ImuErrors& errors,
+                const frontend::ErrorCovariance& P, int dim, const char* what);
   void AddSplitPrior(const Split& split);
   void CheckFactors(const char* when) const;
   void ComputeStd();
