@@ -162,9 +162,10 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
   estimation::SummaryWriter w = estimation::SummaryWriter::Run(
       s.run(), "batch smoother, mode " + estimation::ModeName(s.mode()) +
                    ", front end and initial guess: " + s.navigator_description());
+  const auto line = [&w](const char* key, const std::string& value) { w.Line(key, value); };
   w.Span(st.imu_samples, st.first_time, st.last_time);
   w.Initialisation(st.alignment);
-  w.Line("nodes", std::to_string(c.nodes));
+  line("nodes", std::to_string(c.nodes));
   std::ostringstream f;
   f << c.imu << " IMU, " << c.imu_error << " IMU-error process, " << c.wheel
     << (s.mode() == estimation::Mode::kWheelImu ? " wheel-speed/NHC, " : " odometer/NHC, ") << c.zupt
@@ -174,24 +175,22 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
     << " measurements rejected by the EKF's gate are used, " << c.dropped_rejected
     << " left out); " << c.gaps << " IMU intervals with a gap (" << c.gap_factors
     << " bridged by gap factors, " << c.splits << " split)";
-  w.Line("factors", f.str());
-  w.Line("robust loss",
-         RobustLossName(o.loss) +
-             (o.loss == RobustLoss::kNone ? "" : " (scale " + std::to_string(o.loss_scale) + ")"));
-  w.Line("linear solver", r.linear_solver);
-  w.Line("solver passes", std::to_string(r.passes) + " (1 + IMU re-integrations)");
-  w.Line("iterations", std::to_string(r.iterations));
+  line("factors", f.str());
+  line("robust loss", RobustLossName(o.loss) +
+                          (o.loss == RobustLoss::kNone ? "" : " (scale " + std::to_string(o.loss_scale) + ")"));
+  line("linear solver", r.linear_solver);
+  line("solver passes", std::to_string(r.passes) + " (1 + IMU re-integrations)");
+  line("iterations", std::to_string(r.iterations));
   std::ostringstream cost;
   cost.precision(9);
   cost << r.initial_cost << " -> " << r.final_cost;
-  w.Line("cost (initial -> final)", cost.str());
-  w.Line("termination", r.termination);
-  w.Line("IMU re-integrations", std::to_string(r.reintegrations));
-  w.Line("std", o.covariance
-                    ? "node marginals of the information at the solution, held between nodes"
-                    : "not computed (smoother.std: none), zeros");
-  w.Line("solver report", r.brief);
-  w.Line("epochs written", std::to_string(epochs));
+  line("cost (initial -> final)", cost.str());
+  line("termination", r.termination);
+  line("IMU re-integrations", std::to_string(r.reintegrations));
+  line("std", o.covariance ? "node marginals of the information at the solution, held between nodes"
+                           : "not computed (smoother.std: none), zeros");
+  line("solver report", r.brief);
+  line("epochs written", std::to_string(epochs));
   return w.str();
 }
 

@@ -79,29 +79,30 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
   estimation::SummaryWriter text = estimation::SummaryWriter::Run(
       s.run(), "sliding-window smoother, mode " + estimation::ModeName(s.mode()) +
                    ", front end and initial guesses: " + s.navigator_description());
+  const auto line = [&text](const char* key, const std::string& value) { text.Line(key, value); };
   text.Span(fs.imu_samples, fs.first_time, fs.last_time);
   std::ostringstream win;
   win << w.window << " s, solved every " << w.solve_every << " node(s), marginalization "
       << (w.marginalization ? "on" : "off (oldest kept node held constant)")
       << (w.first_estimates ? ", first-estimate Jacobians" : "") << ", at most "
       << st.max_window_nodes << " nodes";
-  text.Line("window", win.str());
-  text.Line("nodes", std::to_string(st.nodes) + " (" + std::to_string(st.gaps) +
-                         " IMU intervals with a gap: " + std::to_string(st.gaps - st.splits) +
-                         " bridged by gap factors, " + std::to_string(st.splits) + " split)");
-  text.Line("robust loss", RobustLossName(o.loss));
-  text.Line("solves", std::to_string(st.solves) + ", " + std::to_string(st.iterations) +
-                          " iterations, " + std::to_string(st.no_convergence) +
-                          " ended at the iteration limit (smoother.window_iterations; used)");
-  text.Line("covariance", w.covariance ? std::string("the newest node's marginal std in the window")
-                                       : std::string("not computed (zeros in std.txt)"));
-  text.Line("marginalizations", std::to_string(st.marginalizations) + ", " +
-                                    std::to_string(st.dropped_nodes) + " nodes dropped");
-  text.Line("failures", std::to_string(st.failures.size()) + " (" + std::to_string(st.restarts) +
-                            " window restarts)");
-  for (const std::string& f : st.failures) text.Line("failure", f);
-  text.Line("epochs written", std::to_string(epochs) + " causal (traj.txt ...), " +
-                                  std::to_string(smoothed) + " smoothed (traj_smoothed.txt)");
+  line("window", win.str());
+  line("nodes", std::to_string(st.nodes) + " (" + std::to_string(st.gaps) +
+                    " IMU intervals with a gap: " + std::to_string(st.gaps - st.splits) +
+                    " bridged by gap factors, " + std::to_string(st.splits) + " split)");
+  line("robust loss", RobustLossName(o.loss));
+  line("solves", std::to_string(st.solves) + ", " + std::to_string(st.iterations) +
+                     " iterations, " + std::to_string(st.no_convergence) +
+                     " ended at the iteration limit (smoother.window_iterations; used)");
+  line("covariance", w.covariance ? std::string("the newest node's marginal std in the window")
+                                  : std::string("not computed (zeros in std.txt)"));
+  line("marginalizations", std::to_string(st.marginalizations) + ", " +
+                               std::to_string(st.dropped_nodes) + " nodes dropped");
+  line("failures", std::to_string(st.failures.size()) + " (" + std::to_string(st.restarts) +
+                       " window restarts)");
+  for (const std::string& f : st.failures) line("failure", f);
+  line("epochs written", std::to_string(epochs) + " causal (traj.txt ...), " +
+                             std::to_string(smoothed) + " smoothed (traj_smoothed.txt)");
   return text.str();
 }
 
@@ -109,17 +110,18 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
 // same in every run of the same data and config).
 std::string WindowTiming(const SlidingWindowSmoother& s, const WindowOptions& w, double seconds) {
   estimation::SummaryWriter text = estimation::SummaryWriter::Timing();
+  const auto line = [&text](const char* key, const std::string& value) { text.Line(key, value); };
   const WindowStats& st = s.stats();
-  text.Line("solve time", Timing(st.solve_seconds));
+  line("solve time", Timing(st.solve_seconds));
   std::ostringstream split;
   split.precision(3);
   split << std::fixed << "set-up " << st.solve_preprocess_seconds << " s, evaluation "
         << st.solve_evaluation_seconds << " s, linear solver " << st.solve_linear_seconds
         << " s (sums over the solves)";
-  text.Line("solve time split", split.str());
-  text.Line("marginalization time", Timing(st.marginalization_seconds));
-  if (w.covariance) text.Line("covariance time", Timing(st.covariance_seconds));
-  text.Line("run time", std::to_string(seconds) + " s (EKF front end, window and I/O)");
+  line("solve time split", split.str());
+  line("marginalization time", Timing(st.marginalization_seconds));
+  if (w.covariance) line("covariance time", Timing(st.covariance_seconds));
+  line("run time", std::to_string(seconds) + " s (EKF front end, window and I/O)");
   return text.str();
 }
 
