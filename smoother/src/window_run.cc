@@ -22,6 +22,7 @@
 #include "wheelins/core/imu_stream.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/mechanization.h"
+#include "wheelins/estimation/summary.h"
 #include "wheelins/smoother/graph_factors.h"
 #include "wheelins/smoother/node_factors.h"
 #include "wheelins/smoother/preintegration.h"
@@ -73,19 +74,13 @@ std::string Timing(const std::vector<double>& v) {
 
 std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions& o,
                           const WindowOptions& w, std::size_t epochs, std::size_t smoothed) {
-  std::ostringstream os;
-  const auto line = [&os](const char* key, const std::string& value) {
-    os << "  " << key << ": " << value << "\n";
-  };
-  const RunConfig& run = s.run();
   const WindowStats& st = s.stats();
   const frontend::NavigationStats& fs = s.navigation_stats();
-  os << "wheelins_run summary\n";
-  line("config", run.config_path + (run.original_layout ? " (original Wheel-INS layout)" : ""));
-  line("estimator", "sliding-window smoother, mode " + estimation::ModeName(s.mode()) +
-                        ", front end and initial guesses: " + s.navigator_description());
-  line("imu samples", std::to_string(fs.imu_samples));
-  line("time span [s]", std::to_string(fs.first_time) + " .. " + std::to_string(fs.last_time));
+  estimation::SummaryWriter text = estimation::SummaryWriter::Run(
+      s.run(), "sliding-window smoother, mode " + estimation::ModeName(s.mode()) +
+                   ", front end and initial guesses: " + s.navigator_description());
+  const auto line = [&text](const char* key, const std::string& value) { text.Line(key, value); };
+  text.Span(fs.imu_samples, fs.first_time, fs.last_time);
   std::ostringstream win;
   win << w.window << " s, solved every " << w.solve_every << " node(s), marginalization "
       << (w.marginalization ? "on" : "off (oldest kept node held constant)")
@@ -112,18 +107,15 @@ std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions&
   for (const std::string& f : st.failures) line("failure", f);
   line("epochs written", std::to_string(epochs) + " causal (traj.txt ...), " +
                              std::to_string(smoothed) + " smoothed (traj_smoothed.txt)");
-  return os.str();
+  return text.str();
 }
 
 // The wall-clock figures (timing.txt; out of the summary, which is then the
 // same in every run of the same data and config).
 std::string WindowTiming(const SlidingWindowSmoother& s, const WindowOptions& w, double seconds) {
-  std::ostringstream os;
-  const auto line = [&os](const char* key, const std::string& value) {
-    os << "  " << key << ": " << value << "\n";
-  };
+  estimation::SummaryWriter text = estimation::SummaryWriter::Timing();
+  const auto line = [&text](const char* key, const std::string& value) { text.Line(key, value); };
   const WindowStats& st = s.stats();
-  os << "wheelins_run timing (wall clock, differs from run to run)\n";
   line("solve time", Timing(st.solve_seconds));
   std::ostringstream split;
   split.precision(3);
@@ -134,7 +126,7 @@ std::string WindowTiming(const SlidingWindowSmoother& s, const WindowOptions& w,
   line("marginalization time", Timing(st.marginalization_seconds));
   if (w.covariance) line("covariance time", Timing(st.covariance_seconds));
   line("run time", std::to_string(seconds) + " s (EKF front end, window and I/O)");
-  return os.str();
+  return text.str();
 }
 
 }  // namespace

@@ -76,6 +76,7 @@ namespace smoother {
 
 class ImuFactor;
 class Preintegration;
+struct ImuHistory;
 
 // Parameter blocks of one node.
 struct Node {
@@ -93,6 +94,22 @@ struct Node {
   NavState Nav() const;
   ImuErrors Errors() const;
   void Set(const NavState& nav, const ImuErrors& errors);
+};
+
+// The kinds of the graph's factors: a node's prior (NewNodePrior), the
+// factors between two nodes (AddIntervalFactors: the IMU or IMU gap factor
+// and the Gauss-Markov process of each estimated IMU error), and a
+// measurement factor (its frontend::MeasurementKind names it). Names:
+// FactorKindName (graph_factors.h).
+enum class FactorKind {
+  kPrior,
+  kImu,
+  kImuGap,
+  kGyroBiasProcess,
+  kAccelBiasProcess,
+  kGyroScaleProcess,
+  kAccelScaleProcess,
+  kMeasurement
 };
 
 // The installation as free parameter blocks (factors/cost.h sizes), for the
@@ -208,11 +225,13 @@ class BatchSmoother {
   ceres::Problem* problem() { return problem_.get(); }
   // The graph's factors after Build, for the calibration's covariance of
   // correlated residuals (calibration.h): the residual block, its kind
-  // ("prior", "IMU", "IMU error", the measurement model's name) and its node
-  // (an interval factor: the interval's first node).
+  // (graph_factors.h; a measurement factor: its measurement kind too,
+  // FactorKindName names both) and its node (an interval factor: the
+  // interval's first node).
   struct FactorTag {
     ceres::internal::ResidualBlock* id = nullptr;
-    std::string kind;
+    FactorKind kind = FactorKind::kPrior;
+    const frontend::MeasurementKind* measurement = nullptr;
     std::size_t node = 0;
   };
   std::vector<FactorTag> factor_tags() const;
@@ -223,6 +242,11 @@ class BatchSmoother {
   void RunFrontEnd(const OdoSeries* odometer);
   void AddFactors();
   struct Split;
+  // A NodePrior on n at (nav, errors) with the covariance P of its leading
+  // dim states (NewNodePrior, graph_factors.h; `what`: the message if P is
+  // not positive definite).
+  void AddPrior(Node* n, const NavState& nav, const ImuErrors& errors,
+                const frontend::ErrorCovariance& P, int dim, const char* what);
   void AddSplitPrior(const Split& split);
   void CheckFactors(const char* when) const;
   void SolveGraph();
@@ -235,6 +259,9 @@ class BatchSmoother {
   void ComputeStd();
   std::size_t SampleAt(double t) const;
   ImuSample Raw(std::size_t k) const;  // raw sample + the navigator's raw_gyro_offset
+  // The coning memory of a node at sample k (graph_factors.h SeedConing):
+  // its raw sample and the one before, none across a gap.
+  ImuHistory Coning(std::size_t k) const;
 
   RunConfig run_;
   frontend::NavigatorFactory navigator_;
