@@ -60,6 +60,17 @@ void RowWriter::Write(double t, const double* values, int n, int decimals) {
 
 void RowWriter::Close() { file_->Close(); }
 
+OutputEpoch MakeOutputEpoch(const NavState& nav, const ImuErrors& errors,
+                            const std::array<double, factors::kFull>& std,
+                            const ImuSample& corrected, const RunConfig& config, Mode mode) {
+  OutputEpoch e;
+  e.nav = nav;
+  e.errors = errors;
+  e.std = std;
+  e.vehicle = VehiclePoint(nav, errors, corrected, config, mode);
+  return e;
+}
+
 TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& /*errors*/,
                              const ImuSample& corrected, const RunConfig& config, Mode mode) {
   TrajectoryPoint p;

@@ -154,12 +154,7 @@ void BatchSmoother::EmitEpochs(const std::function<void(const estimation::Output
         mech.Propagate(corrected, &nav);
       }
       if (k < k_begin) continue;
-      estimation::OutputEpoch epoch;
-      epoch.nav = nav;
-      epoch.errors = errors;
-      epoch.std = node.std;
-      epoch.vehicle = estimation::VehiclePoint(nav, errors, corrected, run_, mode_);
-      sink(epoch);
+      sink(estimation::MakeOutputEpoch(nav, errors, node.std, corrected, run_, mode_));
     }
   }
 }

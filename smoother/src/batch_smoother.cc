@@ -394,17 +394,8 @@ void BatchSmoother::AddFactors() {
     Node& n = nodes_[m.node];
     const frontend::Measurement& r = *m.applied.measurement;
     FactorInfo f;
-    ceres::CostFunction* cost = nullptr;
-    if (installation_blocks_ != nullptr) {
-      InstallationBlocks& ib = *installation_blocks_;
-      cost = r.NewCostWithInstallation(run_.installation);
-      f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_, r.kind()), n.p_n, n.q_n_b,
-                                n.v_n, n.bg, n.sg, ib.lever_arm_b, ib.mount, ib.radius_scale);
-    } else {
-      cost = r.NewCost(run_.installation);
-      f.id = P.AddResidualBlock(cost, NewMeasurementLoss(options_, r.kind()), n.p_n, n.q_n_b,
-                                n.v_n, n.bg, n.sg);
-    }
+    const ceres::CostFunction* cost =
+        AddMeasurementFactor(&P, &n, r, run_, options_, installation_blocks_, &f.id);
     f.kind = FactorKind::kMeasurement;
     f.measurement = &r.kind();
     f.t = n.t;

@@ -109,6 +109,28 @@ ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& o,
   return nullptr;
 }
 
+const ceres::CostFunction* AddMeasurementFactor(ceres::Problem* P, Node* n,
+                                                const frontend::Measurement& m,
+                                                const RunConfig& run,
+                                                const SmootherOptions& options,
+                                                InstallationBlocks* ib,
+                                                ceres::ResidualBlockId* id) {
+  ceres::ResidualBlockId block = nullptr;
+  ceres::CostFunction* cost = nullptr;
+  if (ib != nullptr) {
+    cost = m.NewCostWithInstallation(run.installation);
+    block = P->AddResidualBlock(cost, NewMeasurementLoss(options, m.kind()), n->p_n, n->q_n_b,
+                                n->v_n, n->bg, n->sg, ib->lever_arm_b, ib->mount,
+                                ib->radius_scale);
+  } else {
+    cost = m.NewCost(run.installation);
+    block = P->AddResidualBlock(cost, NewMeasurementLoss(options, m.kind()), n->p_n, n->q_n_b,
+                                n->v_n, n->bg, n->sg);
+  }
+  if (id != nullptr) *id = block;
+  return cost;
+}
+
 void CountMeasurement(const frontend::MeasurementKind& kind,
                       std::vector<std::pair<const frontend::MeasurementKind*, std::size_t>>* counts) {
   for (auto& [k, n] : *counts) {

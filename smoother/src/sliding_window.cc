@@ -186,12 +186,8 @@ estimation::OutputEpoch SlidingWindowSmoother::PropagateCausal(const ImuSample& 
   if (after_gap) causal_mech_->Reset();
   causal_corrected_ = causal_errors_.Correct(raw);
   causal_mech_->Propagate(causal_corrected_, &causal_nav_);
-  estimation::OutputEpoch e;
-  e.nav = causal_nav_;
-  e.errors = causal_errors_;
-  e.std = causal_std_;
-  e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, causal_corrected_, run_, mode_);
-  return e;
+  return estimation::MakeOutputEpoch(causal_nav_, causal_errors_, causal_std_, causal_corrected_,
+                                     run_, mode_);
 }
 
 void SlidingWindowSmoother::ConsumeOwn(double t, bool gap_epoch) {
@@ -282,12 +278,8 @@ void SlidingWindowSmoother::NodeAdded(bool emit_causal) {
   if (history_.size > 0) causal_corrected_ = causal_errors_.Correct(history_.prev);
   if (emit_causal && causal_sink_ && history_.size > 0) {
     const ImuSample corrected = causal_errors_.Correct(history_.prev);
-    estimation::OutputEpoch e;
-    e.nav = causal_nav_;
-    e.errors = causal_errors_;
-    e.std = causal_std_;
-    e.vehicle = estimation::VehiclePoint(causal_nav_, causal_errors_, corrected, run_, mode_);
-    causal_sink_(e);
+    causal_sink_(estimation::MakeOutputEpoch(causal_nav_, causal_errors_, causal_std_, corrected,
+                                             run_, mode_));
   }
 }
 
@@ -345,9 +337,8 @@ void SlidingWindowSmoother::AddMeasurements(WNode* n) {
   for (const frontend::AppliedMeasurement& r : n->records) {
     if (!r.accepted && !options_.use_rejected_updates) continue;
     const frontend::Measurement& m = *r.measurement;
-    ceres::CostFunction* cost = m.NewCost(run_.installation);
-    problem_->AddResidualBlock(cost, NewMeasurementLoss(options_, m.kind()), x.p_n, x.q_n_b,
-                               x.v_n, x.bg, x.sg);
+    const ceres::CostFunction* cost =
+        AddMeasurementFactor(problem_.get(), &x, m, run_, options_, nullptr, nullptr);
     labels_[cost] = m.kind().name + " factor at " + GraphTimeString(x.t);
     CountMeasurement(m.kind(), &stats_.measurements);
     n->costs.push_back(cost);
@@ -573,22 +564,16 @@ void SlidingWindowSmoother::EmitSmoothed(const WNode& n) {
   NavState nav = n.node.Nav();
   Mechanization mech(run_.mechanization);
   SeedMechanization(n, &mech);
-  estimation::OutputEpoch e;
-  e.errors = errors;
-  e.std = n.node.std;
   if (n.seed.size >= 1) {
-    e.nav = nav;
-    e.vehicle = estimation::VehiclePoint(nav, errors, errors.Correct(n.seed.prev), run_, mode_);
-    smoothed_sink_(e);
+    smoothed_sink_(estimation::MakeOutputEpoch(nav, errors, n.node.std,
+                                               errors.Correct(n.seed.prev), run_, mode_));
   }
   const std::size_t end = n.closed && !n.samples.empty() ? n.samples.size() - 1 : n.samples.size();
   for (std::size_t k = 0; k < end; ++k) {
     if (n.after_gap[k]) mech.Reset();
     const ImuSample corrected = errors.Correct(n.samples[k]);
     mech.Propagate(corrected, &nav);
-    e.nav = nav;
-    e.vehicle = estimation::VehiclePoint(nav, errors, corrected, run_, mode_);
-    smoothed_sink_(e);
+    smoothed_sink_(estimation::MakeOutputEpoch(nav, errors, n.node.std, corrected, run_, mode_));
   }
 }
 

@@ -67,6 +67,12 @@ struct OutputEpoch {
 TrajectoryPoint VehiclePoint(const NavState& nav, const ImuErrors& errors,
                              const ImuSample& corrected, const RunConfig& config, Mode mode);
 
+// The output epoch of a state, its IMU errors and std, with its vehicle
+// point (VehiclePoint of the error-corrected sample `corrected`).
+OutputEpoch MakeOutputEpoch(const NavState& nav, const ImuErrors& errors,
+                            const std::array<double, factors::kFull>& std,
+                            const ImuSample& corrected, const RunConfig& config, Mode mode);
+
 // Speed beyond which an estimate is impossible for any vehicle a wheel IMU
 // rides on (720 km/h; the wheeled land-speed record, 341 m/s, aside).
 constexpr double kMaxPlausibleSpeed = 200.0;  // [m/s]

@@ -10,6 +10,8 @@
 // wheelins/core/conventions.h.
 #pragma once
 
+#include <ceres/problem.h>
+
 #include <array>
 #include <functional>
 #include <string>
@@ -85,6 +87,18 @@ void SeedConing(const ImuHistory& coning, const ImuErrors& errors, const NavStat
 // (frontend::SmootherLoss).
 ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& options,
                                         const frontend::MeasurementKind& kind);
+
+// Adds the factor of measurement `m` on node n (Measurement::NewCost over
+// p, q, v, bg, sg; with `installation` not null, NewCostWithInstallation
+// over those and the installation blocks, the calibration), with the kind's
+// loss (NewMeasurementLoss). Returns its cost; `id` (may be null) gets its
+// residual block.
+const ceres::CostFunction* AddMeasurementFactor(ceres::Problem* problem, Node* n,
+                                                const frontend::Measurement& m,
+                                                const RunConfig& run,
+                                                const SmootherOptions& options,
+                                                InstallationBlocks* installation,
+                                                ceres::ResidualBlockId* id);
 
 // ++ the count of `kind` in `counts` (appended at its first factor).
 void CountMeasurement(const frontend::MeasurementKind& kind,
