@@ -10,6 +10,7 @@ wheelins_library(smoother
     ${CMAKE_CURRENT_SOURCE_DIR}/src/sliding_window.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/window_marginals.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/window_run.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/window_diagnostics.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/smoother_options.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_smoother.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_outputs.cc
