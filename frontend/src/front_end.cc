@@ -34,7 +34,6 @@ void FrontEnd::SetOdometer(const OdoSeries& odo) {
 }
 
 void FrontEnd::AddSource(std::unique_ptr<MeasurementSource> source) {
-  stats_.extension.emplace_back(&source->kind(), 0);
   sources_.push_back(std::move(source));
 }
 
@@ -88,7 +87,6 @@ bool FrontEnd::SpeedLagShift(const Estimate& e, Vec3* shift) const {
 
 void FrontEnd::Stationary(double t, UpdateEpoch* epoch) {
   epoch->stationary = true;
-  ++stats_.stationary_epochs;
   if (options_.zupt) {
     factors::ZuptModel m;
     m.sigma = options_.zupt_std;
@@ -145,9 +143,7 @@ UpdateEpoch FrontEnd::Add(const ImuSample& raw, const Vec3& v_prev, const Estima
     const bool made = stationary || options_.mode == estimation::Mode::kOdoIns ||
                       speed_window_.Full();
     if (made) {
-      epoch.update = true;
       epoch.speed = speed;
-      ++stats_.update_epochs;
       if (stationary) {
         Stationary(raw.t, &epoch);
       } else {
@@ -156,14 +152,7 @@ UpdateEpoch FrontEnd::Add(const ImuSample& raw, const Vec3& v_prev, const Estima
       scheduler_.Mark(raw.t);
     }
   }
-  if (!sources_.empty()) {
-    for (std::size_t i = 0; i < sources_.size(); ++i) {
-      polled_.clear();
-      sources_[i]->Poll(raw.t, &polled_);
-      stats_.extension[i].second += static_cast<std::int64_t>(polled_.size());
-      for (auto& m : polled_) epoch.measurements.push_back(std::move(m));
-    }
-  }
+  for (const auto& source : sources_) source->Poll(raw.t, &epoch.measurements);
   return epoch;
 }
 

@@ -149,6 +149,7 @@ BatchSmoother::BatchSmoother(const RunConfig& run, const frontend::NavigatorFact
   layout_ = probe->layout();
   raw_gyro_offset_ = probe->raw_gyro_offset();
   navigator_description_ = probe->description();
+  front_end_options_ = probe->front_end_options();
   P0_.setZero();
 }
 
@@ -508,12 +509,11 @@ void BatchSmoother::Redecide() {
     trajectory->priors.push_back(prior);
   }
   const SolveReport first = report_;
-  const std::unique_ptr<frontend::Navigator> probe = navigator_(run_);
   ReplayNavigator::Identity identity;
   identity.mode = mode_;
   identity.layout = layout_;
   identity.raw_gyro_offset = raw_gyro_offset_;
-  identity.front_end = probe->front_end_options();
+  identity.front_end = front_end_options_;
   identity.description = navigator_description_;
   const frontend::NavigationStats stats = navigation_stats_;
   const frontend::NavigatorFactory shared = navigator_;

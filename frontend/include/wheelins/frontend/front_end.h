@@ -88,7 +88,6 @@ class Estimate {
 // The measurements of one sample.
 struct UpdateEpoch {
   double t = 0.0;
-  bool update = false;      // an update epoch of the clock (built-in kinds)
   bool stationary = false;  // the detector fired (ZUPT / ZIHR)
   double speed = 0.0;       // [m/s] Speed(e) at the epoch
   // Wheel-IMU, not stationary: the wheel-speed/NHC measurement is made (a
@@ -100,13 +99,6 @@ struct UpdateEpoch {
   std::vector<std::shared_ptr<const Measurement>> measurements;
 };
 
-struct FrontEndStats {
-  std::int64_t update_epochs = 0;
-  std::int64_t stationary_epochs = 0;
-  // Measurements of registered kinds polled, by kind (registration order).
-  std::vector<std::pair<const MeasurementKind*, std::int64_t>> extension;
-};
-
 class FrontEnd {
  public:
   FrontEnd(const RunConfig& run, const FrontEndOptions& options);
@@ -114,7 +106,6 @@ class FrontEnd {
   // ODO/INS mode: the odometer record.
   void SetOdometer(const OdoSeries& odo);
   void AddSource(std::unique_ptr<MeasurementSource> source);
-  bool has_sources() const { return !sources_.empty(); }
 
   // The clock starts at the initialisation epoch.
   void Start(double t) { scheduler_.Start(t); }
@@ -131,8 +122,7 @@ class FrontEnd {
 
   // One raw sample (not after a gap) after the estimate's prediction of it;
   // `v_prev` the estimate's VehicleVelocity before the prediction. Returns
-  // the epoch's measurements (UpdateEpoch::update false and no
-  // measurements: nothing due).
+  // the sample's measurements (none: nothing due).
   UpdateEpoch Add(const ImuSample& raw, const Vec3& v_prev, const Estimate& estimate);
 
   // The queries of the header.
@@ -140,8 +130,6 @@ class FrontEnd {
   double Speed(const Estimate& estimate) const;
   bool SpeedLagShift(const Estimate& estimate, Vec3* shift) const;
 
-  Vec3 speed_window_mean() const { return speed_window_.Mean(); }  // raw gyro, speed window
-  const FrontEndStats& stats() const { return stats_; }
   const FrontEndOptions& options() const { return options_; }
 
  private:
@@ -159,8 +147,6 @@ class FrontEnd {
   OdoSeries odo_;
   mutable std::size_t odo_cursor_ = 0;
   std::vector<std::unique_ptr<MeasurementSource>> sources_;
-  std::vector<std::shared_ptr<const Measurement>> polled_;
-  FrontEndStats stats_;
 };
 
 }  // namespace frontend

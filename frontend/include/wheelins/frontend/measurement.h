@@ -106,7 +106,6 @@ class Measurement {
   const MeasurementKind& kind() const { return *kind_; }
   double t() const { return t_; }
   virtual int dim() const = 0;
-  virtual Vec3 shift() const = 0;
 
   // The EKF's view: r = h(x_hat) - z - shift, H = dr/d dx at dx = 0 (the
   // layout's columns; the others zero) and R = (S^T S)^-1 with S the
@@ -140,7 +139,6 @@ class ModelMeasurement final : public Measurement {
   }
   const Model& model() const { return shifted_.model; }
   int dim() const override { return Model::kResidualDim; }
-  Vec3 shift() const override { return shifted_.shift; }
 
   bool Linearize(const NavState& nav, const ImuErrors& errors, const WheelInstallation& inst,
                  const factors::ErrorStateLayout& layout, MeasVector* r, MeasJacobian* H,

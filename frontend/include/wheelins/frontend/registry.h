@@ -49,7 +49,7 @@ class MeasurementSource {
  public:
   virtual ~MeasurementSource() = default;
   virtual void Poll(double t, std::vector<std::shared_ptr<const Measurement>>* out) = 0;
-  // Counted by the front end (FrontEndStats::extension) under this kind.
+  // The kind of its measurements (the estimators count them under it).
   virtual const MeasurementKind& kind() const = 0;
 };
 

@@ -270,6 +270,7 @@ class BatchSmoother {
   factors::ErrorStateLayout layout_;
   Vec3 raw_gyro_offset_ = Vec3::Zero();
   std::string navigator_description_;
+  frontend::FrontEndOptions front_end_options_;  // the navigator's (own decisions)
   std::vector<std::unique_ptr<frontend::MeasurementSource>> sources_;
   const OdoSeries* odometer_ = nullptr;  // Build's
   bool redecided_ = false;  // own decisions: the second graph is built
