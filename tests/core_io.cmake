@@ -2,3 +2,4 @@
 # and the readers/writers of wheelins/core/io.h. Fixtures: tests/data/core_io.
 wheelins_test(test_config SOURCES test_config.cc DEPS wheelins_core)
 wheelins_test(test_io SOURCES test_io.cc DEPS wheelins_core)
+wheelins_test(test_outage_schedule SOURCES test_outage_schedule.cc DEPS wheelins_core)

@@ -334,6 +334,38 @@ Mat3 ConfigReader::Matrix3(const std::string& key) const {
   return m;
 }
 
+std::vector<std::vector<double>> ConfigReader::NumberRows(const std::string& key,
+                                                          int cols) const {
+  shared_->used.insert(KeyPath(key));
+  const YAML::Node value = Fetch(*this, node_.get(), key);
+  const std::string expected = "a list of rows of " + std::to_string(cols) + " numbers";
+  if (!value.IsSequence()) throw Error(key, "expected " + expected + ", got " + Describe(value));
+  std::vector<std::vector<double>> rows;
+  for (std::size_t r = 0; r < value.size(); ++r) {
+    const std::string row = "row " + std::to_string(r);
+    if (!value[r].IsSequence() || value[r].size() != static_cast<std::size_t>(cols)) {
+      throw Error(key, row + ": expected " + std::to_string(cols) + " numbers, got " +
+                           Describe(value[r]));
+    }
+    std::vector<double> numbers;
+    for (int c = 0; c < cols; ++c) {
+      double v = 0.0;
+      if (!value[r][c].IsScalar() || !ParseDouble(value[r][c].Scalar(), &v) || !std::isfinite(v)) {
+        throw Error(key, row + ": expected a finite number, got " + Describe(value[r][c]));
+      }
+      numbers.push_back(v);
+    }
+    rows.push_back(std::move(numbers));
+  }
+  return rows;
+}
+
+bool ConfigReader::IsMapping(const std::string& key) const {
+  if (!Has(key)) return false;
+  const YAML::Node& map = *node_;
+  return map[key].IsMap();
+}
+
 std::string ConfigReader::Path(const std::string& key) const {
   return ResolvePath(String(key), shared_->base_dir);
 }

@@ -129,6 +129,11 @@ class ConfigReader {
   std::vector<double> Numbers(const std::string& key, int n = -1) const;
   // A 3x3 matrix: a list of 3 rows of 3 numbers, or 9 numbers row by row.
   Mat3 Matrix3(const std::string& key) const;
+  // A list of rows of `cols` finite numbers each ([[a, b], [c, d]]); an
+  // empty list gives no rows.
+  std::vector<std::vector<double>> NumberRows(const std::string& key, int cols) const;
+  // True if the key is present and holds a mapping (a section).
+  bool IsMapping(const std::string& key) const;
   // A path, '~' expanded, relative paths taken from the config file's folder.
   std::string Path(const std::string& key) const;
   std::string Path(const std::string& key, const std::string& def) const;
