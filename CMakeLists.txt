@@ -51,6 +51,13 @@ find_package(yaml-cpp REQUIRED)
 find_package(glog REQUIRED)
 find_package(gflags REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
+# GeographicLib (wheelins_core/include/wheelins/core/geodesy.h): Debian's
+# libgeographiclib-dev ships a find module only (no config package), outside
+# CMake's default module path. It gives the library as a full path, linked
+# PRIVATE by wheelins_core: the installed package's wheelins_core then names
+# that path itself (cmake/wheelinsConfig.cmake.in needs no find_dependency).
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
 
 # Warnings for the project's own code only.
 set(WHEELINS_WARNINGS -Wall -Wextra)

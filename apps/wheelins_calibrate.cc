@@ -47,7 +47,8 @@ int Run() {
   }
   using namespace wheelins;
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
-  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother", "calibration"});
+  // gnss: the GNSS measurement's section (wheelins_import_wid writes it), not used here.
+  const RunConfig run = LoadRunConfig(root, {"ekf", "smoother", "calibration", "gnss"});
   const ekf::EkfOptions ekf_options = ekf::ReadEkfOptions(root.Child("ekf"));
   const smoother::SmootherOptions smoother_options =
       smoother::ReadSmootherOptions(root.Child("smoother"));

@@ -3,10 +3,13 @@
 //   wheelins_import_wid --trial DIR --imu IMU2 --output DATASET [--radius 0.29]
 //   wheelins_import_wid --trial DIR --imu CAR --odometer_imu IMU2 --output DATASET
 //   wheelins_import_wid --trial DIR --imu IMU3 --align_only
+//   wheelins_import_wid ... --gnss_std 0.01,0.01,0.03 --gnss_section=false
 //
 // Reads DIR/<imu>.csv (Xsens DOT) and DIR/GNSS.csv, estimates the time
 // offset, axle, radius, heading and lever arm (importers/wid_trial.h), writes
-// the dataset (importers/wid_dataset.h) and prints the summary.
+// the dataset (importers/wid_dataset.h: with gnss.txt, the GNSS update epochs
+// in the KF-GINS format, and the config's gnss: section) and prints the
+// summary.
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
@@ -34,6 +37,9 @@ DEFINE_double(heading_distance, 5.0, "initial heading: first metres of the refer
 DEFINE_double(max_lag, 30.0, "time alignment search range [s]");
 DEFINE_bool(estimate_mount, true, "wheel IMU: mounting angles from the measured spin axis (false: 0)");
 DEFINE_bool(align_only, false, "only print the import summary (alignment), write nothing");
+DEFINE_string(gnss_std, "", "std 'n,e,d' [m] written to gnss.txt (default: RTK fixed, "
+              "importers/wid_dataset.h kWidRtkStd*: 0.02,0.02,0.04)");
+DEFINE_bool(gnss_section, true, "write the gnss: section (path, lever_arm, origin) into config.yaml");
 
 namespace {
 
@@ -61,12 +67,13 @@ imp::WidImportOptions OptionsFromFlags() {
   return o;
 }
 
-Vec3 ParseVec3(const std::string& s) {
+// 'x,y,z' of the flag `flag`.
+Vec3 ParseVec3(const std::string& s, const std::string& flag) {
   Vec3 v;
   char c1 = 0, c2 = 0;
   std::istringstream is(s);
-  if (!(is >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',')
-    throw std::invalid_argument("--lever_arm: expected 'x,y,z', got '" + s + "'");
+  if (!(is >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || !is.eof())
+    throw std::invalid_argument("--" + flag + ": expected 'x,y,z', got '" + s + "'");
   return v;
 }
 
@@ -84,7 +91,13 @@ int Run() {
   imp::WidDatasetOptions out;
   out.radius = FLAGS_radius;
   out.trial_label = FLAGS_trial + " " + FLAGS_imu;
-  if (!FLAGS_lever_arm.empty()) out.lever_arm_b = ParseVec3(FLAGS_lever_arm);
+  if (!FLAGS_lever_arm.empty()) out.lever_arm_b = ParseVec3(FLAGS_lever_arm, "lever_arm");
+  if (!FLAGS_gnss_std.empty()) {
+    out.gnss_std = ParseVec3(FLAGS_gnss_std, "gnss_std");
+    if (!(out.gnss_std.array() > 0.0).all() || !out.gnss_std.allFinite())
+      throw std::invalid_argument("--gnss_std: every std must be > 0 [m], got '" + FLAGS_gnss_std + "'");
+  }
+  out.gnss_section = FLAGS_gnss_section;
   imp::WidImuImport wheel;
   if (data.kind == imp::ImuKind::kBody) {
     imp::WidImportOptions wheel_options = options;
@@ -97,7 +110,8 @@ int Run() {
   }
   const imp::WidDatasetFiles files = imp::WriteWidDataset(data, out, FLAGS_output);
   std::cout << "wrote " << files.imu << ", " << files.truth
-            << (files.odometer.empty() ? "" : ", " + files.odometer) << ", " << files.config
+            << (files.odometer.empty() ? "" : ", " + files.odometer) << ", " << files.gnss << ", "
+            << files.config
             << ", " << files.summary << "\n";
   return 0;
 }

@@ -211,7 +211,8 @@ int Run() {
 
   WheelInstallation installation;
   if (!FLAGS_config.empty()) {
-    installation = LoadRunConfig(FLAGS_config, {"ekf", "smoother", "simulator", "evaluation"})
+    // Only the installation is read; gnss is the GNSS measurement's section.
+    installation = LoadRunConfig(FLAGS_config, {"ekf", "smoother", "simulator", "evaluation", "gnss"})
                        .installation;
   } else if (FLAGS_axle == "left") {
     installation.axle = AxleDirection::kLeft;

@@ -7,7 +7,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake
   libceres-dev libeigen3-dev libgflags-dev libgoogle-glog-dev
-  libgtest-dev libgmock-dev libyaml-cpp-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libyaml-cpp-dev libbenchmark-dev libgeographiclib-dev
   python3 python3-numpy python3-matplotlib python3-yaml snakemake
 )
 # Extra packages for one script (e.g. scripts/run_fuzz_tests.sh: clang).

@@ -3,3 +3,5 @@
 wheelins_test(test_config SOURCES test_config.cc DEPS wheelins_core)
 wheelins_test(test_io SOURCES test_io.cc DEPS wheelins_core)
 wheelins_test(test_outage_schedule SOURCES test_outage_schedule.cc DEPS wheelins_core)
+wheelins_test(test_geodesy SOURCES test_geodesy.cc DEPS wheelins_core)
+wheelins_test(test_gnss_io SOURCES test_gnss_io.cc DEPS wheelins_core)

@@ -225,7 +225,8 @@ TEST(EkfOriginalLayoutGaps, WidRearHubGapCostsWhatTheNativeRunPays) {
     const importers::WidDatasetFiles files =
         importers::WriteWidDataset(imp, importers::WidDatasetOptions(), dir);
     const ConfigReader root = ConfigReader::Load(files.config);
-    const RunConfig native = LoadRunConfig(root, {"ekf"});
+    // gnss: the section of the GNSS measurement (issue 19), not wheelins_core's.
+    const RunConfig native = LoadRunConfig(root, {"ekf", "gnss"});
     const ImuSeries raw = ReadWheelInsImuBinaryRaw(native.imu.path);
     const ImuSeries imu = ReadImu(native.imu).samples;  // reference clock
     const double t_gap = test::FindMovingStart(imu, native.installation,

@@ -110,7 +110,8 @@ TEST(WidTrialImport, StandstillFromTheImuWhenTheReferenceCreepsFirst) {
     const WidImuImport imp = ImportWidImu(dir, kImu);
     const double rest = o.motion_start - o.imu_start;
     const WidDatasetFiles files = WriteWidDataset(imp, {}, dir + "/dataset");
-    const RunConfig run = LoadRunConfig(files.config, {"ekf"});
+    // gnss: the section of the GNSS measurement (issue 19), not wheelins_core's.
+    const RunConfig run = LoadRunConfig(files.config, {"ekf", "gnss"});
     EXPECT_GT(run.initial.static_duration, rest - 2.0 * estimation::kStandstillWindow) << seed;
     EXPECT_LE(run.initial.static_duration, rest) << seed;
     EXPECT_NE(Summary(imp).find("FAIL standstill"), std::string::npos) << Summary(imp);

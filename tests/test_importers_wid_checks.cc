@@ -83,7 +83,8 @@ TEST(WidChecks, ReferenceCreepingBeforeTheImu) {
   });
   const WidImuImport imp = ImportWidImu(dir, "IMU2");
   const WidDatasetFiles files = WriteWidDataset(imp, {}, dir + "/dataset");
-  const RunConfig run = LoadRunConfig(files.config, {"ekf"});
+  // gnss: the section of the GNSS measurement (issue 19), not wheelins_core's.
+  const RunConfig run = LoadRunConfig(files.config, {"ekf", "gnss"});
   EXPECT_GT(run.initial.static_duration, 12.0);
   EXPECT_NE(Summary(imp).find("FAIL standstill"), std::string::npos) << Summary(imp);
 }

@@ -3,4 +3,4 @@ file(GLOB WHEELINS_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sr
 wheelins_library(wheelins_core
   SOURCES ${WHEELINS_CORE_SOURCES}
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS yaml-cpp glog::glog)
+  PRIVATE_DEPS yaml-cpp glog::glog ${GeographicLib_LIBRARIES})

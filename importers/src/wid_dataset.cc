@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "wheelins/core/error.h"
+#include "wheelins/core/gnss_io.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/output_file.h"
 
@@ -18,9 +19,14 @@ namespace {
 constexpr const char* kImuFile = "imu.bin";
 constexpr const char* kTruthFile = "truth.txt";
 constexpr const char* kOdoFile = "odometer.txt";
+constexpr const char* kGnssFile = "gnss.txt";
 constexpr const char* kConfigFile = "config.yaml";
 constexpr const char* kSummaryFile = "import_summary.txt";
 constexpr int kPrecision = 9;
+// Decimals of the origin's latitude and longitude [deg] (1e-12 deg = 0.1 um)
+// and height [m] in the config, as gnss.txt writes them.
+constexpr int kOriginAngleDecimals = 12;
+constexpr int kOriginHeightDecimals = 6;
 
 std::string Vec(const Vec3& v) {
   std::ostringstream os;
@@ -52,6 +58,10 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
   files.config = (dir / kConfigFile).string();
   files.summary = (dir / kSummaryFile).string();
 
+  // First: its std is checked (a bad --gnss_std leaves no partial dataset).
+  files.gnss = (dir / kGnssFile).string();
+  const std::vector<GnssFix> gnss = ToGnssFixes(imp.gnss, o.gnss_std);
+  WriteGnssFile(files.gnss, gnss);
   WriteWheelInsImuBinary(files.imu, imp.imu.samples);
   // The GNSS antenna; its course over ground is not a vehicle heading.
   TruthDescription truth_description;
@@ -70,13 +80,14 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
   const double end_time = std::min(imp.reference.back().t, imp.imu.samples.back().t + time_offset);
   const double static_end_ref = imp.static_end_sensor + time_offset;
   const double static_duration = std::max(0.0, static_end_ref - start_time);
+  CheckGnssSpan(gnss, start_time, end_time, files.gnss);
 
   std::ostringstream c;
   c << std::setprecision(kPrecision);
   c << "# wheelins run configuration written by wheelins_import_wid (docs/wid.md).\n"
     << "# Source: " << imp.imu_path << " and " << imp.gnss_path
     << (o.trial_label.empty() ? "" : " (" + o.trial_label + ")") << "\n"
-    << "# Clocks: imu.bin is in the sensor clock (first DOT row = 0 s); truth.txt"
+    << "# Clocks: imu.bin is in the sensor clock (first DOT row = 0 s); truth.txt, gnss.txt"
     << (files.odometer.empty() ? "" : ", odometer.txt") << " in the\n"
     << "# reference clock (GNSS.csv row index x row period). t_ref = t_imu - L, L = "
     << imp.alignment.offset << " s\n"
@@ -91,6 +102,20 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
     << "  end_time: " << end_time << "   # [s] reference clock: last instant with both\n"
     << "  max_gap: " << imp.max_gap << "   # [s]\n";
   c << "truth:\n  path: " << kTruthFile << "   # GNSS antenna, update epochs only\n";
+  if (o.gnss_section) {
+    std::ostringstream origin;
+    origin << std::fixed << std::setprecision(kOriginAngleDecimals) << "[" << imp.origin.lat * kRadToDeg
+           << ", " << imp.origin.lon * kRadToDeg << ", " << std::setprecision(kOriginHeightDecimals)
+           << imp.origin.h << "]";
+    c << "gnss:   # GNSS.csv's " << gnss.size() << " RTK update epochs (held rows dropped), KF-GINS "
+      << "format, std " << Vec(o.gnss_std) << " m (n, e, d)\n"
+      << "  path: " << kGnssFile << "   # reference clock, like truth.txt\n"
+      << "  lever_arm: [0, 0, 0]   # [m] antenna from the wheel centre in v (x forward, y right, "
+         "z down):\n"
+      << "                         # NOT documented by WID (README: roughly 1 to 1.5 m from any "
+         "wheel); zero, not measured\n"
+      << "  origin: " << origin.str() << "   # [deg, deg, m] n origin: the reference's first epoch\n";
+  }
   if (!files.odometer.empty()) {
     c << "odometer:\n  path: " << kOdoFile << "   # wheel speed of " << o.odometer->imu_path
       << ", radius " << o.radius << " m\n";

@@ -208,6 +208,19 @@ TruthSeries ToLocalNed(const WidGnss& gnss, Geodetic* origin) {
   return truth;
 }
 
+std::vector<GnssFix> ToGnssFixes(const WidGnss& gnss, const Vec3& std_ned) {
+  std::vector<GnssFix> fixes;
+  fixes.reserve(gnss.epochs.size());
+  for (const GnssEpoch& e : gnss.epochs) {
+    GnssFix f;
+    f.t = e.t;
+    f.position = e.position;
+    f.std_ned = std_ned;
+    fixes.push_back(f);
+  }
+  return fixes;
+}
+
 std::string Summary(const WidGnss& g) {
   std::ostringstream os;
   os << g.path << ": " << g.rows_read << " rows (" << g.last_row_time << " s at the row clock), "

@@ -45,7 +45,8 @@ struct WidHub {
 };
 
 // `imu_name` of WID `trial` imported into the temporary folder
-// `<dir_prefix><trial><imu_name>`; `sections` as LoadRunConfig's.
+// `<dir_prefix><trial><imu_name>`; `sections` as LoadRunConfig's (the
+// importer's gnss: section, the GNSS measurement's, is added to them).
 inline WidHub ImportWidHub(const std::string& trial, const std::string& imu_name,
                            const std::string& dir_prefix,
                            const std::vector<std::string>& sections) {
@@ -56,7 +57,9 @@ inline WidHub ImportWidHub(const std::string& trial, const std::string& imu_name
   const importers::WidDatasetFiles files =
       importers::WriteWidDataset(imp, importers::WidDatasetOptions(), dir);
   WidHub hub{ConfigReader::Load(files.config), RunConfig(), ekf::EkfOptions()};
-  hub.config = LoadRunConfig(hub.root, sections);
+  std::vector<std::string> with_gnss = sections;
+  with_gnss.push_back("gnss");
+  hub.config = LoadRunConfig(hub.root, with_gnss);
   hub.ekf = ekf::ReadEkfOptions(hub.root.Child("ekf"));
   hub.ekf.mode = estimation::Mode::kWheelImu;
   hub.ekf.mode_auto = false;

@@ -144,8 +144,8 @@ void ReadFloat64Records(const std::string& path, std::size_t fields,
 }
 
 TextTableReader::TextTableReader(const std::string& path, std::vector<std::size_t> columns,
-                                 bool allow_header)
-    : path_(path), columns_(std::move(columns)), allow_header_(allow_header) {
+                                 bool allow_header, ColumnNames names)
+    : path_(path), columns_(std::move(columns)), allow_header_(allow_header), names_(std::move(names)) {
   RequireRegularFile(path);
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw InputError(path, "", std::string("cannot open file: ") + std::strerror(errno));
@@ -176,6 +176,10 @@ bool TextTableReader::Next(std::size_t* line_out, const double** values_out,
     std::size_t i = 0;
     bool header = false;
     bool empty = true;
+    // The first field that is not a number: reported once the line's field
+    // count (hence its layout and the column's name) is known.
+    std::size_t bad_column = 0;
+    std::string bad_token;
     while (i < stop) {
       while (i < stop && (IsSeparator(text[i]) || text[i] == '\n')) ++i;
       if (i >= stop) break;
@@ -185,18 +189,26 @@ bool TextTableReader::Next(std::size_t* line_out, const double** values_out,
       // strtod stops at any separator, '#', newline or NUL, so parsing in
       // place is exact: the token is a number iff strtod consumed all of it.
       char* parsed_end = nullptr;
-      const double v = std::strtod(text + i, &parsed_end);
-      if (parsed_end != text + j) {
+      const double v = bad_token.empty() ? std::strtod(text + i, &parsed_end) : 0.0;
+      if (bad_token.empty() && parsed_end != text + j) {
         if (allow_header_ && first_content_line_ && values_.empty()) {
           header = true;
           break;
         }
-        throw InputError(path_, "line " + std::to_string(line_no_),
-                         "column " + std::to_string(values_.size() + 1) + ": not a number: '" +
-                             std::string(text + i, j - i) + "'");
+        bad_column = values_.size();
+        bad_token.assign(text + i, j - i);
       }
       values_.push_back(v);
       i = j;
+    }
+    if (!bad_token.empty()) {
+      std::string name;
+      for (std::size_t k = 0; k < columns_.size() && k < names_.size(); ++k)
+        if (values_.size() == columns_[k] && bad_column < names_[k].size())
+          name = " (" + names_[k][bad_column] + ")";
+      throw InputError(path_, "line " + std::to_string(line_no_),
+                       "column " + std::to_string(bad_column + 1) + name + ": not a number: '" +
+                           bad_token + "'");
     }
     if (empty) continue;
     first_content_line_ = false;
@@ -218,8 +230,9 @@ bool TextTableReader::Next(std::size_t* line_out, const double** values_out,
 
 void ReadTextTable(const std::string& path, const std::vector<std::size_t>& columns,
                    bool allow_header,
-                   const std::function<void(std::size_t, const double*, std::size_t)>& row) {
-  TextTableReader reader(path, columns, allow_header);
+                   const std::function<void(std::size_t, const double*, std::size_t)>& row,
+                   const ColumnNames& names) {
+  TextTableReader reader(path, columns, allow_header, names);
   std::size_t line = 0, count = 0;
   const double* values = nullptr;
   while (reader.Next(&line, &values, &count)) row(line, values, count);

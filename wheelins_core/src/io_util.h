@@ -55,10 +55,16 @@ class Float64RecordReader {
   std::vector<double> values_;
 };
 
+// Column names of each accepted layout, for the messages: names[i] names the
+// columns[i] fields of a row of layout i. Empty (or a row of another field
+// count): the message gives the column number only.
+using ColumnNames = std::vector<std::vector<std::string>>;
+
 // Streaming form of ReadTextTable (same rules), one line at a time.
 class TextTableReader {
  public:
-  TextTableReader(const std::string& path, std::vector<std::size_t> columns, bool allow_header);
+  TextTableReader(const std::string& path, std::vector<std::size_t> columns, bool allow_header,
+                  ColumnNames names = {});
   ~TextTableReader();
   TextTableReader(const TextTableReader&) = delete;
   TextTableReader& operator=(const TextTableReader&) = delete;
@@ -70,6 +76,7 @@ class TextTableReader {
   std::string path_;
   std::vector<std::size_t> columns_;
   bool allow_header_;
+  ColumnNames names_;
   std::FILE* file_ = nullptr;
   char* line_buf_ = nullptr;
   std::size_t line_cap_ = 0;
@@ -82,12 +89,14 @@ class TextTableReader {
 // blank lines skipped. If `allow_header`, the first non-empty line may be a
 // header (its first field is not a number) and is skipped. Each row must have
 // one of `columns` fields (InputError naming line, expected and found count);
-// a field that is not a number is an InputError naming line and column.
+// a field that is not a number is an InputError naming line and column
+// ("column 5 (std_north)" when `names` names the row's layout).
 // "nan" / "inf" parse (the caller decides about them).
 // Calls `row(line_number, values, count)`.
 void ReadTextTable(const std::string& path, const std::vector<std::size_t>& columns,
                    bool allow_header,
-                   const std::function<void(std::size_t, const double*, std::size_t)>& row);
+                   const std::function<void(std::size_t, const double*, std::size_t)>& row,
+                   const ColumnNames& names = {});
 
 // Throws InputError(path, "line N", "column C (<name>): non-finite value ...")
 // if values[i] is not finite for any i in [0, n).

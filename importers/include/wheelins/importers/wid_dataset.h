@@ -6,11 +6,23 @@
 //                 point is the GNSS antenna; attitudes and p_imu_n are NaN;
 //   odometer.txt  (body IMU only) forward wheel speed of another hub IMU in
 //                 the reference clock (wid_trial.h WheelOdometer);
+//   gnss.txt      GNSS.csv's 5 Hz RTK update epochs (held rows dropped,
+//                 wid_gnss.h ToGnssFixes) as a KF-GINS GNSS file
+//                 (wheelins/core/gnss_io.h), REFERENCE clock, the antenna's
+//                 geodetic position with the std WidDatasetOptions::gnss_std
+//                 (GNSS.csv has no accuracy columns);
 //   config.yaml   native run configuration (docs/config.md): imu.time_offset
 //                 = -L puts the IMU in the reference clock; start/end times
 //                 bound the run to the reference; installation (axle_axis,
 //                 axle_direction, wheel_radius, lever_arm) or body (C_v_b);
 //                 initial.vehicle_heading from the reference track;
+//                 gnss: {path: gnss.txt, lever_arm, origin} when
+//                 WidDatasetOptions::gnss_section: lever_arm [m] the antenna
+//                 from the wheel centre in the vehicle frame v, written as
+//                 zero (WID does not document the antenna's position; its
+//                 README: roughly 1 to 1.5 m from any wheel), origin [deg,
+//                 deg, m] the n origin (the reference's first epoch, the
+//                 origin of truth.txt);
 //                 initial.static_duration the standstill at the start;
 //                 imu_noise the starting values of kDot* below;
 //                 updates.wheel_speed_std = kDotWheelSpeedStd (no
@@ -47,16 +59,25 @@ constexpr double kDotWheelSpeedStd = 0.1;
 // In-plane lever arms shorter than this are written as zero (a hub IMU: the
 // fit only measures mounting noise there).
 constexpr double kMinWrittenLeverArm = 0.03;  // [m]
+// Std of the GNSS positions written to gnss.txt [m] north, east, down: RTK
+// fixed (the WID README: "RTK-grade, about 1 cm"; issue 19 models RTK fixed
+// at about 2 cm), the vertical twice the horizontal as is usual for RTK.
+// Overridden by wheelins_import_wid --gnss_std.
+constexpr double kWidRtkStdHorizontal = 0.02;
+constexpr double kWidRtkStdVertical = 0.04;
 
 struct WidDatasetOptions {
   double radius = 0.29;                 // [m] written to the config
   std::optional<Vec3> lever_arm_b;      // override the estimate [m]
   const WidImuImport* odometer = nullptr;  // body IMU: the wheel IMU for odometer.txt
   std::string trial_label;              // written in the config's comments
+  // gnss.txt's std [m] north, east, down.
+  Vec3 gnss_std = Vec3(kWidRtkStdHorizontal, kWidRtkStdHorizontal, kWidRtkStdVertical);
+  bool gnss_section = true;             // write the config's gnss: section
 };
 
 struct WidDatasetFiles {
-  std::string imu, truth, odometer, config, summary;
+  std::string imu, truth, odometer, gnss, config, summary;
 };
 
 // Creates `output_dir` if needed and writes the files above. Throws

@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "wheelins/core/geodesy.h"
+#include "wheelins/core/gnss_io.h"
 #include "wheelins/core/types.h"
 
 namespace wheelins {
@@ -91,6 +92,12 @@ WidGnss ReadWidGnssCsv(const std::string& path, const GnssReadOptions& options =
 // first motion -- a derived stand-in, not a measured attitude (heading is not
 // scored on WID). rpy_imu and p_imu_n are not available and are NaN.
 TruthSeries ToLocalNed(const WidGnss& gnss, Geodetic* origin = nullptr);
+
+// The update epochs (change and stationary-hold epochs alike: the receiver
+// updated then; the held rows are not epochs) as GNSS fixes of the KF-GINS
+// file (wheelins/core/gnss_io.h), at the row clock, each with `std_ned`
+// [m]: GNSS.csv has no accuracy columns.
+std::vector<GnssFix> ToGnssFixes(const WidGnss& gnss, const Vec3& std_ned);
 
 std::string Summary(const WidGnss& gnss);
 

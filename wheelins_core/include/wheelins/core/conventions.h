@@ -104,9 +104,11 @@ namespace wheelins {
 constexpr double kDefaultGravity = 9.782940329221166;
 // Earth rotation rate [rad/s] (WGS-84).
 constexpr double kEarthRate = 7.2921151467e-5;
-// WGS-84 ellipsoid.
+// WGS-84 ellipsoid: semi-major axis and flattening (the defining constants,
+// as GeographicLib::Constants::WGS84_a/WGS84_f), first eccentricity squared.
 constexpr double kWgs84A = 6378137.0;
-constexpr double kWgs84E2 = 6.69437999014e-3;
+constexpr double kWgs84F = 1.0 / 298.257223563;
+constexpr double kWgs84E2 = kWgs84F * (2.0 - kWgs84F);
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
