@@ -13,6 +13,9 @@
 #include <cstdio>
 #include <vector>
 
+#include <GeographicLib/Constants.hpp>
+
+#include "wheelins/core/conventions.h"
 #include "wheelins/core/geodesy.h"
 
 namespace wheelins {
@@ -69,6 +72,13 @@ const std::vector<Geodetic> kOrigins = {{32.7655346 * kDeg, 35.0136362 * kDeg, 4
 // Offsets in n up to 10 km horizontally and 500 m vertically.
 const std::vector<Vec3> kOffsets = {Vec3(0, 0, 0), Vec3(1.5, -2.0, 0.3), Vec3(-800.0, 1200.0, -25.0),
                                     Vec3(10000.0, -10000.0, 500.0)};
+
+TEST(GeodesyLibrary, ConventionsEllipsoidIsTheLibrarys) {
+  EXPECT_EQ(kWgs84A, GeographicLib::Constants::WGS84_a());
+  EXPECT_EQ(kWgs84F, GeographicLib::Constants::WGS84_f());
+  EXPECT_EQ(kWgs84A, kA);
+  EXPECT_EQ(kWgs84E2, kE2);
+}
 
 TEST(GeodesyLibrary, EcefMatchesTheClosedForm) {
   double worst = 0.0;

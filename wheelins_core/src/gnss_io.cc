@@ -14,7 +14,9 @@ namespace wheelins {
 namespace {
 
 // The 7-column layout (and the first columns of the 13-column one).
-enum GnssColumn : std::size_t { kTime, kLat, kLon, kHeight, kStdNorth, kStdEast, kStdDown, kGnssColumns };
+enum GnssColumn : std::size_t {
+  kTime, kLat, kLon, kHeight, kStdNorth, kStdEast, kStdDown, kGnssColumns
+};
 constexpr std::size_t kVelocityColumns = 3;  // vel_north .. vel_down, after the height
 constexpr std::size_t kGnssColumnsWithVelocity = kGnssColumns + 2 * kVelocityColumns;  // 13
 
@@ -110,7 +112,8 @@ void WriteGnssFile(const std::string& path, const std::vector<GnssFix>& fixes) {
     const double v[kGnssColumns] = {f.t, f.position.lat * kRadToDeg, f.position.lon * kRadToDeg,
                                     f.position.h, f.std_ned.x(), f.std_ned.y(), f.std_ned.z()};
     CheckEpoch(path, "epoch " + std::to_string(k + 1), v, k == 0 ? nan : fixes[k - 1].t, 0);
-    const int decimals[kStdNorth] = {kTimeDecimals, kAngleDecimals, kAngleDecimals, kHeightDecimals};
+    const int decimals[kStdNorth] = {kTimeDecimals, kAngleDecimals, kAngleDecimals,
+                                     kHeightDecimals};
     for (std::size_t c = kTime; c < kStdNorth; ++c) {
       text.append(buf, static_cast<std::size_t>(AppendFixed(buf, v[c], decimals[c]) - buf));
       text += ' ';

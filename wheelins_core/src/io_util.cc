@@ -145,7 +145,10 @@ void ReadFloat64Records(const std::string& path, std::size_t fields,
 
 TextTableReader::TextTableReader(const std::string& path, std::vector<std::size_t> columns,
                                  bool allow_header, ColumnNames names)
-    : path_(path), columns_(std::move(columns)), allow_header_(allow_header), names_(std::move(names)) {
+    : path_(path),
+      columns_(std::move(columns)),
+      allow_header_(allow_header),
+      names_(std::move(names)) {
   RequireRegularFile(path);
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw InputError(path, "", std::string("cannot open file: ") + std::strerror(errno));
