@@ -74,7 +74,7 @@ function(wheelins_library name)
 endfunction()
 
 # Modules, in dependency order. Each is a library target wheelins::<name>.
-foreach(module wheelins_core factors estimation frontend ekf smoother simulator evaluation calibration importers apps benchmarks)
+foreach(module wheelins_core factors estimation frontend gnss ekf smoother simulator evaluation calibration importers apps benchmarks)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     if(module STREQUAL "apps" AND NOT WHEELINS_BUILD_APPS)
       continue()

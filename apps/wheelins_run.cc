@@ -168,10 +168,16 @@ void WriteSummary(const std::string& out_dir, const std::string& summary,
 // read once (the point it holds, whether it has a heading) and the options
 // of wheelins_score (evaluation::DefaultScoreOptions).
 struct TruthScoring {
-  explicit TruthScoring(const RunConfig& run) : path(run.truth_path) {
+  // With an absolute aid among the sources (MeasurementKind::absolute, e.g.
+  // GNSS) the outputs are in the aid's frame: scored without alignment.
+  TruthScoring(const RunConfig& run, const frontend::MeasurementSources& sources)
+      : path(run.truth_path) {
     if (path.empty()) return;
     description = ReadTruthDescription(path);
     options = evaluation::DefaultScoreOptions(path, description);
+    for (const auto& s : sources) {
+      if (s->kind().absolute) options.alignment = evaluation::AlignmentMode::kNone;
+    }
   }
   bool enabled() const { return !path.empty(); }
   std::string path;
@@ -266,15 +272,17 @@ int RunSmoother() {
                             ProgressReporter::ParseStyle(FLAGS_progress));
   // Both vehicle trajectories scored as they come, against one reading of
   // the truth (StreamingScore).
-  const TruthScoring truth(run);
+  const frontend::MeasurementSources sources = frontend::OpenSources(root, run);
+  const TruthScoring truth(run, sources);
   constexpr std::size_t kCausal = 0, kSmoothed = 1;
   StreamingScore score(truth, 2);
   const ekf::EkfOptions front_end = ekf::ReadEkfOptions(root.Child("ekf"));
   const smoother::WindowRunResult r = smoother::RunWindow(
       root, run, front_end, out_dir, &progress,
       [&](const TrajectoryPoint& p) { score.Add(kCausal, p); },
-      [&](const TrajectoryPoint& p) { score.Add(kSmoothed, p); }, frontend::OpenSources(root, run));
-  std::string summary = r.summary + EventsText(r.events, out_dir);
+      [&](const TrajectoryPoint& p) { score.Add(kSmoothed, p); }, sources);
+  frontend::WriteSourceFiles(sources, out_dir);
+  std::string summary = r.summary + frontend::SourceReports(sources) + EventsText(r.events, out_dir);
   if (score.enabled()) {
     const std::vector<evaluation::Scores> both = score.Finish();
     summary += ScoresText(truth, both[kCausal], r.label + " causal", r.mode, out_dir, r.events);
@@ -309,8 +317,7 @@ int Run() {
   smoother::ReadWindowOptions(root.Child("smoother"));  // the window keys: checked here too
   // The sources of the registered measurement kinds the config has
   // (frontend/registry.h), for either estimator.
-  std::vector<std::unique_ptr<frontend::MeasurementSource>> sources =
-      frontend::OpenSources(root, run);
+  const frontend::MeasurementSources sources = frontend::OpenSources(root, run);
   root.CheckNoUnknownKeys();
   const estimation::Mode mode = ekf::ResolveMode(options, run);
   ekf::EkfOptions resolved = options;
@@ -323,7 +330,7 @@ int Run() {
   }
   // One run at a time per output folder (output_file.h); held to the end.
   const OutputFolderLock lock(out_dir);
-  const TruthScoring truth(run);
+  const TruthScoring truth(run, sources);
   if (FLAGS_estimator == "batch") {
     const ProgressReporter::Style style = ProgressReporter::ParseStyle(FLAGS_progress);
     ProgressReporter front_end("wheelins_run batch front end", ImuRecordsInFile(run.imu), style);
@@ -332,8 +339,10 @@ int Run() {
     progress.solve_lines = style == ProgressReporter::Style::kOff ? nullptr : &std::cerr;
     progress.label = "wheelins_run batch";
     const smoother::BatchRunResult batch =
-        smoother::RunBatch(run, options, smoother_options, out_dir, progress, std::move(sources));
-    std::string summary = batch.summary + EventsText(batch.events, out_dir);
+        smoother::RunBatch(run, options, smoother_options, out_dir, progress, sources);
+    frontend::WriteSourceFiles(sources, out_dir);
+    std::string summary =
+        batch.summary + frontend::SourceReports(sources) + EventsText(batch.events, out_dir);
     if (truth.enabled())
       summary += ScoresText(truth, ScoreTrajectory(truth, batch.vehicle), batch.label, batch.mode,
                             out_dir, batch.events);
@@ -344,7 +353,7 @@ int Run() {
   // recording's length.
   ImuStream imu(run.imu);
   ekf::WheelInsFilter filter(run, resolved);
-  for (auto& source : sources) filter.AddSource(std::move(source));
+  for (const auto& source : sources) filter.AddSource(source);
   if (mode == estimation::Mode::kOdoIns) {
     if (run.odometer_path.empty()) {
       throw InputError(run.config_path, "key odometer.path", "ODO/INS mode needs an odometer file");
@@ -372,9 +381,9 @@ int Run() {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   const RunEvents events = MergeRunEvents(filter.stats().events, {});  // in time order
-  std::string summary =
-      Summary(run, mode, filter.ekf(), filter.stats(), outputs.epochs()) +
-      EventsText(events, out_dir);
+  frontend::WriteSourceFiles(sources, out_dir);
+  std::string summary = Summary(run, mode, filter.ekf(), filter.stats(), outputs.epochs()) +
+                        frontend::SourceReports(sources) + EventsText(events, out_dir);
   if (score.enabled()) {
     summary += ScoresText(truth, score.Finish().front(), "ekf " + ekf::ModeName(mode), mode,
                           out_dir, events);

@@ -143,17 +143,41 @@ TEST(FactorsKinematics, OdoNhcZeroOnTrueState) {
 }
 
 TEST(FactorsKinematics, GnssVehicleLeverArmZeroOnTrueState) {
+  // Level, on a slope and banked, both axles: the vehicle frame from the
+  // axle and the direction of travel is the true one, so the antenna is
+  // exact; the epoch lag dt is predicted back with the wheel centre's
+  // velocity.
   std::mt19937 rng(test::kSeed + 14);
+  const double pitches[] = {0.0, 0.15, -0.2};
+  const double rolls[] = {0.0, -0.05, 0.08};
   for (int k = 0; k < kNumCases; ++k) {
-    const test::Motion motion = LevelMotion(&rng);
+    test::Motion motion = LevelMotion(&rng);
+    motion.rpy_vehicle.y() = pitches[k % 3];
+    motion.rpy_vehicle.x() = rolls[(k / 3) % 3];
+    motion.earth_rotation = (k / 6) % 2 == 1;
     const test::Scenario s = test::BuildRolling(motion, Installation(&rng, k), Errors(&rng));
     GnssPositionModel m;
     m.frame = GnssPositionModel::LeverArmFrame::kVehicle;
     m.lever_arm = Vec3(-0.5, -0.8, -1.2);  // wheel centre -> antenna, in v
-    m.p_ant_n = motion.p_wheel_n + s.C_n_v * m.lever_arm;
+    m.gyro_raw_b = s.gyro_raw_b;
+    m.omega_ie_n = s.omega_ie_n;
+    m.dt = 0.004;
+    m.p_ant_n = motion.p_wheel_n + s.C_n_v * m.lever_arm - s.v_wheel_n * m.dt;
     Eigen::Vector3d r;
     ASSERT_TRUE(EvaluateResidual(m, s.x, s.e, s.inst, &r));
     EXPECT_LT(r.norm(), kZeroResidualTol * motion.p_wheel_n.norm()) << "case " << k;
+    // Standing, the level forward axis: the slope's pitch times the lever
+    // arm shows (the header's limitation), the roll does not.
+    if (std::abs(motion.rpy_vehicle.y()) > 0.0) {
+      test::Motion standing = motion;
+      standing.speed = 0.0;
+      standing.omega_nv_v.setZero();
+      const test::Scenario t = test::BuildRolling(standing, s.inst, s.e);
+      m.gyro_raw_b = t.gyro_raw_b;
+      m.p_ant_n = standing.p_wheel_n + t.C_n_v * m.lever_arm;
+      ASSERT_TRUE(EvaluateResidual(m, t.x, t.e, t.inst, &r));
+      EXPECT_GT(r.norm(), 0.5 * std::abs(std::sin(standing.rpy_vehicle.y())) * 0.5) << k;
+    }
   }
 }
 

@@ -412,6 +412,9 @@ TEST(FactorsGnssPosition, JacobiansNumericAndCeres) {
     body.lever_arm = Vec3(0.2, -0.1, -0.6);
     body.p_ant_n = s.x.p_n + Vec3(0.5, -0.3, 0.2);
     body.sigma = Vec3(0.5, 0.6, 1.2);
+    body.gyro_raw_b = s.gyro_raw_b;
+    body.omega_ie_n = s.omega_ie_n;
+    body.dt = 0.003;
     CheckModel(body, s, s.label + " body");
     GnssPositionModel vehicle = body;
     vehicle.frame = GnssPositionModel::LeverArmFrame::kVehicle;

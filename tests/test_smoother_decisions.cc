@@ -35,7 +35,7 @@ class SilentNavigator final : public frontend::Navigator {
   }
   void SetMeasurementCallback(MeasurementCallback) override {}
   void SetOdometer(const OdoSeries& odo) override { inner_->SetOdometer(odo); }
-  void AddSource(std::unique_ptr<frontend::MeasurementSource> s) override {
+  void AddSource(std::shared_ptr<frontend::MeasurementSource> s) override {
     inner_->AddSource(std::move(s));
   }
   void AddImu(const ImuSample& raw, bool after_gap) override { inner_->AddImu(raw, after_gap); }

@@ -19,7 +19,7 @@ class FilterNavigator final : public frontend::Navigator {
     filter_.SetMeasurementCallback(std::move(cb));
   }
   void SetOdometer(const OdoSeries& odo) override { filter_.SetOdometer(odo); }
-  void AddSource(std::unique_ptr<frontend::MeasurementSource> source) override {
+  void AddSource(std::shared_ptr<frontend::MeasurementSource> source) override {
     filter_.AddSource(std::move(source));
   }
   void AddImu(const ImuSample& raw, bool after_gap) override { filter_.AddImu(raw, after_gap); }

@@ -73,7 +73,7 @@ WheelInsFilter::~WheelInsFilter() = default;
 
 void WheelInsFilter::SetOdometer(const OdoSeries& odo) { front_.SetOdometer(odo); }
 
-void WheelInsFilter::AddSource(std::unique_ptr<frontend::MeasurementSource> source) {
+void WheelInsFilter::AddSource(std::shared_ptr<frontend::MeasurementSource> source) {
   stats_.extension.emplace_back(&source->kind(), UpdateCounts());
   front_.AddSource(std::move(source));
 }

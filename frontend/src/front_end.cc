@@ -33,7 +33,7 @@ void FrontEnd::SetOdometer(const OdoSeries& odo) {
   odo_cursor_ = 0;
 }
 
-void FrontEnd::AddSource(std::unique_ptr<MeasurementSource> source) {
+void FrontEnd::AddSource(std::shared_ptr<MeasurementSource> source) {
   sources_.push_back(std::move(source));
 }
 
@@ -152,7 +152,7 @@ UpdateEpoch FrontEnd::Add(const ImuSample& raw, const Vec3& v_prev, const Estima
       scheduler_.Mark(raw.t);
     }
   }
-  for (const auto& source : sources_) source->Poll(raw.t, &epoch.measurements);
+  for (const auto& source : sources_) source->Poll(raw, &epoch.measurements);
   return epoch;
 }
 

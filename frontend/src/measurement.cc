@@ -28,5 +28,32 @@ const MeasurementKind& ZihrKind() {
   return kind;
 }
 
+std::string RobustLossName(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kHuber:
+      return "huber";
+    case RobustLoss::kCauchy:
+      return "cauchy";
+    case RobustLoss::kNone:
+      break;
+  }
+  return "none";
+}
+
+const std::vector<std::string>& RobustLossNames() {
+  static const std::vector<std::string> names{"none", "huber", "cauchy"};
+  return names;
+}
+
+bool RobustLossFromName(const std::string& name, RobustLoss* loss) {
+  for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy}) {
+    if (RobustLossName(l) == name) {
+      *loss = l;
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace frontend
 }  // namespace wheelins

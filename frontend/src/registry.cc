@@ -51,10 +51,10 @@ std::vector<std::string> MeasurementRegistry::sections() const {
   return out;
 }
 
-std::vector<std::unique_ptr<MeasurementSource>> OpenSources(const ConfigReader& root,
+MeasurementSources OpenSources(const ConfigReader& root,
                                                            const RunConfig& run,
                                                            const MeasurementRegistry& registry) {
-  std::vector<std::unique_ptr<MeasurementSource>> sources;
+  MeasurementSources sources;
   for (const MeasurementRegistration* r : registry.registrations()) {
     if (!root.Has(r->section)) continue;
     const ConfigReader section = root.Child(r->section);
@@ -69,6 +69,16 @@ std::vector<std::unique_ptr<MeasurementSource>> OpenSources(const ConfigReader& 
     sources.push_back(r->open(section, run, r->kind));
   }
   return sources;
+}
+
+std::string SourceReports(const MeasurementSources& sources) {
+  std::string text;
+  for (const auto& s : sources) text += s->Report();
+  return text;
+}
+
+void WriteSourceFiles(const MeasurementSources& sources, const std::string& out_dir) {
+  for (const auto& s : sources) s->WriteFiles(out_dir);
 }
 
 }  // namespace frontend

@@ -223,7 +223,7 @@ std::string BatchTiming(const BatchSmoother& s, const SmootherOptions& o, double
 BatchRunResult RunBatch(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                         const SmootherOptions& options, const std::string& out_dir,
                         const BatchProgress& progress,
-                        std::vector<std::unique_ptr<frontend::MeasurementSource>> sources) {
+                        std::vector<std::shared_ptr<frontend::MeasurementSource>> sources) {
   const auto t_start = std::chrono::steady_clock::now();
   const ImuData imu = ReadImu(run.imu);
   BatchSmoother smoother(run, navigator, options);

@@ -153,7 +153,7 @@ BatchSmoother::BatchSmoother(const RunConfig& run, const frontend::NavigatorFact
   P0_.setZero();
 }
 
-void BatchSmoother::AddSource(std::unique_ptr<frontend::MeasurementSource> source) {
+void BatchSmoother::AddSource(std::shared_ptr<frontend::MeasurementSource> source) {
   sources_.push_back(std::move(source));
 }
 

@@ -95,14 +95,22 @@ std::string GraphTimeString(double t) {
   return os.str();
 }
 
-ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& o,
-                                        const frontend::MeasurementKind& kind) {
-  if (kind.loss == frontend::SmootherLoss::kNone) return nullptr;
-  switch (o.loss) {
+ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& o, const frontend::Measurement& m) {
+  frontend::LossSpec loss{o.loss, o.loss_scale};
+  switch (m.kind().loss) {
+    case frontend::SmootherLoss::kNone:
+      return nullptr;
+    case frontend::SmootherLoss::kOwn:
+      loss = m.loss();
+      break;
+    case frontend::SmootherLoss::kConfigured:
+      break;
+  }
+  switch (loss.type) {
     case RobustLoss::kHuber:
-      return new ceres::HuberLoss(o.loss_scale);
+      return new ceres::HuberLoss(loss.scale);
     case RobustLoss::kCauchy:
-      return new ceres::CauchyLoss(o.loss_scale);
+      return new ceres::CauchyLoss(loss.scale);
     case RobustLoss::kNone:
       break;
   }
@@ -119,12 +127,12 @@ const ceres::CostFunction* AddMeasurementFactor(ceres::Problem* P, Node* n,
   ceres::CostFunction* cost = nullptr;
   if (ib != nullptr) {
     cost = m.NewCostWithInstallation(run.installation);
-    block = P->AddResidualBlock(cost, NewMeasurementLoss(options, m.kind()), n->p_n, n->q_n_b,
+    block = P->AddResidualBlock(cost, NewMeasurementLoss(options, m), n->p_n, n->q_n_b,
                                 n->v_n, n->bg, n->sg, ib->lever_arm_b, ib->mount,
                                 ib->radius_scale);
   } else {
     cost = m.NewCost(run.installation);
-    block = P->AddResidualBlock(cost, NewMeasurementLoss(options, m.kind()), n->p_n, n->q_n_b,
+    block = P->AddResidualBlock(cost, NewMeasurementLoss(options, m), n->p_n, n->q_n_b,
                                 n->v_n, n->bg, n->sg);
   }
   if (id != nullptr) *id = block;

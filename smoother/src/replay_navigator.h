@@ -59,7 +59,7 @@ class ReplayNavigator final : public frontend::Navigator {
   void SetEpochCallback(EpochCallback cb) override { epoch_cb_ = std::move(cb); }
   void SetMeasurementCallback(MeasurementCallback cb) override { measurement_cb_ = std::move(cb); }
   void SetOdometer(const OdoSeries& odo) override { front_.SetOdometer(odo); }
-  void AddSource(std::unique_ptr<frontend::MeasurementSource> s) override {
+  void AddSource(std::shared_ptr<frontend::MeasurementSource> s) override {
     front_.AddSource(std::move(s));
   }
   void AddImu(const ImuSample& raw, bool after_gap) override;

@@ -75,7 +75,7 @@ void SlidingWindowSmoother::SetOdometer(const OdoSeries& odo) {
   if (own_front_) own_front_->SetOdometer(odo);
 }
 
-void SlidingWindowSmoother::AddSource(std::unique_ptr<frontend::MeasurementSource> source) {
+void SlidingWindowSmoother::AddSource(std::shared_ptr<frontend::MeasurementSource> source) {
   if (own_front_) {
     own_front_->AddSource(std::move(source));
   } else {

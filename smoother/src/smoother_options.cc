@@ -12,27 +12,13 @@ constexpr int kMaxReintegrations = 100;
 constexpr double kMaxBridgedGap = 1e6;  // [s]
 }  // namespace
 
-std::string RobustLossName(RobustLoss loss) {
-  switch (loss) {
-    case RobustLoss::kHuber:
-      return "huber";
-    case RobustLoss::kCauchy:
-      return "cauchy";
-    case RobustLoss::kNone:
-      break;
-  }
-  return "none";
-}
-
 std::string DecisionsName(Decisions decisions) {
   return decisions == Decisions::kOwn ? "own" : "shared";
 }
 
 SmootherOptions ReadSmootherOptions(const ConfigReader& s) {
   SmootherOptions o;
-  const std::string loss = s.Choice("loss", "none", {"none", "huber", "cauchy"});
-  o.loss = loss == "huber" ? RobustLoss::kHuber
-                           : (loss == "cauchy" ? RobustLoss::kCauchy : RobustLoss::kNone);
+  frontend::RobustLossFromName(s.Choice("loss", "none", frontend::RobustLossNames()), &o.loss);
   o.loss_scale = s.Number("loss_scale", o.loss_scale, 1e-6, kMaxLossScale);
   o.use_rejected_updates = s.Bool("use_rejected_updates", o.use_rejected_updates);
   o.decisions = s.Choice("decisions", "shared", {"shared", "own"}) == "own" ? Decisions::kOwn

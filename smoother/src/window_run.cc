@@ -135,7 +135,7 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
                           const frontend::NavigatorFactory& navigator, const std::string& out_dir,
                           ProgressReporter* progress, const VehicleSink& causal_vehicle,
                           const VehicleSink& smoothed_vehicle,
-                          std::vector<std::unique_ptr<frontend::MeasurementSource>> sources) {
+                          std::vector<std::shared_ptr<frontend::MeasurementSource>> sources) {
   const auto t_start = std::chrono::steady_clock::now();
   const SmootherOptions options = ReadSmootherOptions(root.Child("smoother"));
   const WindowOptions window = ReadWindowOptions(root.Child("smoother"));

@@ -44,12 +44,13 @@ class BaroSource final : public frontend::MeasurementSource {
   BaroSource(std::vector<BaroRecord> records, double sigma, const frontend::MeasurementKind& kind)
       : records_(std::move(records)), sigma_(sigma), kind_(kind) {}
 
-  void Poll(double t, std::vector<std::shared_ptr<const frontend::Measurement>>* out) override {
-    for (; next_ < records_.size() && records_[next_].t <= t; ++next_) {
+  void Poll(const ImuSample& raw,
+            std::vector<std::shared_ptr<const frontend::Measurement>>* out) override {
+    for (; next_ < records_.size() && records_[next_].t <= raw.t; ++next_) {
       BaroHeightModel m;
       m.height = records_[next_].height;
       m.sigma = sigma_;
-      out->push_back(frontend::MakeMeasurement(kind_, t, m));
+      out->push_back(frontend::MakeMeasurement(kind_, raw.t, m));
     }
   }
   const frontend::MeasurementKind& kind() const override { return kind_; }
@@ -75,7 +76,7 @@ frontend::MeasurementRegistration BaroRegistration() {
   r.section = "baro";
   r.keys = {"path", "std"};
   r.open = [](const ConfigReader& section, const RunConfig& /*run*/,
-              const frontend::MeasurementKind& kind) -> std::unique_ptr<frontend::MeasurementSource> {
+              const frontend::MeasurementKind& kind) -> std::shared_ptr<frontend::MeasurementSource> {
     const std::string path = section.Path("path");
     const double sigma = section.Number("std", 0.1, 1e-6, 1e3);
     return std::make_unique<BaroSource>(ReadBaroFile(path), sigma, kind);

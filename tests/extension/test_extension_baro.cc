@@ -217,7 +217,7 @@ struct Run {
     ekf.mode_auto = false;
   }
   // [docs:open]
-  std::vector<std::unique_ptr<frontend::MeasurementSource>> Sources() const {
+  std::vector<std::shared_ptr<frontend::MeasurementSource>> Sources() const {
     return frontend::OpenSources(root, config);
   }
   // [docs:open]

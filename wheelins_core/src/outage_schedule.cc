@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
 #include "wheelins/core/error.h"
 
@@ -31,6 +32,9 @@ std::vector<TimeInterval> SortedMerged(std::vector<TimeInterval> in) {
 
 std::vector<TimeInterval> OutageSchedule::Resolve(double t_begin, double t_end) const {
   std::vector<TimeInterval> raw;
+  if (periodic && !std::isfinite(t_end)) {
+    throw std::invalid_argument("OutageSchedule::Resolve: a schedule needs a finite end time");
+  }
   if (periodic) {
     for (int k = 0; count < 0 || k < count; ++k) {
       const double start = t_begin + first + k * period;

@@ -137,7 +137,7 @@ class WheelInsFilter : public frontend::Estimate {
   // A source of a registered measurement kind (frontend/registry.h): its
   // measurements are applied at the samples that reach their times, gated
   // and inflated by their kind's policy, counted in FilterStats::extension.
-  void AddSource(std::unique_ptr<frontend::MeasurementSource> source);
+  void AddSource(std::shared_ptr<frontend::MeasurementSource> source);
 
   // Feeds one raw IMU sample (in time order). The first samples are
   // buffered until the static period is covered (or, with a configured

@@ -105,7 +105,7 @@ class FrontEnd {
 
   // ODO/INS mode: the odometer record.
   void SetOdometer(const OdoSeries& odo);
-  void AddSource(std::unique_ptr<MeasurementSource> source);
+  void AddSource(std::shared_ptr<MeasurementSource> source);
 
   // The clock starts at the initialisation epoch.
   void Start(double t) { scheduler_.Start(t); }
@@ -146,7 +146,7 @@ class FrontEnd {
   UpdateScheduler scheduler_;
   OdoSeries odo_;
   mutable std::size_t odo_cursor_ = 0;
-  std::vector<std::unique_ptr<MeasurementSource>> sources_;
+  std::vector<std::shared_ptr<MeasurementSource>> sources_;
 };
 
 }  // namespace frontend

@@ -33,6 +33,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -62,8 +63,22 @@ using MeasCovariance = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0,
 // rejecting (ZUPT/ZIHR: the stationarity decision is wrong, not P).
 enum class Inflation { kAllowed, kNever };
 // The smoothers' loss on a kind: the configured robust loss
-// (smoother.loss) or none.
-enum class SmootherLoss { kConfigured, kNone };
+// (smoother.loss), none, or the measurement's own (Measurement::loss(),
+// set by its source from its config section, e.g. gnss.loss).
+enum class SmootherLoss { kConfigured, kNone, kOwn };
+// A robust loss rho(s) on the whitened squared residual s (Ceres: Huber
+// rho = s for s <= c^2, 2 c sqrt(s) - c^2 beyond; Cauchy rho = c^2 log(1 +
+// s / c^2)), c = scale in units of the measurement's sigma.
+enum class RobustLoss { kNone, kHuber, kCauchy };
+struct LossSpec {
+  RobustLoss type = RobustLoss::kNone;
+  double scale = 1.0;  // c [sigma]
+};
+std::string RobustLossName(RobustLoss loss);  // "none", "huber", "cauchy"
+// The loss named `name` ("none", "huber", "cauchy"); false if unknown.
+bool RobustLossFromName(const std::string& name, RobustLoss* loss);
+// Words accepted by RobustLossFromName (for ConfigReader::Choice).
+const std::vector<std::string>& RobustLossNames();
 
 // A registered kind of measurement (registry.h; the built-in ones below).
 // Compared by address: one object per kind.
@@ -73,6 +88,10 @@ struct MeasurementKind {
   bool gated = true;      // the EKF's chi-square gate applies
   Inflation inflation = Inflation::kNever;
   SmootherLoss loss = SmootherLoss::kConfigured;
+  // Its measurements fix the position in n (an absolute aid, e.g. GNSS):
+  // the outputs are then in the aid's frame and a run scores them against
+  // the truth without aligning them first.
+  bool absolute = false;
 };
 
 // The built-in kinds of the Wheel-INS front end (front_end.h).
@@ -106,6 +125,10 @@ class Measurement {
   const MeasurementKind& kind() const { return *kind_; }
   double t() const { return t_; }
   virtual int dim() const = 0;
+  // The smoothers' loss when the kind's is SmootherLoss::kOwn (its source
+  // sets it from its config section before it hands the measurement out).
+  const LossSpec& loss() const { return loss_; }
+  void set_loss(const LossSpec& loss) { loss_ = loss; }
 
   // The EKF's view: r = h(x_hat) - z - shift, H = dr/d dx at dx = 0 (the
   // layout's columns; the others zero) and R = (S^T S)^-1 with S the
@@ -125,6 +148,7 @@ class Measurement {
  private:
   const MeasurementKind* kind_;
   double t_;
+  LossSpec loss_;
 };
 
 // The Measurement of a model of the measurement-model layer.

@@ -65,7 +65,7 @@ class Navigator {
   // At every measurement applied, before its epoch callback.
   virtual void SetMeasurementCallback(MeasurementCallback cb) = 0;
   virtual void SetOdometer(const OdoSeries& odo) = 0;
-  virtual void AddSource(std::unique_ptr<MeasurementSource> source) = 0;
+  virtual void AddSource(std::shared_ptr<MeasurementSource> source) = 0;
   virtual void AddImu(const ImuSample& raw, bool after_gap) = 0;
   // Throws InputError if the data ended before it could initialise.
   virtual void Finish() = 0;

@@ -35,29 +35,41 @@
 #include <vector>
 
 #include "wheelins/core/config.h"
+#include "wheelins/core/types.h"
 #include "wheelins/frontend/measurement.h"
 
 namespace wheelins {
 namespace frontend {
 
 // A stream of measurements of one kind. The front end calls Poll after the
-// prediction of every IMU sample with the sample's time: the source appends
-// the measurements whose epochs are in (previous t, t] (their Measurement::t
-// is `t`: a measurement is applied at the IMU sample that reaches its time,
-// as the wheel updates are). Called in time order; `t` jumps across a gap.
+// prediction of every IMU sample with that sample (raw: as the front end
+// takes it, before any estimate's correction; `raw.t` its time): the source
+// appends the measurements whose epochs are in (previous t, raw.t] (their
+// Measurement::t is raw.t: a measurement is applied at the IMU sample that
+// reaches its time, as the wheel updates are; a model that needs its own
+// epoch carries it and the gyro, e.g. gnss_position.h). Called in time
+// order; `raw.t` jumps across a gap. Sources are shared: the program that
+// opened them keeps a reference to ask for Report and WriteFiles after
+// the run.
 class MeasurementSource {
  public:
   virtual ~MeasurementSource() = default;
-  virtual void Poll(double t, std::vector<std::shared_ptr<const Measurement>>* out) = 0;
+  virtual void Poll(const ImuSample& raw, std::vector<std::shared_ptr<const Measurement>>* out) = 0;
   // The kind of its measurements (the estimators count them under it).
   virtual const MeasurementKind& kind() const = 0;
+  // After the run: lines for the run's summary (what it read, used and
+  // withheld; empty: nothing) and the files it writes beside the outputs
+  // (e.g. the GNSS outages it applied; default none).
+  virtual std::string Report() const { return {}; }
+  virtual void WriteFiles(const std::string& /*out_dir*/) const {}
 };
+using MeasurementSources = std::vector<std::shared_ptr<MeasurementSource>>;
 
 struct MeasurementRegistration {
   MeasurementKind kind;
   std::string section;
   std::vector<std::string> keys;
-  std::function<std::unique_ptr<MeasurementSource>(const ConfigReader& section,
+  std::function<std::shared_ptr<MeasurementSource>(const ConfigReader& section,
                                                    const RunConfig& run,
                                                    const MeasurementKind& kind)>
       open;
@@ -86,9 +98,14 @@ class MeasurementRegistry {
 
 // The sources of every registered kind whose section `root` has, in
 // registration order.
-std::vector<std::unique_ptr<MeasurementSource>> OpenSources(
+MeasurementSources OpenSources(
     const ConfigReader& root, const RunConfig& run,
     const MeasurementRegistry& registry = MeasurementRegistry::Global());
+
+// The sources' reports (MeasurementSource::Report) one after another, and
+// their files written into out_dir (WriteFiles).
+std::string SourceReports(const MeasurementSources& sources);
+void WriteSourceFiles(const MeasurementSources& sources, const std::string& out_dir);
 
 }  // namespace frontend
 }  // namespace wheelins

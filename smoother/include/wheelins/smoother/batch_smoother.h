@@ -183,7 +183,7 @@ class BatchSmoother {
 
   // A source of a registered measurement kind (frontend/registry.h), given
   // to the navigator at Build.
-  void AddSource(std::unique_ptr<frontend::MeasurementSource> source);
+  void AddSource(std::shared_ptr<frontend::MeasurementSource> source);
   // Runs the navigator over `imu` and builds the graph. `odometer` is
   // needed in ODO/INS mode. Throws InputError (degenerate window, ...).
   void Build(const ImuData& imu, const OdoSeries* odometer = nullptr);
@@ -271,7 +271,7 @@ class BatchSmoother {
   Vec3 raw_gyro_offset_ = Vec3::Zero();
   std::string navigator_description_;
   frontend::FrontEndOptions front_end_options_;  // the navigator's (own decisions)
-  std::vector<std::unique_ptr<frontend::MeasurementSource>> sources_;
+  std::vector<std::shared_ptr<frontend::MeasurementSource>> sources_;
   const OdoSeries* odometer_ = nullptr;  // Build's
   bool redecided_ = false;  // own decisions: the second graph is built
   const ImuData* imu_ = nullptr;
@@ -322,7 +322,7 @@ struct BatchRunResult {
 BatchRunResult RunBatch(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                         const SmootherOptions& options, const std::string& out_dir,
                         const BatchProgress& progress = BatchProgress(),
-                        std::vector<std::unique_ptr<frontend::MeasurementSource>> sources = {});
+                        std::vector<std::shared_ptr<frontend::MeasurementSource>> sources = {});
 
 }  // namespace smoother
 }  // namespace wheelins

@@ -82,11 +82,11 @@ ceres::CostFunction* NewNodePrior(const NavState& nav, const ImuErrors& errors,
 void SeedConing(const ImuHistory& coning, const ImuErrors& errors, const NavState& nav,
                 Mechanization* mech);
 
-// The robust loss of a kind's measurement factors (nullptr: none): the
-// configured one (smoother.loss), unless the kind asks for none
-// (frontend::SmootherLoss).
+// The robust loss of a measurement's factor (nullptr: none), by its kind's
+// policy (frontend::SmootherLoss): the configured one (smoother.loss),
+// none, or the measurement's own (Measurement::loss(), e.g. gnss.loss).
 ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& options,
-                                        const frontend::MeasurementKind& kind);
+                                        const frontend::Measurement& m);
 
 // Adds the factor of measurement `m` on node n (Measurement::NewCost over
 // p, q, v, bg, sg; with `installation` not null, NewCostWithInstallation

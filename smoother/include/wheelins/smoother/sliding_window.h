@@ -163,7 +163,7 @@ class SlidingWindowSmoother {
   void SetOdometer(const OdoSeries& odo);
   // A source of a registered measurement kind (frontend/registry.h), given
   // to the navigator; before the first AddImu.
-  void AddSource(std::unique_ptr<frontend::MeasurementSource> source);
+  void AddSource(std::shared_ptr<frontend::MeasurementSource> source);
   // Fault injection (tests of the restart path): called with the newest
   // node just before and just after each window solve; a hook that writes a
   // NaN into the node makes the solve fail (before) or leaves a non-finite
@@ -301,7 +301,7 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
                           const std::string& out_dir, ProgressReporter* progress = nullptr,
                           const VehicleSink& causal_vehicle = nullptr,
                           const VehicleSink& smoothed_vehicle = nullptr,
-                          std::vector<std::unique_ptr<frontend::MeasurementSource>> sources = {});
+                          std::vector<std::shared_ptr<frontend::MeasurementSource>> sources = {});
 
 // Mean, 99th percentile and maximum of a list of timings (0s when empty).
 struct TimingSummary {

@@ -14,11 +14,13 @@
 #include <string>
 
 #include "wheelins/core/config.h"
+#include "wheelins/frontend/measurement.h"
 
 namespace wheelins {
 namespace smoother {
 
-enum class RobustLoss { kNone, kHuber, kCauchy };
+using frontend::RobustLoss;
+using frontend::RobustLossName;
 
 // Whose decisions the smoother's measurements follow (docs/smoother.md
 // "Decisions"): the state-dependent ones of the front end
@@ -79,7 +81,6 @@ SmootherOptions ReadSmootherOptions(const ConfigReader& section);
 // silent.
 ceres::Solver::Options SolverOptions(const SmootherOptions& options);
 
-std::string RobustLossName(RobustLoss loss);
 std::string DecisionsName(Decisions decisions);  // "shared", "own"
 
 }  // namespace smoother

@@ -40,7 +40,7 @@ struct OutageSchedule {
   bool empty() const { return !periodic && list.empty(); }
   // The outages as absolute intervals, clipped to [t_begin, t_end) and
   // dropped where nothing is left; t_begin is the run's first IMU sample
-  // (the schedule's t0).
+  // (the schedule's t0); t_end must be finite (a schedule has no end).
   std::vector<TimeInterval> Resolve(double t_begin, double t_end) const;
 };
 
