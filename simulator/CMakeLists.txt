@@ -8,6 +8,8 @@ wheelins_library(simulator
     src/motion.cc
     src/imu_kinematics.cc
     src/sensor_model.cc
+    src/gnss_model.cc
+    src/gnss_config.cc
     src/simulation_config.cc
     src/simulation.cc
     src/dataset_writer.cc

@@ -5,3 +5,6 @@
 # determinism).
 wheelins_test(test_simulator_units SOURCES test_simulator_units.cc DEPS simulator wheelins_core)
 wheelins_test(test_simulator_end_to_end SOURCES test_simulator_end_to_end.cc DEPS simulator wheelins_core)
+# The GNSS receiver (issue 19 item 1): class statistics, files, run config
+# sections, outages, outliers, determinism, bad keys.
+wheelins_test(test_simulator_gnss SOURCES test_simulator_gnss.cc DEPS simulator wheelins_core)

@@ -139,6 +139,22 @@ TruthSeries Decimate(const TruthSeries& t, const SimulationConfig& c) {
   return out;
 }
 
+// The run config's gnss section (docs/config.md): the antenna's lever arm
+// from the reference point of the run (wheel centre in v, or the IMU in b
+// with lever_arm_frame imu) and the geodetic origin of the simulator's n frame.
+std::string GnssSection(const SimulationConfig& c, const Vec3& lever_arm, const char* frame_line) {
+  const Geodetic& o = c.gnss.origin;
+  char origin[128];
+  std::snprintf(origin, sizeof(origin), "[%.15g, %.15g, %.15g]", o.lat * kRadToDeg,
+                o.lon * kRadToDeg, o.h);
+  std::ostringstream y;
+  y << "gnss:  # simulated receiver: " << c.gnss.class_name << " at " << Num(c.gnss.rate)
+    << " Hz\n  path: gnss.txt\n  lever_arm: " << List(lever_arm) << frame_line
+    << "  origin: " << origin << "  # lat, lon [deg], height [m] of the n frame's origin\n"
+    << "  loss: huber\n  loss_scale: 1.0\n";
+  return y.str();
+}
+
 std::size_t FileSize(const std::string& p) {
   std::error_code ec;
   const auto s = std::filesystem::file_size(p, ec);
@@ -171,6 +187,9 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
       << "    # deg\n  mount_heading: " << Num(w.mount_heading * kRadToDeg)
       << "  # deg\n  lever_arm: " << List(w.lever_arm_b) << "\n  wheel_radius: " << Num(w.wheel_radius)
       << "\n";
+    if (c.gnss.enabled) {
+      y << GnssSection(c, c.gnss.lever_arm_v, "  # wheel centre -> antenna, in v [m]\n");
+    }
     WriteText(path("wheel_imu.yaml"), y.str(), &out);
   }
   const bool original_ok = w.axle == AxleDirection::kRight &&
@@ -191,6 +210,9 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
       << "  # roll pitch heading [deg]\nWheelLA: " << List(w.lever_arm_b) << "\nODO_std: "
       << List(c.wheel_speed_std) << "\nODO_dt: " << Num(c.update_interval) << "\nWheel_Radius: "
       << Num(w.wheel_radius) << "\nifCompVel: true\n";
+    if (c.gnss.enabled) {
+      y << GnssSection(c, c.gnss.lever_arm_v, "  # wheel centre -> antenna, in v [m]\n");
+    }
     WriteText(path("wheelins_original.yaml"), y.str(), &out);
   }
 
@@ -212,6 +234,14 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
     y << "odometer:\n  path: odometer.bin\n";
     y << "body:\n  C_v_b: " << Matrix(c.body.C_v_b) << "\n  lever_arm: " << List(c.body.lever_arm_b)
       << "\n";
+    if (c.gnss.enabled) {
+      // Body IMU at p_imu_v = r - C_v_b l_b (r the odometer point, l_b the
+      // body lever arm): the antenna from the IMU in b is
+      // C_v_b^T (l_v - r) + l_b.
+      const Vec3 lever_b =
+          c.body.C_v_b.transpose() * (c.gnss.lever_arm_v - c.odometer_point_v) + c.body.lever_arm_b;
+      y << GnssSection(c, lever_b, "  # body IMU -> antenna, in b [m]\n  lever_arm_frame: imu\n");
+    }
     WriteText(path("body_imu.yaml"), y.str(), &out);
     truth << "body_imu:\n  sensor: " << c.body_sensor << "\n" << SpecYaml(c.body_errors)
           << TriadYaml("gyro", d.body->gyro_errors, true) << TriadYaml("accel", d.body->accel_errors, false);
@@ -220,6 +250,19 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
         << "\n  scale: " << Num(c.odometer.scale) << "\n  point_from_wheel_centre_v: "
         << List(c.odometer_point_v) << "\n";
   WriteText(path("sensor_truth.yaml"), truth.str(), &out);
+  if (c.gnss.enabled) {
+    const GnssSpec& g = c.gnss;
+    std::ostringstream h;
+    h << Header(c, "GNSS truth: the true antenna at every epoch of gnss.txt (docs/formats.md)");
+    h << "# class " << g.class_name << ": white_std [h, v] [" << Num(g.noise.white_horizontal)
+      << ", " << Num(g.noise.white_vertical) << "] m, gm_std [" << Num(g.noise.gm_horizontal)
+      << ", " << Num(g.noise.gm_vertical) << "] m, gm_time " << Num(g.noise.gm_time)
+      << " s; rate " << Num(g.rate) << " Hz; lever_arm " << List(g.lever_arm_v)
+      << " (wheel centre -> antenna, in v) [m]; errors " << (g.errors ? "on" : "off") << "\n";
+    WriteGnssFiles(g, d.gnss, path("gnss.txt"), path("gnss_truth.txt"), h.str());
+    out.paths.push_back(path("gnss.txt"));
+    out.paths.push_back(path("gnss_truth.txt"));
+  }
   for (const auto& p : out.paths) out.bytes += FileSize(p);
   return out;
 }

@@ -44,4 +44,18 @@ double Rng::Gaussian() {
   return radius * std::cos(angle);
 }
 
+Vec3 GaussianVec3(Rng* rng, double std) {
+  const double x = rng->Gaussian(std);
+  const double y = rng->Gaussian(std);
+  const double z = rng->Gaussian(std);
+  return Vec3(x, y, z);
+}
+
+void AdvanceGaussMarkov(Vec3* x, double std, double tau, double dt, Rng* rng) {
+  if (std <= 0.0) return;
+  const double phi = std::exp(-dt / tau);
+  const double q = std * std::sqrt(1.0 - phi * phi);
+  for (int i = 0; i < 3; ++i) (*x)[i] = phi * (*x)[i] + rng->Gaussian(q);
+}
+
 }  // namespace wheelins::simulator

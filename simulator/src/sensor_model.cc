@@ -19,13 +19,6 @@ enum TriadStream : std::uint64_t {
 constexpr std::uint64_t kGyroBlock = 0;
 constexpr std::uint64_t kAccelBlock = 1;
 constexpr std::uint64_t kStreamsPerImu = 2 * kStreamsPerTriad;
-
-Vec3 GaussianVec(Rng* rng, double std) {
-  const double x = rng->Gaussian(std);
-  const double y = rng->Gaussian(std);
-  const double z = rng->Gaussian(std);
-  return Vec3(x, y, z);
-}
 }  // namespace
 
 ImuErrorSpec ImuErrorSpec::Mems() {
@@ -87,9 +80,9 @@ TriadErrorModel::TriadErrorModel(const TriadErrorSpec& spec, std::uint64_t seed,
   Rng rng_nonorth(seed, stream + kStreamNonOrth);
   // The draws are made even when the value is given: the other errors of
   // the seed stay the same.
-  bias0_ = GaussianVec(&rng_bias0, spec_.bias_turn_on);
+  bias0_ = GaussianVec3(&rng_bias0, spec_.bias_turn_on);
   if (spec_.bias_turn_on_value) bias0_ = *spec_.bias_turn_on_value;
-  scale0_ = GaussianVec(&rng_scale0, spec_.scale_turn_on);
+  scale0_ = GaussianVec3(&rng_scale0, spec_.scale_turn_on);
   if (spec_.scale_turn_on_value) scale0_ = *spec_.scale_turn_on_value;
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
@@ -101,8 +94,8 @@ TriadErrorModel::TriadErrorModel(const TriadErrorSpec& spec, std::uint64_t seed,
   if (!spec_.terms.nonorthogonality) current_.nonorthogonality.setZero();
   if (!spec_.terms.bias_turn_on) bias0_.setZero();
   if (!spec_.terms.scale_turn_on) scale0_.setZero();
-  bias_gm_ = GaussianVec(&rng_bias_gm_, spec_.bias_gm_std);
-  scale_gm_ = GaussianVec(&rng_scale_gm_, spec_.scale_gm_std);
+  bias_gm_ = GaussianVec3(&rng_bias_gm_, spec_.bias_gm_std);
+  scale_gm_ = GaussianVec3(&rng_scale_gm_, spec_.scale_gm_std);
   UpdateCurrent();
 }
 
@@ -111,23 +104,16 @@ void TriadErrorModel::UpdateCurrent() {
   current_.scale = scale0_ + (spec_.terms.scale_drift ? scale_gm_ : Vec3::Zero());
 }
 
-void TriadErrorModel::AdvanceGm(Vec3* x, double std, double tau, double dt, Rng* rng) {
-  if (std <= 0.0) return;
-  const double phi = std::exp(-dt / tau);
-  const double q = std * std::sqrt(1.0 - phi * phi);
-  for (int i = 0; i < 3; ++i) (*x)[i] = phi * (*x)[i] + rng->Gaussian(q);
-}
-
 Vec3 TriadErrorModel::Apply(const Vec3& truth, double dt, bool first) {
   if (!first && dt > 0.0) {
-    AdvanceGm(&bias_gm_, spec_.bias_gm_std, spec_.bias_corr_time, dt, &rng_bias_gm_);
-    AdvanceGm(&scale_gm_, spec_.scale_gm_std, spec_.scale_corr_time, dt, &rng_scale_gm_);
+    AdvanceGaussMarkov(&bias_gm_, spec_.bias_gm_std, spec_.bias_corr_time, dt, &rng_bias_gm_);
+    AdvanceGaussMarkov(&scale_gm_, spec_.scale_gm_std, spec_.scale_corr_time, dt, &rng_scale_gm_);
     UpdateCurrent();
   }
   Vec3 out = truth + current_.scale.cwiseProduct(truth) + current_.nonorthogonality * truth +
              current_.bias;
   if (spec_.white_noise > 0.0 && dt > 0.0) {
-    const Vec3 w = GaussianVec(&rng_white_, spec_.white_noise / std::sqrt(dt));
+    const Vec3 w = GaussianVec3(&rng_white_, spec_.white_noise / std::sqrt(dt));
     if (spec_.terms.white_noise) out += w;
   }
   return out;

@@ -224,6 +224,7 @@ Dataset Simulate(const SimulationConfig& c, const SimulationOptions& options) {
       d.odometer.push_back({t, odo_errors.Apply(v)});
     }
   }
+  if (c.gnss.enabled) d.gnss = SimulateGnss(c.gnss, motion, t0, t0 + d.duration, c.seed);
   return d;
 }
 

@@ -162,6 +162,7 @@ void SimulationConfig::DisableErrors() {
   route.nhc_lateral = route.nhc_vertical = 0.0;
   odometer.noise_std = 0.0;
   odometer.scale = 0.0;
+  gnss.errors = false;
 }
 
 SimulationConfig LoadSimulationConfig(const std::string& path) {
@@ -309,6 +310,8 @@ SimulationConfig LoadSimulationConfig(const std::string& path) {
   const ConfigReader est = root.Child("estimator");
   c.wheel_speed_std = est.Vector3("wheel_speed_std", c.wheel_speed_std, 0.0, 10.0);
   c.update_interval = est.Number("update_interval", c.update_interval, 0.0, 100.0);
+
+  if (root.Has("gnss")) c.gnss = ReadGnssSpec(root.Child("gnss"), c.latitude);
 
   root.CheckNoUnknownKeys();
   return c;

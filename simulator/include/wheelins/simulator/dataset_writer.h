@@ -15,6 +15,10 @@
 //                        odometer point (the v origin of the ODO/INS run)
 //   odometer.bin         odometer (float64 pairs t, forward speed)
 //   sensor_truth.yaml    the realised sensor errors and the class parameters
+//   gnss.txt, gnss_truth.txt  GNSS fixes (KF-GINS text format) and the true
+//                        antenna per fix (gnss_model.h), if the definition
+//                        has a gnss block; the run configs then gain a gnss
+//                        section (path, lever_arm, origin, loss, loss_scale)
 // Every file is a function of the definition and the seed only (no time
 // stamps, no absolute paths), so equal seeds give byte-identical folders.
 #pragma once

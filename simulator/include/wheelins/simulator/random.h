@@ -8,6 +8,9 @@
 //                so u lies in the open interval (0, 1);
 //   Gaussian():  Box-Muller, z0 = sqrt(-2 ln u1) cos(2 pi u2),
 //                z1 = sqrt(-2 ln u1) sin(2 pi u2) (z1 kept for the next call).
+// Gauss-Markov step (first order, correlation time tau, steady-state std):
+//   x_k = e^{-dt/tau} x_{k-1} + std sqrt(1 - e^{-2 dt/tau}) n_k, n_k ~ N(0, 1),
+// per axis (AdvanceGaussMarkov); GaussianVec3 draws x, y, z in that order.
 // Independent streams for the individual error sources are derived from one
 // seed with SplitMix64 (DeriveSeed), so that switching one error source on or
 // off does not change the random numbers of the others.
@@ -15,6 +18,8 @@
 
 #include <cstdint>
 #include <random>
+
+#include "wheelins/core/types.h"
 
 namespace wheelins::simulator {
 
@@ -36,5 +41,12 @@ class Rng {
   bool have_spare_ = false;
   double spare_ = 0.0;
 };
+
+// Three independent N(0, std^2) draws (x, y, z in that order).
+Vec3 GaussianVec3(Rng* rng, double std);
+
+// One first-order Gauss-Markov step of every axis of x (formula above); no
+// draw when std <= 0.
+void AdvanceGaussMarkov(Vec3* x, double std, double tau, double dt, Rng* rng);
 
 }  // namespace wheelins::simulator

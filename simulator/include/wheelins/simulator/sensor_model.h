@@ -91,7 +91,6 @@ class TriadErrorModel {
   const TriadErrors& current() const { return current_; }
 
  private:
-  static void AdvanceGm(Vec3* x, double std, double tau, double dt, Rng* rng);
   void UpdateCurrent();  // current_ from the turn-on values and drifts (spec_.terms)
   TriadErrorSpec spec_;
   Rng rng_bias_gm_, rng_scale_gm_, rng_white_;

@@ -1,6 +1,6 @@
 // Simulation: motion (route + speed) -> exact IMU samples (rates averaged
 // over each interval, imu_kinematics.h) -> sensor errors (sensor_model.h),
-// plus truth and the odometer. Frames and signs: wheelins/core/conventions.h.
+// plus truth, the odometer and the GNSS receiver (gnss_model.h). Frames and signs: wheelins/core/conventions.h.
 //
 // Sample k is at t_k = t_0 + k / imu_rate, k = 0..N, and holds the rates
 // averaged over (t_k - dt, t_k], dt = 1 / imu_rate (also for k = 0, whose
@@ -36,6 +36,7 @@ struct Dataset {
   SimulatedImu wheel;
   std::optional<SimulatedImu> body;
   OdoSeries odometer;       // measured forward speed of the odometer point
+  std::vector<GnssEpoch> gnss;  // written fixes (gnss_model.h), if enabled
   double duration = 0.0;    // [s]
   double distance = 0.0;    // travelled by the wheel centre [m]
   double t_begin = 0.0;     // time of the first sample [s]

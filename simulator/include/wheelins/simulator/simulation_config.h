@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "wheelins/core/types.h"
+#include "wheelins/simulator/gnss_model.h"
 #include "wheelins/simulator/route.h"
 #include "wheelins/simulator/motion.h"
 #include "wheelins/simulator/sensor_model.h"
@@ -82,12 +83,14 @@ struct SimulationConfig {
   ImuErrorSpec body_errors;
   std::string body_sensor = "none";
   OdometerSpec odometer;
+  GnssSpec gnss;                // enabled only if the definition has a gnss block
   // Settings written into the generated estimator configs.
   Vec3 wheel_speed_std = Vec3(0.035, 0.02, 0.02);  // [m/s]
   double update_interval = 0.5;  // [s]
 
   // Every error off: no sensor errors, no Earth rotation, no slip, no NHC
-  // offsets, no odometer noise (the kinematics stay as configured).
+  // offsets, no odometer noise, exact GNSS fixes (the kinematics stay as
+  // configured; the GNSS std written stays the class's).
   void DisableErrors();
 };
 
