@@ -59,3 +59,8 @@ odometer:
 estimator:
   wheel_speed_std: [0.035, 0.02, 0.02]
   update_interval: 0.5
+gnss:                    # receiver (docs/datasets.md "gnss"); outages and outliers come as variants
+  rate: 1                # Hz
+  class: rtk_fixed       # 2 cm horizontal, 3 cm vertical
+  lever_arm: [1.0, -0.8, -1.45]   # right rear wheel centre -> roof antenna over the centre line, in v [m]
+  origin: [30.550794043, 114.377949886, 25.0]   # lat, lon [deg], height [m] of n (the KML's first point)

@@ -52,3 +52,8 @@ odometer:
 estimator:
   wheel_speed_std: [0.035, 0.02, 0.02]   # m/s (original ODO_std)
   update_interval: 0.5   # s (original ODO_dt)
+gnss:                    # receiver (docs/datasets.md "gnss"); outages and outliers come as variants
+  rate: 1                # Hz
+  class: rtk_fixed       # 2 cm horizontal, 3 cm vertical
+  lever_arm: [-0.1, 0.165, -0.5]   # left wheel centre -> antenna on a small mast over the axle centre, in v [m]
+  origin: [30.550732877, 114.377918386, 25.0]   # lat, lon [deg], height [m] of n (the KML's first point)

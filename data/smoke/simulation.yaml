@@ -47,3 +47,8 @@ odometer:
   rate: 20
   noise_std: 0.02
   scale: 0.003
+gnss:
+  rate: 1
+  class: rtk_fixed
+  lever_arm: [0.1, -0.25, -0.4]   # wheel centre -> antenna on a short mast over the axle centre, in v [m]
+  origin: [30.53, 114.35, 25.0]   # lat, lon [deg], height [m] of n
