@@ -199,7 +199,12 @@ TEST(GnssFiles, RunConfigSectionsHoldTheLeverArmsAndTheOrigin) {
   const Written w = Generate("configs", SmokeWith(
       "gnss: {lever_arm: [0.4, -0.3, -1.2], origin: [30.5, 114.3, 21.5]}\n"));
   const GnssSpec& s = w.config.gnss;
-  const ConfigReader wheel = ConfigReader::Load(w.dir + "/wheel_imu.yaml").Child("gnss", true);
+  // The dead-reckoning config stays without the receiver; its GNSS-aided
+  // twin has the section.
+  EXPECT_FALSE(ConfigReader::Load(w.dir + "/wheel_imu.yaml").Has("gnss"));
+  EXPECT_FALSE(ConfigReader::Load(w.dir + "/body_imu.yaml").Has("gnss"));
+  const ConfigReader wheel =
+      ConfigReader::Load(w.dir + "/wheel_imu_gnss.yaml").Child("gnss", true);
   EXPECT_EQ(wheel.String("path"), "gnss.txt");
   EXPECT_EQ(wheel.Vector3("lever_arm"), s.lever_arm_v);
   EXPECT_EQ(wheel.String("loss"), "huber");
@@ -209,10 +214,11 @@ TEST(GnssFiles, RunConfigSectionsHoldTheLeverArmsAndTheOrigin) {
   EXPECT_NEAR(origin.x(), 30.5, 1e-12);
   EXPECT_NEAR(origin.y(), 114.3, 1e-12);
   EXPECT_NEAR(origin.z(), 21.5, 1e-12);
-  EXPECT_TRUE(ConfigReader::Load(w.dir + "/wheelins_original.yaml").Has("gnss"));
+  EXPECT_FALSE(ConfigReader::Load(w.dir + "/wheelins_original.yaml").Has("gnss"));
   // Body IMU: antenna = p_imu + C_n_b l_b at every epoch (body truth at the
   // IMU rate, the epochs on its grid).
-  const ConfigReader body = ConfigReader::Load(w.dir + "/body_imu.yaml").Child("gnss", true);
+  const ConfigReader body =
+      ConfigReader::Load(w.dir + "/body_imu_gnss.yaml").Child("gnss", true);
   EXPECT_EQ(body.String("lever_arm_frame"), "imu");
   const Vec3 l_b = body.Vector3("lever_arm");
   ASSERT_TRUE(w.dataset.body.has_value());
@@ -304,7 +310,7 @@ TEST(GnssFiles, OutliersMultipathAndAfterOutageAsConfigured) {
 TEST(GnssFiles, SameSeedSameFileAndNoOtherFileChanges) {
   const Written none = Generate("none", SmokeWith(""));
   EXPECT_FALSE(std::filesystem::exists(none.dir + "/gnss.txt"));
-  EXPECT_FALSE(ConfigReader::Load(none.dir + "/wheel_imu.yaml").Has("gnss"));
+  EXPECT_FALSE(std::filesystem::exists(none.dir + "/wheel_imu_gnss.yaml"));
   const Written a = Generate("a", SmokeWith("gnss: {class: single, outliers: {fraction: 0.1}}\n"));
   const Written b = Generate("b", SmokeWith("gnss: {class: single, outliers: {fraction: 0.1}}\n"));
   const Written c = Generate("c", SmokeWith("gnss: {rate: 5, class: rtk_fixed, outages: [[1020, 1030]]}\n"));
@@ -315,13 +321,13 @@ TEST(GnssFiles, SameSeedSameFileAndNoOtherFileChanges) {
     const std::string f = entry.path().filename().string();
     const std::string base = ReadAll(entry.path().string());
     for (const Written* w : {&a, &c}) {
-      const std::string other = ReadAll(w->dir + "/" + f);
-      if (f.size() > 5 && f.substr(f.size() - 5) == ".yaml" && f != "sensor_truth.yaml") {
-        ASSERT_GT(other.size(), base.size()) << f;  // the config gains its gnss section only
-        EXPECT_EQ(other.substr(0, base.size()), base) << f;
-        EXPECT_EQ(other.substr(base.size(), 5), "gnss:") << f;
-      } else {
-        EXPECT_EQ(other, base) << f;
+      EXPECT_EQ(ReadAll(w->dir + "/" + f), base) << f;
+      // The GNSS-aided twin of a run config is it and the gnss section.
+      if (f == "wheel_imu.yaml" || f == "body_imu.yaml") {
+        const std::string twin = ReadAll(w->dir + "/" + f.substr(0, f.size() - 5) + "_gnss.yaml");
+        ASSERT_GT(twin.size(), base.size()) << f;
+        EXPECT_EQ(twin.substr(0, base.size()), base) << f;
+        EXPECT_EQ(twin.substr(base.size(), 5), "gnss:") << f;
       }
     }
   }

@@ -187,10 +187,13 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
       << "    # deg\n  mount_heading: " << Num(w.mount_heading * kRadToDeg)
       << "  # deg\n  lever_arm: " << List(w.lever_arm_b) << "\n  wheel_radius: " << Num(w.wheel_radius)
       << "\n";
+    WriteText(path("wheel_imu.yaml"), y.str(), &out);
+    // The same run aided by the receiver: its own config, so that every run
+    // of wheel_imu.yaml stays dead reckoning.
     if (c.gnss.enabled) {
       y << GnssSection(c, c.gnss.lever_arm_v, "  # wheel centre -> antenna, in v [m]\n");
+      WriteText(path("wheel_imu_gnss.yaml"), y.str(), &out);
     }
-    WriteText(path("wheel_imu.yaml"), y.str(), &out);
   }
   const bool original_ok = w.axle == AxleDirection::kRight &&
                            (w.C_w0_b - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-12;
@@ -210,9 +213,6 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
       << "  # roll pitch heading [deg]\nWheelLA: " << List(w.lever_arm_b) << "\nODO_std: "
       << List(c.wheel_speed_std) << "\nODO_dt: " << Num(c.update_interval) << "\nWheel_Radius: "
       << Num(w.wheel_radius) << "\nifCompVel: true\n";
-    if (c.gnss.enabled) {
-      y << GnssSection(c, c.gnss.lever_arm_v, "  # wheel centre -> antenna, in v [m]\n");
-    }
     WriteText(path("wheelins_original.yaml"), y.str(), &out);
   }
 
@@ -234,6 +234,7 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
     y << "odometer:\n  path: odometer.bin\n";
     y << "body:\n  C_v_b: " << Matrix(c.body.C_v_b) << "\n  lever_arm: " << List(c.body.lever_arm_b)
       << "\n";
+    WriteText(path("body_imu.yaml"), y.str(), &out);
     if (c.gnss.enabled) {
       // Body IMU at p_imu_v = r - C_v_b l_b (r the odometer point, l_b the
       // body lever arm): the antenna from the IMU in b is
@@ -241,8 +242,8 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
       const Vec3 lever_b =
           c.body.C_v_b.transpose() * (c.gnss.lever_arm_v - c.odometer_point_v) + c.body.lever_arm_b;
       y << GnssSection(c, lever_b, "  # body IMU -> antenna, in b [m]\n  lever_arm_frame: imu\n");
+      WriteText(path("body_imu_gnss.yaml"), y.str(), &out);
     }
-    WriteText(path("body_imu.yaml"), y.str(), &out);
     truth << "body_imu:\n  sensor: " << c.body_sensor << "\n" << SpecYaml(c.body_errors)
           << TriadYaml("gyro", d.body->gyro_errors, true) << TriadYaml("accel", d.body->accel_errors, false);
   }
