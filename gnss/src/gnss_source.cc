@@ -48,7 +48,8 @@ class GnssSource final : public frontend::MeasurementSource {
 
   void Poll(const ImuSample& raw,
             std::vector<std::shared_ptr<const frontend::Measurement>>* out) override {
-    if (!started_) Start(raw.t);
+    // The first sample polled follows the run's first (its interval starts there).
+    if (!started_) Start(raw.t - raw.dt);
     last_t_ = raw.t;
     for (; next_ < fixes_.size() && fixes_[next_].t <= raw.t; ++next_) {
       const Fix& f = fixes_[next_];
