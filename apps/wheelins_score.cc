@@ -5,6 +5,7 @@
 //   wheelins_score --estimate traj.txt --truth truth.txt [--align start]
 //                  [--estimate_frame imu --config run.yaml] [--json out.json]
 //                  [--csv table.csv --label run1] [--events auto|none|events.csv]
+//                  [--outages gnss_outages.txt]
 //
 // Files (readers of wheelins/core/io.h, docs/formats.md):
 //   --estimate_format auto|traj|tum: auto reads the first data line: 10
@@ -38,6 +39,14 @@
 //   their times, from wheelins_run's events.csv (auto: the one in the folder
 //   of --estimate, when there is one), are printed after the table and put
 //   into --json as "events" (counts by kind and the list).
+// GNSS outages (--outages, the outage file a GNSS-aided run writes,
+//   wheelins/core/outage_schedule.h): per outage the largest horizontal
+//   error, the error at its end and the distance driven in it, their RMS /
+//   max and sum(largest) / sum(distance), and the horizontal and heading
+//   RMS outside the outages (evaluation/outages.h), printed after the table,
+//   put into --json as "outages" and into --csv as outage_* columns. They are
+//   scored on the estimate as written (not aligned, whatever --align): a
+//   GNSS-aided estimate is in the truth's absolute frame.
 // Exit status: 0 on success, 1 on bad input (the message names the file,
 // the record and the key), 2 on bad flags.
 #include <gflags/gflags.h>
@@ -56,6 +65,7 @@
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/outage_schedule.h"
 #include "wheelins/core/output_file.h"
 #include "wheelins/core/run_events.h"
 #include "wheelins/evaluation/score.h"
@@ -86,6 +96,9 @@ DEFINE_double(min_interval, wheelins::evaluation::kDefaultScoreInterval,
 DEFINE_string(json, "", "write the figures as JSON to this file");
 DEFINE_string(csv, "", "append a row of figures to this CSV file (header if new)");
 DEFINE_string(label, "", "name of the run in the outputs (default: the estimate path)");
+DEFINE_string(outages, "",
+              "GNSS outage file (a run's gnss_outages.txt: '#' comments, \"start end\" [s] a "
+              "line): score the outages (not aligned; \"outages\" in --json, outage_* in --csv)");
 DEFINE_string(events, "auto",
               "the run's events file (wheelins_run's events.csv) put into --json: auto = "
               "events.csv next to --estimate when there is one | none | a path");
@@ -232,6 +245,11 @@ int Run() {
   } else if (!FLAGS_lever_arm.empty()) {
     assoc.lever_arm_x = ParseVector(FLAGS_lever_arm, "--lever_arm");
   }
+  if (!FLAGS_outages.empty()) {
+    RequireNotFolder("--outages", FLAGS_outages);
+    options.score_outages = true;
+    options.outages = ReadOutageFile(FLAGS_outages);
+  }
   if (FLAGS_align != "auto") options.alignment = ParseAlignmentMode(FLAGS_align, "--align");
   options.drift_increment = FLAGS_increment;
   options.kitti.step_distance = FLAGS_kitti_step;
@@ -257,12 +275,20 @@ int Run() {
                   ToJson(scores, label, events_path.empty() ? nullptr : &events) + "\n");
   }
   if (!FLAGS_csv.empty()) {
+    const std::string header = CsvHeader(options.score_outages);
     bool need_header = true;
     {
       std::ifstream existing(FLAGS_csv);
       need_header = !existing || existing.peek() == std::ifstream::traits_type::eof();
+      std::string first;
+      // Rows with and without outage_* columns do not share a table.
+      if (!need_header && std::getline(existing, first) && first != header)
+        throw InputError(FLAGS_csv, "line 1",
+                         "the header is not this row's (" +
+                             std::string(options.score_outages ? "with" : "without") +
+                             " --outages' outage_* columns); append to another file");
     }
-    WriteTextFile(FLAGS_csv, (need_header ? CsvHeader() + "\n" : std::string()) +
+    WriteTextFile(FLAGS_csv, (need_header ? header + "\n" : std::string()) +
                                  CsvRow(scores, label) + "\n",
                   /*append=*/true);
   }

@@ -13,6 +13,7 @@
 
 #include "wheelins/core/geodesy.h"
 #include "wheelins/core/io.h"
+#include "wheelins/core/outage_schedule.h"
 #include "support/run_program.h"
 #include "support/test_temp_path.h"
 
@@ -140,6 +141,57 @@ TEST(ScoreApp, TumAgainstI2NavReference) {
   const double step = kSpeed * kDt, increment = 100.0;
   EXPECT_NEAR(JsonNumber(json, "drift_mean_pct"), kScaleError * kPercent,
               kScaleError * kPercent * step / increment);
+}
+
+// --outages: the 1 % scale error gives e(t) = kScaleError |p(t)| =
+// kScaleError kSpeed t; the outage figures follow from it (outages.h), and
+// they are not aligned even with --align se3 (which moves the estimate).
+TEST(ScoreApp, OutagesScoredUnalignedIntoJsonAndCsv) {
+  const TruthSeries truth = StraightTruth();
+  const std::string truth_path = TempPath("truth_outages.txt");
+  const std::string est_path = TempPath("traj_outages.txt");
+  const std::string outages_path = TempPath("gnss_outages.txt");
+  const std::string json = TempPath("scores_outages.json");
+  const std::string csv = TempPath("scores_outages.csv");
+  const TimeInterval outage{50.0, 80.0};
+  WriteTruth(truth_path, truth);
+  WriteTrajectory(est_path, ScaledImuEstimate(truth), TrajectoryFormat::kWheelInsTraj);
+  WriteOutageFile(outages_path, {outage});
+  std::remove(csv.c_str());
+  const RunResult r = RunScore("--estimate " + est_path + " --truth " + truth_path +
+                               " --estimate_frame imu --align se3 --outages " + outages_path +
+                               " --json " + json + " --csv " + csv);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("GNSS outages"), std::string::npos) << r.output;
+  const auto error_at = [](double t) { return kScaleError * kSpeed * t; };
+  double last_inside = 0.0, sum2_outside = 0.0;
+  int outside = 0;
+  for (const TruthRecord& rec : truth) {
+    if (rec.t >= outage.start && rec.t < outage.end) {
+      last_inside = rec.t;
+    } else {
+      sum2_outside += error_at(rec.t) * error_at(rec.t);
+      ++outside;
+    }
+  }
+  const double largest = error_at(last_inside), distance = kSpeed * (outage.end - outage.start);
+  // Written with 9 significant digits.
+  EXPECT_NEAR(JsonNumber(json, "largest_horizontal_rms_m"), largest, 1e-6);
+  EXPECT_NEAR(JsonNumber(json, "end_horizontal_m"), largest, 1e-6);
+  EXPECT_NEAR(JsonNumber(json, "end_t_s"), last_inside, 1e-9);
+  EXPECT_NEAR(JsonNumber(json, "largest_over_distance_pct"), largest / distance * kPercent, 1e-6);
+  EXPECT_NEAR(JsonNumber(json, "outside_horizontal_rms_m"), std::sqrt(sum2_outside / outside),
+              1e-6);
+  EXPECT_NEAR(JsonNumber(json, "outside_heading_rms_deg"), 0.0, 1e-5);
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_NE(header.find("outage_largest_horizontal_rms_m"), std::string::npos) << header;
+  // A row without outages does not go under that header.
+  const RunResult mixed = RunScore("--estimate " + est_path + " --truth " + truth_path +
+                                   " --estimate_frame imu --csv " + csv);
+  EXPECT_EQ(mixed.status, 1) << mixed.output;
+  EXPECT_NE(mixed.output.find(csv + ": line 1"), std::string::npos) << mixed.output;
 }
 
 TEST(ScoreApp, BadInputNamesFileAndLine) {

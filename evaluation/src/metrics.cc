@@ -9,11 +9,11 @@
 
 namespace wheelins {
 namespace evaluation {
-namespace {
-
 double HorizontalError(const AssociatedEpoch& e) {
   return (e.p_est_n - e.p_ref_n).head<2>().norm();
 }
+
+namespace {
 
 void CheckNotEmpty(const Association& a, const char* what) {
   if (a.epochs.empty()) throw InputError("", "", std::string(what) + ": no associated epochs");

@@ -80,10 +80,61 @@ std::string CsvField(const std::string& s) {
   return out + "\"";
 }
 
+std::string JsonNumber(double v) {
+  const std::string n = Number(v);
+  return n.empty() ? "null" : n;
+}
+
+// The "outages" object of ToJson (score.h).
+std::string OutagesJson(const OutageStats& g) {
+  std::ostringstream o;
+  o << "{";
+  const auto figures = OutageFigures(g);
+  for (std::size_t k = 0; k < figures.size(); ++k)
+    o << (k ? ", " : "") << JsonString(figures[k].first) << ": " << JsonNumber(figures[k].second);
+  o << ", \"list\": [";
+  for (std::size_t k = 0; k < g.outages.size(); ++k) {
+    const OutageError& e = g.outages[k];
+    o << (k ? ", " : "") << "{\"start_s\": " << JsonNumber(e.interval.start)
+      << ", \"end_s\": " << JsonNumber(e.interval.end) << ", \"epochs\": " << e.epochs
+      << ", \"largest_horizontal_m\": " << JsonNumber(e.largest)
+      << ", \"largest_t_s\": " << JsonNumber(e.largest_t)
+      << ", \"end_horizontal_m\": " << JsonNumber(e.end) << ", \"end_t_s\": " << JsonNumber(e.end_t)
+      << ", \"distance_m\": " << JsonNumber(e.distance) << "}";
+  }
+  o << "], \"skipped\": [";
+  for (std::size_t k = 0; k < g.skipped.size(); ++k)
+    o << (k ? ", " : "") << "{\"start_s\": " << JsonNumber(g.skipped[k].start)
+      << ", \"end_s\": " << JsonNumber(g.skipped[k].end) << "}";
+  o << "]}";
+  return o.str();
+}
+
 }  // namespace
+
+std::vector<std::pair<std::string, double>> OutageFigures(const OutageStats& o) {
+  return {
+      {"count", static_cast<double>(o.outages.size())},
+      {"skipped", static_cast<double>(o.skipped.size())},
+      {"distance_m", o.distance},
+      {"largest_horizontal_rms_m", o.largest_rms},
+      {"largest_horizontal_max_m", o.largest_max},
+      {"end_horizontal_rms_m", o.end_rms},
+      {"largest_over_distance_pct", o.largest_over_distance * kPercent},
+      {"outside_epochs", static_cast<double>(o.outside_epochs)},
+      {"outside_horizontal_rms_m", o.outside_horizontal_rms},
+      {"outside_heading_rms_deg", o.outside_heading_rms * kRadToDeg},
+  };
+}
 
 Scores Score(Association aligned, const ScoreOptions& options) {
   Scores s;
+  // Before the alignment: the outage errors of the estimate as it is
+  // (outages.h, score.h ScoreOptions::outages).
+  if (options.score_outages) {
+    s.outages_scored = true;
+    s.outages = OutageStatistics(aligned, options.outages, options.score_heading);
+  }
   s.alignment = ComputeAlignment(aligned, options.alignment);
   ApplyAlignment(s.alignment, &aligned);
   s.epochs = aligned.epochs.size();
@@ -191,6 +242,28 @@ std::string FormatTable(const Scores& s, const std::string& label) {
     if (s.heading_scored) o << ", " << fixed(le.rotation * kRadToDeg * kPer100m, 4) << " deg/100m";
     o << "\n";
   }
+  if (!s.outages_scored) return o.str();
+  const OutageStats& g = s.outages;
+  o << "  GNSS outages (not aligned: the estimate as written, in the truth's frame)\n";
+  row("outages scored / skipped",
+      std::to_string(g.outages.size()) + " / " + std::to_string(g.skipped.size()), "");
+  row("largest horizontal error RMS", fixed(g.largest_rms, 3), "m");
+  row("largest horizontal error MAX", fixed(g.largest_max, 3), "m");
+  row("horizontal error at the end RMS", fixed(g.end_rms, 3), "m");
+  row("sum largest / sum distance", fixed(g.largest_over_distance * kPercent, 3), "%");
+  row("horizontal error RMS outside", fixed(g.outside_horizontal_rms, 3), "m");
+  if (s.heading_scored)
+    row("vehicle heading error RMS outside", fixed(g.outside_heading_rms * kRadToDeg, 3), "deg");
+  for (const OutageError& k : g.outages) {
+    std::snprintf(line, sizeof(line), "    outage [%.2f, %.2f) s, %.1f m", k.interval.start,
+                  k.interval.end, k.distance);
+    o << line << ": largest " << fixed(k.largest, 3) << " m, end " << fixed(k.end, 3) << " m\n";
+  }
+  for (const TimeInterval& k : g.skipped) {
+    std::snprintf(line, sizeof(line), "    outage [%.2f, %.2f) s: SKIPPED (no estimate epoch inside)",
+                  k.start, k.end);
+    o << line << "\n";
+  }
   return o.str();
 }
 
@@ -218,20 +291,25 @@ std::string ToJson(const Scores& s, const std::string& label, const RunEvents* e
       << ", \"rotation_deg_per_100m\": " << r << "}";
   }
   o << "]";
+  if (s.outages_scored) o << ", \"outages\": " << OutagesJson(s.outages);
   if (events != nullptr) o << ", \"events\": " << RunEventsJson(*events);
   o << "}";
   return o.str();
 }
 
-std::string CsvHeader() {
+std::string CsvHeader(bool outages) {
   std::string h = "label,alignment";
   for (const auto& kv : Figures(Scores{})) h += "," + kv.first;
+  if (outages)
+    for (const auto& kv : OutageFigures(OutageStats{})) h += ",outage_" + kv.first;
   return h;
 }
 
 std::string CsvRow(const Scores& s, const std::string& label) {
   std::string r = CsvField(label) + "," + AlignmentModeName(s.alignment.mode);
   for (const auto& kv : Figures(s)) r += "," + Number(kv.second);
+  if (s.outages_scored)
+    for (const auto& kv : OutageFigures(s.outages)) r += "," + Number(kv.second);
   return r;
 }
 

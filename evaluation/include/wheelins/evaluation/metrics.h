@@ -15,6 +15,9 @@
 namespace wheelins {
 namespace evaluation {
 
+// e_i of one associated epoch [m].
+double HorizontalError(const AssociatedEpoch& epoch);
+
 // The paper's drift rate (Wheel-INS, Sec. IV; conventions.md "Evaluation as
 // in the paper"): with increment l, for k = 1..K,
 //   r_k = max{ e_i : d_i <= k l } / (k l),

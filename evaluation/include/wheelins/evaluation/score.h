@@ -7,11 +7,14 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "wheelins/core/run_events.h"
 #include "wheelins/evaluation/alignment.h"
 #include "wheelins/evaluation/association.h"
 #include "wheelins/evaluation/metrics.h"
+#include "wheelins/evaluation/outages.h"
 
 namespace wheelins {
 struct TruthDescription;  // wheelins/core/io.h
@@ -27,6 +30,14 @@ struct ScoreOptions {
   // errors and the KITTI rotation are not computed (NaN, "n/a", JSON null)
   // and the table says so instead of printing them.
   bool score_heading = true;
+  // GNSS outages (wheelins/core/outage_schedule.h, e.g. ReadOutageFile of a
+  // run's gnss_outages.txt): with score_outages, Scores::outages holds their
+  // statistics (outages.h), computed on the association BEFORE the alignment
+  // above (the outage errors of an estimate in the truth's absolute frame;
+  // the alignment still applies to every other figure). An empty list with
+  // score_outages scores zero outages (every epoch is outside).
+  bool score_outages = false;
+  std::vector<TimeInterval> outages;
 };
 
 // Default decimation of the scored estimate epochs [s]
@@ -63,6 +74,8 @@ struct Scores {
   HeadingErrors heading;
   KittiDrift kitti;
   bool heading_scored = true;    // ScoreOptions::score_heading
+  bool outages_scored = false;   // ScoreOptions::score_outages
+  OutageStats outages;           // unaligned (ScoreOptions::outages)
 };
 
 // Associates, aligns (options.alignment) and scores.
@@ -77,14 +90,24 @@ std::string FormatTable(const Scores& scores, const std::string& label);
 // One JSON object with the figures in the paper's units, keys with unit
 // suffixes (drift_mean_pct, heading_rms_deg, ...), the K drift rates
 // (drift_rates_pct) and the KITTI figures per length (kitti_per_length);
-// invalid figures are null. With `events` (the run's, wheelins/core/
+// invalid figures are null. With outages scored, an "outages" object holds
+// their summary (OutageFigures' keys), the scored outages ("list": start_s,
+// end_s, epochs, largest_horizontal_m, largest_t_s, end_horizontal_m,
+// end_t_s, distance_m) and the skipped ones ("skipped": start_s, end_s),
+// docs/formats.md "Outage scores". With `events` (the run's, wheelins/core/
 // run_events.h) an "events" key holds their counts by kind and their list
 // with times (RunEventsJson).
 std::string ToJson(const Scores& scores, const std::string& label,
                    const RunEvents* events = nullptr);
+// The summary figures of the outage statistics in the report's units, keys
+// with unit suffixes (count, skipped, largest_horizontal_rms_m, ...;
+// docs/formats.md "Outage scores"); NaN = not available.
+std::vector<std::pair<std::string, double>> OutageFigures(const OutageStats& outages);
+
 // CSV: a header line and one row per call with the same keys as ToJson
-// (invalid figures empty), for batch tables.
-std::string CsvHeader();
+// (invalid figures empty), for batch tables; with `outages` (rows of scores
+// with outages scored) the OutageFigures columns follow, prefixed "outage_".
+std::string CsvHeader(bool outages = false);
 std::string CsvRow(const Scores& scores, const std::string& label);
 
 }  // namespace evaluation
