@@ -5,7 +5,7 @@
 wheelins_test(test_progress SOURCES test_progress.cc DEPS wheelins_core)
 
 set(WHEELINS_WORKFLOW_PYTHON /usr/bin/python3)
-foreach(name compare_stats manifest results_schema dry_run end_to_end cluster)
+foreach(name compare_stats manifest results_schema dry_run end_to_end cluster outages)
   add_test(NAME workflow_${name}
            COMMAND ${WHEELINS_WORKFLOW_PYTHON} -m unittest -v test_workflow_${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/workflow)

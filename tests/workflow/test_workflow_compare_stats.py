@@ -84,5 +84,53 @@ class Paired(unittest.TestCase):
         self.assertIsNone(c["ci_low"])
 
 
+
+
+class SameVariantAndPooled(unittest.TestCase):
+    """compare.reference "R/*" and compare_stats.pooled: phases as variants, paired by phase and seed."""
+    # Metric of (estimator, phase, seed): the batch a fixed factor of the EKF's run of the same
+    # phase and seed; the phases differ (so pairing across phases would not give the factor).
+    FACTOR = 0.4
+    PHASE = {"p1": 1.0, "p2": 3.0}
+    SEEDS = (1, 2, 3)
+
+    def rows(self):
+        out = []
+        for phase, base in self.PHASE.items():
+            for s in self.SEEDS:
+                out.append(row("d", "ekf", s, base * s, variant=phase))
+                out.append(row("d", "batch", s, self.FACTOR * base * s, variant=phase))
+        return out
+
+    def test_same_variant_reference_pairs_each_phase_with_its_own(self):
+        comp = compare_stats.paired(self.rows(), ("ekf", compare_stats.SAME_VARIANT), ["final_pct"])
+        self.assertEqual({(c["estimator"], c["variant"], c["reference"]) for c in comp},
+                         {("batch", "p1", "ekf/p1"), ("batch", "p2", "ekf/p2")})
+        for c in comp:
+            self.assertEqual(c["n"], len(self.SEEDS))
+            self.assertAlmostEqual(c["mean_ratio"], self.FACTOR)
+
+    def test_pooled_means_and_ratios_over_phases_and_seeds(self):
+        pooled = {p["estimator"]: p for p in compare_stats.pooled(self.rows(), "ekf", ["final_pct"])}
+        values = [base * s for base in self.PHASE.values() for s in self.SEEDS]
+        self.assertAlmostEqual(pooled["ekf"]["mean"], np.mean(values))
+        self.assertEqual(pooled["ekf"]["runs"], len(values))
+        self.assertIsNone(pooled["ekf"]["ratio_of_means"])  # the reference itself
+        self.assertEqual(pooled["ekf"]["pairs"], 0)
+        batch = pooled["batch"]
+        self.assertAlmostEqual(batch["mean"], self.FACTOR * np.mean(values))
+        self.assertAlmostEqual(batch["ratio_of_means"], self.FACTOR)
+        self.assertEqual(batch["pairs"], len(values))
+        self.assertAlmostEqual(batch["paired_ratio"], self.FACTOR)
+        self.assertAlmostEqual(batch["ci_low"], self.FACTOR)
+
+    def test_pooled_skips_failed_runs_and_unpaired_variants(self):
+        rows = self.rows() + [row("d", "batch", 9, 5.0, variant="p3"), row("d", "ekf", 1, 7.0, variant="p3",
+                                                                         status="failed")]
+        batch = {p["estimator"]: p for p in compare_stats.pooled(rows, "ekf", ["final_pct"])}["batch"]
+        self.assertEqual(batch["runs"], 2 * len(self.SEEDS) + 1)
+        self.assertEqual(batch["pairs"], 2 * len(self.SEEDS))
+
+
 if __name__ == "__main__":
     unittest.main()

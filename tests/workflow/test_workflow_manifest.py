@@ -80,6 +80,12 @@ estimators: {ekf: {input: wheel}, odo_ins: {run: ekf, input: body}}
             "datasets: {smoke: {bundled: smoke}}\nestimators: {ekf: {}}\nmetrics: [speed]\n": "metrics",
             "datasets: {smoke: {bundled: smoke}}\n": "estimators",
             "datasets: {smoke: {bundled: smoke}}\nestimators: {ekf: {}}\noutput_dir: x\n": "output_dir",
+            "datasets: {smoke: {bundled: smoke}}\nestimators: {ekf: {}}\npooled: {reference: kf, metrics: [wall_s]}\n":
+                "pooled.reference",
+            "datasets: {smoke: {bundled: smoke}}\nestimators: {ekf: {}}\npooled: {metrics: [speed]}\n":
+                "pooled.metrics",
+            "datasets: {smoke: {bundled: smoke}}\nestimators: {ekf: {}}\npooled: {reference: ekf}\n":
+                "pooled.metrics",
         }
         for text, key in cases.items():
             path = write(self.dir, "bad.yaml", text)

@@ -1,11 +1,11 @@
 # Results table, paired comparison, plots, index.html, and the final check.
 STATUS = [mf.job_dir(OUT, j) + "/status.json" for j in JOBS]
 SERIES = [mf.job_dir(OUT, j) + "/series.npz" for j in JOBS]
-TABLES = [OUT + "/" + f for f in ("results.csv", "results.json", "results.md", "comparison.csv",
+TABLES = [OUT + "/" + f for f in ("results.csv", "results.json", "results.md", "comparison.csv", "pooled.csv",
                                   "comparison.md", "failed.json")]
 PLOTS = [OUT + "/plots/" + f for f in
          ["%s_%s.png" % (ds, kind) for ds in M["datasets"]
-          for kind in ("trajectory", "horizontal_error", "heading_error", "imu_errors")]
+          for kind in ("trajectory", "horizontal_error", "heading_error", "imu_errors", "outage_error")]
          + ["metrics.png", "runtime.png"]]
 def script(name):  # the scripts are inputs: editing one redoes its step
     return os.path.join(SCRIPTS, name)

@@ -9,7 +9,8 @@ events, i.e. IMU gaps, divergences, re-acquisitions, window restarts or graph
 splits, has them counted by kind in the events column and is marked
 EVENT_MARK in the status column of results.md / index.html, which list the
 first ones with their times), OUT/comparison.csv
-and comparison.md (compare_stats.paired), OUT/failed.json (failed jobs with
+and comparison.md (compare_stats.paired), OUT/pooled.csv (compare_stats.pooled, of
+the manifest's pooled section; only the header without one), OUT/failed.json (failed jobs with
 their logs). A job without status.json is a failure of the workflow itself
 and is an error here.
 """
@@ -26,6 +27,11 @@ import manifest  # noqa: E402
 UNITS = {"drift_mean_pct": "%", "drift_std_pct": "%", "heading_rms_deg": "deg", "heading_max_deg": "deg",
          "final_pct": "%", "horizontal_rms_m": "m", "horizontal_max_m": "m", "distance_m": "m",
          "imu_samples": "", "wall_s": "s", "samples_per_s": "1/s"}
+UNIT_SUFFIXES = (("_pct", "%"), ("_deg", "deg"), ("_m", "m"))
+UNITS.update({c: next((u for sfx, u in UNIT_SUFFIXES if c.endswith(sfx)), "")
+              for c in manifest.OUTAGE_COLUMNS})
+POOLED_COLUMNS = ["dataset", "estimator", "reference", "metric", "runs", "mean", "ratio_of_means", "pairs",
+                  "paired_ratio", "ci_low", "ci_high"]
 
 
 EVENT_MARK = "*"
@@ -74,6 +80,7 @@ def read_rows(m, out):
         row["event_counts"] = st.get("event_counts")
         row["events_list"] = st.get("events_list") or []
         row["events_file"] = st.get("events_file", "")
+        row["outages"] = st.get("outages") or []  # [[start, end], ...] [s] (run_job.py)
         row["log"] = st.get("log", "")
         row["message"] = st.get("message", "")
         row["job"] = job_name(job)
@@ -135,6 +142,17 @@ def markdown_comparison(comp):
     return "\n".join(lines) + "\n"
 
 
+def markdown_pooled(pooled):
+    lines = ["| dataset | estimator | metric | runs | mean | ratio of means | pairs | mean paired ratio "
+             "| 95 % interval |", "|---|---|---|---|---|---|---|---|---|"]
+    for p in pooled:
+        ci = "n/a" if p["ci_low"] is None else "[%.3f, %.3f]" % (p["ci_low"], p["ci_high"])
+        lines.append("| %s | %s | %s [%s] | %d | %s | %s | %d | %s | %s |" % (
+            p["dataset"], p["estimator"], p["metric"], UNITS[p["metric"]], p["runs"], fmt(p["mean"]),
+            fmt(p["ratio_of_means"]), p["pairs"], fmt(p["paired_ratio"]), ci))
+    return "\n".join(lines) + "\n"
+
+
 def markdown_failed(failed):
     if not failed:
         return ""
@@ -150,11 +168,15 @@ def collect(m, out):
     write_csv(os.path.join(out, "results.csv"), rows, manifest.RESULT_COLUMNS)
     with open(os.path.join(out, "results.json"), "w") as f:
         json.dump([{k: r.get(k) for k in manifest.RESULT_COLUMNS +
-                     ["job", "message", "event_counts", "events_list", "events_file"]} for r in rows], f, indent=1)
+                     ["job", "message", "event_counts", "events_list", "events_file", "outages"]} for r in rows],
+                  f, indent=1)
     c = m["compare"]
     comp = compare_stats.paired(rows, c["reference"], c["metrics"], c["resamples"], c["seed"])
     write_csv(os.path.join(out, "comparison.csv"), comp,
               ["dataset", "estimator", "variant", "reference", "metric", "n", "mean_ratio", "ci_low", "ci_high"])
+    pl = m.get("pooled")
+    pooled = compare_stats.pooled(rows, pl["reference"], pl["metrics"], c["resamples"], c["seed"]) if pl else []
+    write_csv(os.path.join(out, "pooled.csv"), pooled, POOLED_COLUMNS)
     failed = [{"job": r["job"], "log": r["log"], "message": r["message"]} for r in rows if r["status"] != "ok"]
     with open(os.path.join(out, "failed.json"), "w") as f:
         json.dump(failed, f, indent=1)
@@ -168,13 +190,18 @@ def collect(m, out):
           "Mean over seeds of the per-seed ratio estimator / reference, with a "
           "bootstrap 95 %% interval (%d resamples, seed %d)." % (c["resamples"], c["seed"]), "",
           markdown_comparison(comp)]
+    if pl:
+        md += ["## Pooled over variants and seeds, against %s" % pl["reference"], "",
+               "Per estimator the mean over all its runs (every variant and seed), the ratio of that "
+               "mean to %s's, and the mean of the ratios paired by variant and seed, with a bootstrap "
+               "95 %% interval." % pl["reference"], "", markdown_pooled(pooled)]
     if failed:
         md += ["## Failed jobs", "", markdown_failed(failed)]
     with open(os.path.join(out, "results.md"), "w") as f:
         f.write("\n".join(md))
     with open(os.path.join(out, "comparison.md"), "w") as f:
         f.write(markdown_comparison(comp))
-    return rows, comp, failed
+    return rows, comp, failed, pooled
 
 
 def main():

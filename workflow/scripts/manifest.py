@@ -11,6 +11,10 @@ A manifest is a YAML file with the sections
                       scores: scores.json, trajectory: vehicle.txt (files of the run's output)}
   metrics    the columns shown in results.md / index.html and plotted as bars
   compare    {reference: "ekf/default", metrics: [...], bootstrap: {resamples, seed}}
+             ("ekf/*": each estimator/variant against the EKF's run of the same variant)
+  pooled     {reference: ekf, metrics: [...]}: per estimator the mean over all its variants
+             and seeds, and its ratio to the reference estimator (compare_stats.pooled;
+             optional, e.g. config/outages.yaml: the outage phases pooled)
 
 Each job is one (dataset, estimator, variant, seed). Used by workflow/Snakefile
 and by the tests (tests/workflow/), with no Snakemake import.
@@ -21,18 +25,26 @@ import os
 
 import yaml
 
+# Keys of the "outages" object of scores.json (evaluation/score.h
+# OutageFigures, docs/formats.md "Outage scores"); status.json and
+# results.csv have them as outage_<key> (empty for a run without GNSS outages).
+OUTAGE_KEYS = ["count", "skipped", "distance_m", "largest_horizontal_rms_m", "largest_horizontal_max_m",
+               "end_horizontal_rms_m", "largest_over_distance_pct", "outside_epochs",
+               "outside_horizontal_rms_m", "outside_heading_rms_deg"]
+OUTAGE_COLUMNS = ["outage_" + k for k in OUTAGE_KEYS]
 # Columns every results.csv has, in this order (tests/workflow/test_results_schema.py).
 RESULT_COLUMNS = [
     "dataset", "estimator", "variant", "seed", "status",
     "drift_mean_pct", "drift_std_pct", "heading_rms_deg", "heading_max_deg",
     "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m",
+] + OUTAGE_COLUMNS + [
     "imu_samples", "wall_s", "samples_per_s", "events_total", "events", "log",
 ]
 # Kinds of run events (wheelins/core/run_events.h), in the order of the
 # "events" column ("1 gap, 1 reacquisition").
 EVENT_KINDS = ["gap", "divergence", "reacquisition", "restart", "split"]
 METRIC_COLUMNS = ["drift_mean_pct", "drift_std_pct", "heading_rms_deg", "heading_max_deg",
-                  "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m",
+                  "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m"] + OUTAGE_COLUMNS + [
                   "imu_samples", "wall_s", "samples_per_s"]
 DEFAULT_METRICS = ["drift_mean_pct", "drift_std_pct", "heading_rms_deg", "final_pct",
                    "horizontal_rms_m", "wall_s", "samples_per_s"]
@@ -80,7 +92,7 @@ def load(path, root):
 
 
 def check(m, path, root):
-    _check_keys(path, "", m, {"output", "datasets", "estimators", "metrics", "compare", "plots"})
+    _check_keys(path, "", m, {"output", "datasets", "estimators", "metrics", "compare", "plots", "pooled"})
     out = {"output": str(m.get("output", "out/compare")), "datasets": {}, "estimators": {}}
     for name, d in (m.get("datasets") or {}).items():
         key = "datasets." + _name_ok(path, "datasets", name)
@@ -154,7 +166,7 @@ def check(m, path, root):
         ref_est = out["estimators"].get(ref)
         ref = "%s/%s" % (ref, next(iter(ref_est["variants"]))) if ref_est else ref
     r_est, _, r_var = ref.partition("/")
-    if r_est not in out["estimators"] or r_var not in out["estimators"][r_est]["variants"]:
+    if r_est not in out["estimators"] or (r_var != "*" and r_var not in out["estimators"][r_est]["variants"]):
         raise _err(path, "compare.reference", "%r is not an estimator/variant of the manifest" % ref)
     b = c.get("bootstrap") or {}
     _check_keys(path, "compare.bootstrap", b, {"resamples", "seed"})
@@ -164,6 +176,20 @@ def check(m, path, root):
     for k in out["compare"]["metrics"]:
         if k not in METRIC_COLUMNS:
             raise _err(path, "compare.metrics", "unknown metric %r" % k)
+    pl = m.get("pooled") or {}
+    _check_keys(path, "pooled", pl, {"reference", "metrics"})
+    out["pooled"] = None
+    if pl:
+        ref = str(pl.get("reference", first["name"]))
+        if ref not in out["estimators"]:
+            raise _err(path, "pooled.reference", "%r is not an estimator of the manifest" % ref)
+        metrics = list(pl.get("metrics") or [])
+        if not metrics:
+            raise _err(path, "pooled.metrics", "expected a non-empty list of metrics")
+        for k in metrics:
+            if k not in METRIC_COLUMNS:
+                raise _err(path, "pooled.metrics", "unknown metric %r" % k)
+        out["pooled"] = {"reference": ref, "metrics": metrics}
     p = m.get("plots") or {}
     _check_keys(path, "plots", p, {"bars", "max_points"})
     out["plots"] = {"bars": list(p.get("bars") or ["drift_mean_pct", "final_pct", "heading_rms_deg"]),

@@ -7,7 +7,11 @@ Per dataset (its first seed; every estimator/variant that ran): trajectories
 over the truth (north-east), horizontal error against distance, heading
 error against time, the estimated gyro bias and scale factor of each axis
 with +-3 sigma (std.txt) against the true turn-on values (sensor_truth.yaml).
-Over all datasets: bars of the manifest's plots.bars metrics per estimator
+For a dataset with runs with GNSS outages (series.npz "outages"): the
+unaligned horizontal error against time with the outages shaded, one panel
+per outage schedule (e.g. per phase of config/outages.yaml), every run of
+that schedule in it (<dataset>_outage_error.png; without such runs the
+panel says so). Over all datasets: bars of the manifest's plots.bars metrics per estimator
 (mean over seeds, whiskers min..max) and the run time (wall_s, samples/s).
 A panel with nothing to show says so (e.g. every run of it failed).
 """
@@ -115,6 +119,31 @@ def plot_error(path, title, series, failed, xkey, ykey, xlabel, ylabel):
     if shown:
         ax.legend(fontsize=8)
     note(ax, failed, None if shown else "no run with truth to show")
+    save(fig, path)
+
+
+def plot_outage_error(path, title, series, failed):
+    """The unaligned horizontal error over time, outages shaded, a panel per outage schedule."""
+    groups = {}  # outage intervals -> [(label, arrays)]
+    for name, a in series:
+        if "outages" in a and "horizontal_error_unaligned" in a:
+            groups.setdefault(tuple(map(tuple, a["outages"].tolist())), []).append((name, a))
+    fig, axes = plt.subplots(max(1, len(groups)), 1, figsize=(8.0, 2.6 * max(1, len(groups))), squeeze=False)
+    for ax, (outages, runs) in zip(axes[:, 0], groups.items()):
+        t0 = min(float(a["t"][0]) for _, a in runs)
+        for k, (start, end) in enumerate(outages):
+            ax.axvspan(start - t0, end - t0, color="gray", alpha=0.2, lw=0,
+                       label="GNSS outage" if k == 0 else None)
+        for name, a in runs:
+            ax.plot(a["t"] - t0, a["horizontal_error_unaligned"], lw=1.0, label=name, color=color(name))
+        ax.set_ylabel("horizontal error [m]")
+        ax.set_title("%d outage(s), the first at %.0f s" % (len(outages), outages[0][0] - t0) if outages
+                     else "no outage", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=4)
+    axes[-1, 0].set_xlabel("time from start [s]")
+    fig.suptitle(title + " (not aligned, as the outages are scored)", fontsize=10)
+    note(axes[-1, 0], failed, None if groups else "no run with GNSS outages")
     save(fig, path)
 
 
@@ -227,6 +256,8 @@ def main():
         plot_error(base + "_heading_error.png", "%s: vehicle heading error" % tag, series, failed,
                    "t", "heading_error", "time from start [s]", "heading error [deg]")
         plot_imu_errors(base + "_imu_errors.png", "%s: estimated gyro errors" % tag, series, failed)
+        plot_outage_error(base + "_outage_error.png", "%s: horizontal error in GNSS outages" % tag, series,
+                          failed)
     plot_bars(os.path.join(plots, "metrics.png"), m, rows, m["plots"]["bars"],
               "errors per estimator (mean over seeds, whiskers min..max)")
     plot_bars(os.path.join(plots, "runtime.png"), m, rows, ["wall_s", "samples_per_s"],

@@ -1,5 +1,7 @@
 #!/usr/bin/python3
-"""OUT/index.html: the results table, the paired comparison, failed jobs, the plots.
+"""OUT/index.html: the results table, the paired comparison, the pooled table (a manifest
+with a pooled section), failed jobs, the plots (with the GNSS-outage error plot of a dataset
+whose runs had outages).
 
   report_html.py --manifest M.yaml --root REPO --out OUT
 
@@ -99,6 +101,30 @@ def comparison_table(comp):
     return "\n".join(out) + "</table>"
 
 
+def pooled_table(out_dir):
+    """The pooled table of OUT/pooled.csv (collect.py), "" when it has no rows."""
+    with open(os.path.join(out_dir, "pooled.csv")) as f:
+        pooled = list(csv.DictReader(f))
+    if not pooled:
+        return ""
+    num = lambda x: float(x) if x else None  # noqa: E731
+    out = ["<h2>Pooled over variants and seeds, against %s</h2>" % esc(pooled[0]["reference"]),
+           "<p>Per estimator the mean over all its runs (every variant and seed), the ratio of that mean "
+           "to the reference's, and the mean of the ratios paired by variant and seed (bootstrap 95 % "
+           "interval).</p>", "<table><tr><th>dataset</th><th>estimator</th><th>metric</th><th>runs</th>"
+           "<th>mean</th><th>ratio of means</th><th>pairs</th><th>mean paired ratio</th>"
+           "<th>95 % interval</th></tr>"]
+    for p in pooled:
+        ci = "n/a" if not p["ci_low"] else "[%.3f, %.3f]" % (num(p["ci_low"]), num(p["ci_high"]))
+        out.append('<tr><td class="t">%s</td><td class="t">%s</td><td class="t">%s [%s]</td><td>%s</td>'
+                   '<td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td></tr>' % (
+                       esc(p["dataset"]), esc(p["estimator"]), esc(p["metric"]),
+                       esc(collect.UNITS.get(p["metric"], "")), esc(p["runs"]), esc(collect.fmt(num(p["mean"]))),
+                       esc(collect.fmt(num(p["ratio_of_means"]))), esc(p["pairs"]),
+                       esc(collect.fmt(num(p["paired_ratio"]))), esc(ci)))
+    return "\n".join(out) + "</table>"
+
+
 def img(out, rel, alt, wide=False):
     if not os.path.isfile(os.path.join(out, rel)):
         raise SystemExit("report_html: plot %s is missing" % os.path.join(out, rel))
@@ -142,7 +168,7 @@ def main():
               "<p>Mean over seeds of the per-seed ratio estimator / reference (same simulated data), "
               "bootstrap 95 %% interval (%d resamples, fixed seed %d). Green: the whole interval is "
               "below 1 (smaller error); red: above 1.</p>" % (m["compare"]["resamples"], m["compare"]["seed"]),
-              comparison_table(comp), "<h2>Errors and run time</h2><div class='grid'>",
+              comparison_table(comp), pooled_table(a.out), "<h2>Errors and run time</h2><div class='grid'>",
               img(a.out, "plots/metrics.png", "metrics per estimator", wide=True),
               img(a.out, "plots/runtime.png", "run time", wide=True), "</div>"]
     for ds in m["datasets"]:
@@ -152,6 +178,10 @@ def main():
             parts.append(img(a.out, "plots/%s_%s.png" % (ds, kind), "%s %s" % (ds, alt)))
         parts.append("</div>")
         parts.append(img(a.out, "plots/%s_imu_errors.png" % ds, "%s gyro bias and scale" % ds))
+        if any(r["dataset"] == ds and r.get("outages") for r in rows):
+            parts.append("<p>Horizontal error over time in the GNSS outages (shaded; the estimate not "
+                         "aligned, as the outages are scored), one panel per outage schedule.</p>")
+            parts.append(img(a.out, "plots/%s_outage_error.png" % ds, "%s horizontal error in GNSS outages" % ds))
     parts.append("</body></html>")
     with open(os.path.join(a.out, "index.html"), "w") as f:
         f.write("\n".join(parts) + "\n")

@@ -20,6 +20,14 @@ status.json as event_counts (by kind), events_total and the first
 EVENTS_LISTED events (events_list). Exit status 3 of wheelins_run (the EKF
 diverged and recovered; every output is written) is a finished run: scored,
 status "ok", its divergences in the events.
+GNSS outages: when the run's output folder has gnss_outages.txt (the outages
+a GNSS-aided run applied, wheelins/core/outage_schedule.h), the outages are
+scored: from the run's scores file when it has an "outages" object, else
+wheelins_score --outages on the --trajectory file against the truth, into
+JOBDIR/outage_scores.json. Their summary goes into status.json as the
+OUTAGE_COLUMNS (outage_<key> of the "outages" object, evaluation/score.h
+OutageFigures) and the intervals as "outages" ([[start, end], ...] [s], for
+the plots); without the file these are null and [] (no GNSS outages).
 """
 import argparse
 import json
@@ -31,6 +39,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import derive_config  # noqa: E402
+from manifest import OUTAGE_COLUMNS, OUTAGE_KEYS  # noqa: E402
 
 SCORE_KEYS = {  # status.json key -> scores.json key (evaluation/score.h ToJson)
     "drift_mean_pct": "drift_mean_pct", "drift_std_pct": "drift_std_pct",
@@ -38,6 +47,8 @@ SCORE_KEYS = {  # status.json key -> scores.json key (evaluation/score.h ToJson)
     "final_pct": "horizontal_final_pct", "horizontal_rms_m": "horizontal_rms_m",
     "horizontal_max_m": "horizontal_max_m", "distance_m": "distance_m",
 }
+OUTAGE_FILE = "gnss_outages.txt"  # written by a run with GNSS outages
+OUTAGE_SCORES = "outage_scores.json"  # in the job folder
 LOG_TAIL_LINES = 15
 EXIT_DIVERGED = 3  # wheelins_run: the EKF diverged (recovered; the outputs are written)
 EVENTS_FILE = "events.csv"
@@ -97,6 +108,30 @@ def event_fields(events):
     return {"event_counts": counts, "events_total": len(events), "events_list": events[:EVENTS_LISTED]}
 
 
+def read_outage_intervals(path):
+    """[[start, end], ...] of an outage file (WriteOutageFile's layout: '#' comments, "start end" a
+    line). ValueError naming the file and the line on a malformed one (the scorer checks the rest)."""
+    out = []
+    with open(path) as f:
+        for n, line in enumerate(f, start=1):
+            if not line.strip() or line.startswith("#"):
+                continue
+            fields = line.split()
+            try:
+                start, end = (float(x) for x in fields)
+            except ValueError:
+                raise ValueError("%s: line %d: expected \"start end\" (two numbers), got %r"
+                                 % (path, n, line.rstrip()))
+            out.append([start, end])
+    return out
+
+
+def outage_fields(scores):
+    """status.json fields of a scores file's "outages" object (None: not scored)."""
+    o = (scores or {}).get("outages")
+    return {c: (o.get(k) if o is not None else None) for k, c in zip(OUTAGE_KEYS, OUTAGE_COLUMNS)}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--job", required=True)
@@ -118,8 +153,10 @@ def main(argv=None):
     status = {"job": a.job, "status": "ok", "log": os.path.abspath(log), "estimator_run": a.estimator,
               "returncode": 0, "message": "", "output": os.path.abspath(out_dir), "truth": "",
               "scores_file": a.scores, "trajectory": a.trajectory}
-    for k in list(SCORE_KEYS) + ["imu_samples", "wall_s", "samples_per_s"]:
+    for k in list(SCORE_KEYS) + OUTAGE_COLUMNS + ["imu_samples", "wall_s", "samples_per_s"]:
         status[k] = None
+    status["outages"] = []
+    status["outages_file"] = ""
     status.update(event_fields(None))
     status["events_file"] = os.path.abspath(os.path.join(out_dir, EVENTS_FILE))
 
@@ -168,13 +205,16 @@ def main(argv=None):
     status["truth"] = truth
     scores_path = os.path.join(out_dir, a.scores)
     vehicle = os.path.join(out_dir, a.trajectory)
-    if not os.path.isfile(scores_path) and truth:
-        score_cmd = [a.score_app, "--estimate", vehicle, "--truth", truth, "--estimate_frame", "vehicle",
-                     "--json", scores_path, "--label", a.job, "--minloglevel=1"]
+    def score(json_path, extra=()):
+        cmd = [a.score_app, "--estimate", vehicle, "--truth", truth, "--estimate_frame", "vehicle",
+               "--json", json_path, "--label", a.job, "--minloglevel=1"] + list(extra)
         with open(log, "a") as lf:
-            lf.write("$ %s\n" % " ".join(score_cmd))
+            lf.write("$ %s\n" % " ".join(cmd))
             lf.flush()
-            src = subprocess.call(score_cmd, stdout=lf, stderr=subprocess.STDOUT)
+            return subprocess.call(cmd, stdout=lf, stderr=subprocess.STDOUT)
+
+    if not os.path.isfile(scores_path) and truth:
+        src = score(scores_path)
         if src != 0:
             return finish("failed", "wheelins_score exited with %d:\n%s" % (src, tail(log)))
     scores = {}
@@ -183,6 +223,21 @@ def main(argv=None):
             scores = json.load(f)
         for k, sk in SCORE_KEYS.items():
             status[k] = scores.get(sk)
+    outage_file = os.path.join(out_dir, OUTAGE_FILE)
+    if os.path.isfile(outage_file):
+        status["outages_file"] = os.path.abspath(outage_file)
+        try:
+            status["outages"] = read_outage_intervals(outage_file)
+        except (OSError, ValueError) as e:
+            return finish("failed", "reading the run's outages failed: %s" % e)
+        if "outages" not in scores and truth:
+            outage_scores = os.path.join(a.dir, OUTAGE_SCORES)
+            src = score(outage_scores, ["--outages", outage_file])
+            if src != 0:
+                return finish("failed", "wheelins_score --outages exited with %d:\n%s" % (src, tail(log)))
+            with open(outage_scores) as f:
+                scores = json.load(f)
+        status.update(outage_fields(scores))
     return finish("ok")
 
 

@@ -15,7 +15,10 @@ Reads the run's outputs (estimation/outputs.h, docs/ekf.md "Outputs"): vehicle.t
 rpy_vehicle(3), rpy_imu(3), p_imu_n(3), distance). The estimate is aligned
 with the alignment the scoring used (scores.json align_yaw_deg, align_t*_m;
 evaluation/alignment.h: p_aligned = Rz(yaw) p + t, psi + yaw), so the
-plotted errors are the scored ones. The true IMU errors are the realised
+plotted errors are the scored ones; for a run with GNSS outages (status.json
+"outages", run_job.py) the horizontal error is also stored unaligned
+(horizontal_error_unaligned, as the outages are scored: evaluation/outages.h)
+with the outages ([[start, end], ...] [s]). The true IMU errors are the realised
 turn-on values of sensor_truth.yaml (docs/datasets.md); the slow
 Gauss-Markov drift on top is not in that file.
 Frames: wheelins_core/include/wheelins/core/conventions.h (n = NED).
@@ -65,7 +68,8 @@ def sensor_truth_errors(path, input_kind):
     return bias, scale
 
 
-def extract(out_dir, trajectory, truth_path, scores, sensor_truth, input_kind, npz_path, max_points=3000):
+def extract(out_dir, trajectory, truth_path, scores, sensor_truth, input_kind, npz_path, max_points=3000,
+            outages=()):
     """Writes npz_path from the run's folder; `trajectory` is its vehicle file (vehicle.txt layout)."""
     arrays = {}
     vehicle = _load(os.path.join(out_dir, trajectory), 10)
@@ -97,6 +101,11 @@ def extract(out_dir, trajectory, truth_path, scores, sensor_truth, input_kind, n
         herr[~inside] = np.nan
         hdg[~inside] = np.nan
         arrays.update(distance=dist, horizontal_error=herr, heading_error=hdg)
+        if len(outages):
+            raw = np.hypot(v[:, V_N] - tn, v[:, V_E] - te)
+            raw[~inside] = np.nan
+            arrays.update(horizontal_error_unaligned=raw,
+                          outages=np.asarray(outages, float).reshape(-1, 2))
     ie_path, std_path = os.path.join(out_dir, "imuerror.txt"), os.path.join(out_dir, "std.txt")
     if os.path.isfile(ie_path) and os.path.isfile(std_path):
         ie, sd = _load(ie_path, 13), _load(std_path, 22)
@@ -128,7 +137,8 @@ def main(argv=None):
         with open(scores_path) as f:
             scores = json.load(f)
     try:
-        extract(st["output"], st["trajectory"], st["truth"], scores, a.sensor_truth, a.input, npz, a.max_points)
+        extract(st["output"], st["trajectory"], st["truth"], scores, a.sensor_truth, a.input, npz, a.max_points,
+                st.get("outages") or [])
     except (OSError, ValueError, KeyError) as e:  # unreadable outputs: the plots say so
         print("series.py: %s: %s" % (a.dir, e), file=sys.stderr)
         np.savez_compressed(npz, failed=np.array(True), error=np.array(str(e)))
