@@ -185,7 +185,7 @@ TEST(EvaluationOutages, ReportCarriesTheOutageFigures) {
   EXPECT_NE(json.find("\"outages\": {\"count\": 2, \"skipped\": 1"), std::string::npos) << json;
   for (const char* key : {"largest_horizontal_rms_m", "end_horizontal_rms_m",
                           "largest_over_distance_pct", "outside_heading_rms_deg", "\"list\": [",
-                          "\"skipped\": [{\"start_s\": 400"})
+                          "\"skipped_list\": [{\"start_s\": 400"})
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
   const std::string header = CsvHeader(true), row = CsvRow(s, "run");
   const auto columns = [](const std::string& line) { return std::count(line.begin(), line.end(), ','); };

@@ -102,7 +102,7 @@ std::string OutagesJson(const OutageStats& g) {
       << ", \"end_horizontal_m\": " << JsonNumber(e.end) << ", \"end_t_s\": " << JsonNumber(e.end_t)
       << ", \"distance_m\": " << JsonNumber(e.distance) << "}";
   }
-  o << "], \"skipped\": [";
+  o << "], \"skipped_list\": [";
   for (std::size_t k = 0; k < g.skipped.size(); ++k)
     o << (k ? ", " : "") << "{\"start_s\": " << JsonNumber(g.skipped[k].start)
       << ", \"end_s\": " << JsonNumber(g.skipped[k].end) << "}";

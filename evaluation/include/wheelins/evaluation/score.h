@@ -93,7 +93,7 @@ std::string FormatTable(const Scores& scores, const std::string& label);
 // invalid figures are null. With outages scored, an "outages" object holds
 // their summary (OutageFigures' keys), the scored outages ("list": start_s,
 // end_s, epochs, largest_horizontal_m, largest_t_s, end_horizontal_m,
-// end_t_s, distance_m) and the skipped ones ("skipped": start_s, end_s),
+// end_t_s, distance_m) and the skipped ones ("skipped_list": start_s, end_s),
 // docs/formats.md "Outage scores". With `events` (the run's, wheelins/core/
 // run_events.h) an "events" key holds their counts by kind and their list
 // with times (RunEventsJson).
