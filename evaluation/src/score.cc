@@ -271,10 +271,7 @@ std::string ToJson(const Scores& s, const std::string& label, const RunEvents* e
   std::ostringstream o;
   o << "{\"label\": " << JsonString(label) << ", \"alignment\": "
     << JsonString(AlignmentModeName(s.alignment.mode));
-  for (const auto& kv : Figures(s)) {
-    const std::string v = Number(kv.second);
-    o << ", " << JsonString(kv.first) << ": " << (v.empty() ? "null" : v);
-  }
+  for (const auto& kv : Figures(s)) o << ", " << JsonString(kv.first) << ": " << JsonNumber(kv.second);
   o << ", \"drift_rates_pct\": [";
   for (std::size_t k = 0; k < s.drift.rates.size(); ++k)
     o << (k ? ", " : "") << Number(s.drift.rates[k] * kPercent);
