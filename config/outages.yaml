@@ -9,7 +9,8 @@
 # (wheelins_score --outages, unaligned). Its table (pooled.csv, results.md,
 # index.html): per estimator the RMS of the per-outage largest horizontal
 # error averaged over the phases and seeds, and its ratio to the EKF's.
-# Needs the datasets' `gnss:` section (the GNSS simulator); 2 datasets x 4
+# The runs start from the datasets' wheel_imu_gnss.yaml (`gnss: true`: the
+# RTK-fixed 1 Hz receiver of the simulator, docs/datasets.md); 2 datasets x 4
 # estimators x 3 phases x 20 seeds = 480 jobs. Run it with
 #   snakemake -s workflow/Snakefile --cores 2 --keep-going \
 #       --config manifest=config/outages.yaml
@@ -29,6 +30,7 @@ estimators:
   ekf:
     run: ekf
     input: wheel
+    gnss: true                 # the datasets' wheel_imu_gnss.yaml (docs/datasets.md)
     # The three phases (a YAML anchor: the same for every estimator; the
     # comparison and the pooled table pair the runs by phase and seed).
     variants: &phases
@@ -38,14 +40,17 @@ estimators:
   batch:
     run: batch
     input: wheel
+    gnss: true                 # the datasets' wheel_imu_gnss.yaml (docs/datasets.md)
     variants: *phases
   smoother:                    # the sliding window, causal output
     run: smoother
     input: wheel
+    gnss: true                 # the datasets' wheel_imu_gnss.yaml (docs/datasets.md)
     variants: *phases
   smoother_smoothed:           # the same runs' smoothed output (a run of its own)
     run: smoother
     input: wheel
+    gnss: true                 # the datasets' wheel_imu_gnss.yaml (docs/datasets.md)
     scores: scores_smoothed.json
     trajectory: vehicle_smoothed.txt
     variants: *phases

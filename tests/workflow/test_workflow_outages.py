@@ -89,6 +89,11 @@ class OutagesManifest(unittest.TestCase):
         self.assertEqual(m["pooled"]["reference"], "ekf")
         self.assertIn("outage_largest_horizontal_rms_m", m["pooled"]["metrics"])
         self.assertEqual(m["compare"]["reference"], ("ekf", "*"))
+        # Every run starts from the dataset's GNSS-aided config.
+        for name, est in m["estimators"].items():
+            self.assertTrue(est["gnss"], name)
+            self.assertTrue(manifest.base_config(m, "out", "car-track3", name, "1901").endswith(
+                os.path.join("seed_1901", "wheel_imu_gnss.yaml")))
 
 
 class OutagesEndToEnd(unittest.TestCase):

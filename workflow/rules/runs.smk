@@ -8,7 +8,7 @@ def run_inputs(wildcards):
     inputs = {"app": APP["run"], "score_app": APP["score"],
               "scripts": [os.path.join(SCRIPTS, f) for f in ("run_job.py", "derive_config.py")]}
     if "configs" in ds:
-        inputs["config"] = ds["configs"][M["estimators"][wildcards.estimator]["input"]]
+        inputs["config"] = ds["configs"][mf.config_kind(M["estimators"][wildcards.estimator])]
     else:
         inputs["data"] = mf.data_dir(OUT, wildcards.dataset, wildcards.seed) + "/generated.ok"
     return inputs

@@ -4,9 +4,10 @@ A manifest is a YAML file with the sections
   output     the output folder (default out/compare; --config out=DIR wins)
   datasets   name -> {simulate: data/<name>/simulation.yaml, seeds: [..]}
                   or {bundled: <name>, seeds: [..]} (= data/<name>/simulation.yaml)
-                  or {configs: {wheel: run.yaml, body: run.yaml}, truth: file}
+                  or {configs: {wheel: run.yaml, body: run.yaml, wheel_gnss: .., body_gnss: ..},
+                      truth: file}
                      (any native or original-layout config, e.g. an imported WID trial)
-  estimators name -> {run: <wheelins_run --estimator>, input: wheel|body,
+  estimators name -> {run: <wheelins_run --estimator>, input: wheel|body, gnss: false|true,
                       overrides: {...}, variants: {name: {...overrides}},
                       scores: scores.json, trajectory: vehicle.txt (files of the run's output)}
   metrics    the columns shown in results.md / index.html and plotted as bars
@@ -50,8 +51,11 @@ DEFAULT_METRICS = ["drift_mean_pct", "drift_std_pct", "heading_rms_deg", "final_
                    "horizontal_rms_m", "wall_s", "samples_per_s"]
 DEFAULT_COMPARE_METRICS = ["drift_mean_pct", "final_pct", "heading_rms_deg", "horizontal_rms_m"]
 INPUTS = ("wheel", "body")
-# Config file a simulated dataset provides for each input kind (docs/datasets.md).
-SIMULATED_CONFIG = {"wheel": "wheel_imu.yaml", "body": "body_imu.yaml"}
+# Config file a simulated dataset provides for each config kind (docs/datasets.md): the
+# input, and with an estimator's `gnss: true` the input's GNSS-aided config.
+SIMULATED_CONFIG = {"wheel": "wheel_imu.yaml", "body": "body_imu.yaml",
+                    "wheel_gnss": "wheel_imu_gnss.yaml", "body_gnss": "body_imu_gnss.yaml"}
+GNSS_SUFFIX = "_gnss"
 NO_SEED = "na"  # seed wildcard of a dataset given by its configs
 
 
@@ -102,7 +106,7 @@ def check(m, path, root):
             raise _err(path, key, "give exactly one of simulate, bundled, configs")
         ds = {"name": name}
         if "configs" in d:
-            _check_keys(path, key + ".configs", d["configs"], set(INPUTS))
+            _check_keys(path, key + ".configs", d["configs"], set(SIMULATED_CONFIG))
             ds["configs"] = {k: os.path.join(root, v) for k, v in d["configs"].items()}
             ds["truth"] = os.path.join(root, d["truth"]) if d.get("truth") else ""
             ds["sensor_truth"] = os.path.join(root, d["sensor_truth"]) if d.get("sensor_truth") else ""
@@ -130,8 +134,11 @@ def check(m, path, root):
         raise _err(path, "datasets", "no dataset")
     for name, e in (m.get("estimators") or {}).items():
         key = "estimators." + _name_ok(path, "estimators", name)
-        _check_keys(path, key, e, {"run", "input", "overrides", "variants", "scores", "trajectory"})
+        _check_keys(path, key, e, {"run", "input", "gnss", "overrides", "variants", "scores", "trajectory"})
+        if not isinstance(e.get("gnss", False), bool):
+            raise _err(path, key + ".gnss", "expected true or false, got %r" % (e["gnss"],))
         est = {"name": name, "run": str(e.get("run", name)), "input": str(e.get("input", "wheel")),
+               "gnss": bool(e.get("gnss", False)),
                "overrides": e.get("overrides") or {},
                "scores": str(e.get("scores", "scores.json")),
                "trajectory": str(e.get("trajectory", "vehicle.txt"))}
@@ -227,7 +234,7 @@ def jobs(m):
     out = []
     for ds in m["datasets"].values():
         for est in m["estimators"].values():
-            if "configs" in ds and est["input"] not in ds["configs"]:
+            if "configs" in ds and config_kind(est) not in ds["configs"]:
                 continue
             for variant in est["variants"]:
                 for seed in ds["seeds"]:
@@ -240,7 +247,13 @@ def skipped(m):
     """(dataset, estimator) pairs left out of jobs() because the input is missing."""
     return [(ds["name"], est["name"]) for ds in m["datasets"].values()
             for est in m["estimators"].values()
-            if "configs" in ds and est["input"] not in ds["configs"]]
+            if "configs" in ds and config_kind(est) not in ds["configs"]]
+
+
+def config_kind(est):
+    """The config an estimator's runs start from: its input (wheel, body), with `gnss: true` the
+    input's GNSS-aided one (wheel_gnss, body_gnss; SIMULATED_CONFIG, a configs key)."""
+    return est["input"] + (GNSS_SUFFIX if est["gnss"] else "")
 
 
 def job_dir(out, job):
@@ -256,8 +269,8 @@ def base_config(m, out, dataset, estimator, seed):
     """The config a job starts from (before its overrides)."""
     ds, est = m["datasets"][dataset], m["estimators"][estimator]
     if "configs" in ds:
-        return ds["configs"][est["input"]]
-    return os.path.join(data_dir(out, dataset, seed), SIMULATED_CONFIG[est["input"]])
+        return ds["configs"][config_kind(est)]
+    return os.path.join(data_dir(out, dataset, seed), SIMULATED_CONFIG[config_kind(est)])
 
 
 def sensor_truth(m, out, dataset, seed):
