@@ -4,13 +4,18 @@ A manifest is a YAML file with the sections
   output     the output folder (default out/compare; --config out=DIR wins)
   datasets   name -> {simulate: data/<name>/simulation.yaml, seeds: [..]}
                   or {bundled: <name>, seeds: [..]} (= data/<name>/simulation.yaml)
-                  or {configs: {wheel: run.yaml, body: run.yaml}, truth: file}
+                  or {configs: {wheel: run.yaml, body: run.yaml, wheel_gnss: .., body_gnss: ..},
+                      truth: file}
                      (any native or original-layout config, e.g. an imported WID trial)
-  estimators name -> {run: <wheelins_run --estimator>, input: wheel|body,
+  estimators name -> {run: <wheelins_run --estimator>, input: wheel|body, gnss: false|true,
                       overrides: {...}, variants: {name: {...overrides}},
                       scores: scores.json, trajectory: vehicle.txt (files of the run's output)}
   metrics    the columns shown in results.md / index.html and plotted as bars
   compare    {reference: "ekf/default", metrics: [...], bootstrap: {resamples, seed}}
+             ("ekf/*": each estimator/variant against the EKF's run of the same variant)
+  pooled     {reference: ekf, metrics: [...]}: per estimator the mean over all its variants
+             and seeds, and its ratio to the reference estimator (compare_stats.pooled;
+             optional, e.g. config/outages.yaml: the outage phases pooled)
 
 Each job is one (dataset, estimator, variant, seed). Used by workflow/Snakefile
 and by the tests (tests/workflow/), with no Snakemake import.
@@ -21,25 +26,36 @@ import os
 
 import yaml
 
+# Keys of the "outages" object of scores.json (evaluation/score.h
+# OutageFigures, docs/formats.md "Outage scores"); status.json and
+# results.csv have them as outage_<key> (empty for a run without GNSS outages).
+OUTAGE_KEYS = ["count", "skipped", "distance_m", "largest_horizontal_rms_m", "largest_horizontal_max_m",
+               "end_horizontal_rms_m", "largest_over_distance_pct", "outside_epochs",
+               "outside_horizontal_rms_m", "outside_heading_rms_deg"]
+OUTAGE_COLUMNS = ["outage_" + k for k in OUTAGE_KEYS]
 # Columns every results.csv has, in this order (tests/workflow/test_results_schema.py).
 RESULT_COLUMNS = [
     "dataset", "estimator", "variant", "seed", "status",
     "drift_mean_pct", "drift_std_pct", "heading_rms_deg", "heading_max_deg",
     "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m",
+] + OUTAGE_COLUMNS + [
     "imu_samples", "wall_s", "samples_per_s", "events_total", "events", "log",
 ]
 # Kinds of run events (wheelins/core/run_events.h), in the order of the
 # "events" column ("1 gap, 1 reacquisition").
 EVENT_KINDS = ["gap", "divergence", "reacquisition", "restart", "split"]
 METRIC_COLUMNS = ["drift_mean_pct", "drift_std_pct", "heading_rms_deg", "heading_max_deg",
-                  "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m",
+                  "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m"] + OUTAGE_COLUMNS + [
                   "imu_samples", "wall_s", "samples_per_s"]
 DEFAULT_METRICS = ["drift_mean_pct", "drift_std_pct", "heading_rms_deg", "final_pct",
                    "horizontal_rms_m", "wall_s", "samples_per_s"]
 DEFAULT_COMPARE_METRICS = ["drift_mean_pct", "final_pct", "heading_rms_deg", "horizontal_rms_m"]
 INPUTS = ("wheel", "body")
-# Config file a simulated dataset provides for each input kind (docs/datasets.md).
-SIMULATED_CONFIG = {"wheel": "wheel_imu.yaml", "body": "body_imu.yaml"}
+# Config file a simulated dataset provides for each config kind (docs/datasets.md): the
+# input, and with an estimator's `gnss: true` the input's GNSS-aided config.
+SIMULATED_CONFIG = {"wheel": "wheel_imu.yaml", "body": "body_imu.yaml",
+                    "wheel_gnss": "wheel_imu_gnss.yaml", "body_gnss": "body_imu_gnss.yaml"}
+GNSS_SUFFIX = "_gnss"
 NO_SEED = "na"  # seed wildcard of a dataset given by its configs
 
 
@@ -80,7 +96,7 @@ def load(path, root):
 
 
 def check(m, path, root):
-    _check_keys(path, "", m, {"output", "datasets", "estimators", "metrics", "compare", "plots"})
+    _check_keys(path, "", m, {"output", "datasets", "estimators", "metrics", "compare", "plots", "pooled"})
     out = {"output": str(m.get("output", "out/compare")), "datasets": {}, "estimators": {}}
     for name, d in (m.get("datasets") or {}).items():
         key = "datasets." + _name_ok(path, "datasets", name)
@@ -90,7 +106,7 @@ def check(m, path, root):
             raise _err(path, key, "give exactly one of simulate, bundled, configs")
         ds = {"name": name}
         if "configs" in d:
-            _check_keys(path, key + ".configs", d["configs"], set(INPUTS))
+            _check_keys(path, key + ".configs", d["configs"], set(SIMULATED_CONFIG))
             ds["configs"] = {k: os.path.join(root, v) for k, v in d["configs"].items()}
             ds["truth"] = os.path.join(root, d["truth"]) if d.get("truth") else ""
             ds["sensor_truth"] = os.path.join(root, d["sensor_truth"]) if d.get("sensor_truth") else ""
@@ -118,8 +134,11 @@ def check(m, path, root):
         raise _err(path, "datasets", "no dataset")
     for name, e in (m.get("estimators") or {}).items():
         key = "estimators." + _name_ok(path, "estimators", name)
-        _check_keys(path, key, e, {"run", "input", "overrides", "variants", "scores", "trajectory"})
+        _check_keys(path, key, e, {"run", "input", "gnss", "overrides", "variants", "scores", "trajectory"})
+        if not isinstance(e.get("gnss", False), bool):
+            raise _err(path, key + ".gnss", "expected true or false, got %r" % (e["gnss"],))
         est = {"name": name, "run": str(e.get("run", name)), "input": str(e.get("input", "wheel")),
+               "gnss": bool(e.get("gnss", False)),
                "overrides": e.get("overrides") or {},
                "scores": str(e.get("scores", "scores.json")),
                "trajectory": str(e.get("trajectory", "vehicle.txt"))}
@@ -154,7 +173,7 @@ def check(m, path, root):
         ref_est = out["estimators"].get(ref)
         ref = "%s/%s" % (ref, next(iter(ref_est["variants"]))) if ref_est else ref
     r_est, _, r_var = ref.partition("/")
-    if r_est not in out["estimators"] or r_var not in out["estimators"][r_est]["variants"]:
+    if r_est not in out["estimators"] or (r_var != "*" and r_var not in out["estimators"][r_est]["variants"]):
         raise _err(path, "compare.reference", "%r is not an estimator/variant of the manifest" % ref)
     b = c.get("bootstrap") or {}
     _check_keys(path, "compare.bootstrap", b, {"resamples", "seed"})
@@ -164,6 +183,20 @@ def check(m, path, root):
     for k in out["compare"]["metrics"]:
         if k not in METRIC_COLUMNS:
             raise _err(path, "compare.metrics", "unknown metric %r" % k)
+    pl = m.get("pooled") or {}
+    _check_keys(path, "pooled", pl, {"reference", "metrics"})
+    out["pooled"] = None
+    if pl:
+        ref = str(pl.get("reference", first["name"]))
+        if ref not in out["estimators"]:
+            raise _err(path, "pooled.reference", "%r is not an estimator of the manifest" % ref)
+        metrics = list(pl.get("metrics") or [])
+        if not metrics:
+            raise _err(path, "pooled.metrics", "expected a non-empty list of metrics")
+        for k in metrics:
+            if k not in METRIC_COLUMNS:
+                raise _err(path, "pooled.metrics", "unknown metric %r" % k)
+        out["pooled"] = {"reference": ref, "metrics": metrics}
     p = m.get("plots") or {}
     _check_keys(path, "plots", p, {"bars", "max_points"})
     out["plots"] = {"bars": list(p.get("bars") or ["drift_mean_pct", "final_pct", "heading_rms_deg"]),
@@ -201,7 +234,7 @@ def jobs(m):
     out = []
     for ds in m["datasets"].values():
         for est in m["estimators"].values():
-            if "configs" in ds and est["input"] not in ds["configs"]:
+            if "configs" in ds and config_kind(est) not in ds["configs"]:
                 continue
             for variant in est["variants"]:
                 for seed in ds["seeds"]:
@@ -214,7 +247,13 @@ def skipped(m):
     """(dataset, estimator) pairs left out of jobs() because the input is missing."""
     return [(ds["name"], est["name"]) for ds in m["datasets"].values()
             for est in m["estimators"].values()
-            if "configs" in ds and est["input"] not in ds["configs"]]
+            if "configs" in ds and config_kind(est) not in ds["configs"]]
+
+
+def config_kind(est):
+    """The config an estimator's runs start from: its input (wheel, body), with `gnss: true` the
+    input's GNSS-aided one (wheel_gnss, body_gnss; SIMULATED_CONFIG, a configs key)."""
+    return est["input"] + (GNSS_SUFFIX if est["gnss"] else "")
 
 
 def job_dir(out, job):
@@ -230,8 +269,8 @@ def base_config(m, out, dataset, estimator, seed):
     """The config a job starts from (before its overrides)."""
     ds, est = m["datasets"][dataset], m["estimators"][estimator]
     if "configs" in ds:
-        return ds["configs"][est["input"]]
-    return os.path.join(data_dir(out, dataset, seed), SIMULATED_CONFIG[est["input"]])
+        return ds["configs"][config_kind(est)]
+    return os.path.join(data_dir(out, dataset, seed), SIMULATED_CONFIG[config_kind(est)])
 
 
 def sensor_truth(m, out, dataset, seed):
