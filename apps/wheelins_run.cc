@@ -179,6 +179,12 @@ struct TruthScoring {
       if (s->kind().absolute) options.alignment = evaluation::AlignmentMode::kNone;
     }
   }
+  // After the run: the sources' outages (MeasurementSource::Outages) are
+  // scored apart, unaligned (scores.json "outages", evaluation/outages.h).
+  void ScoreOutages(const frontend::MeasurementSources& sources) {
+    options.outages = frontend::SourceOutages(sources);
+    options.score_outages = !options.outages.empty();
+  }
   bool enabled() const { return !path.empty(); }
   std::string path;
   TruthDescription description;
@@ -273,7 +279,7 @@ int RunSmoother() {
   // Both vehicle trajectories scored as they come, against one reading of
   // the truth (StreamingScore).
   const frontend::MeasurementSources sources = frontend::OpenSources(root, run);
-  const TruthScoring truth(run, sources);
+  TruthScoring truth(run, sources);
   constexpr std::size_t kCausal = 0, kSmoothed = 1;
   StreamingScore score(truth, 2);
   const ekf::EkfOptions front_end = ekf::ReadEkfOptions(root.Child("ekf"));
@@ -282,6 +288,7 @@ int RunSmoother() {
       [&](const TrajectoryPoint& p) { score.Add(kCausal, p); },
       [&](const TrajectoryPoint& p) { score.Add(kSmoothed, p); }, sources);
   frontend::WriteSourceFiles(sources, out_dir);
+  truth.ScoreOutages(sources);
   std::string summary = r.summary + frontend::SourceReports(sources) + EventsText(r.events, out_dir);
   if (score.enabled()) {
     const std::vector<evaluation::Scores> both = score.Finish();
@@ -330,7 +337,7 @@ int Run() {
   }
   // One run at a time per output folder (output_file.h); held to the end.
   const OutputFolderLock lock(out_dir);
-  const TruthScoring truth(run, sources);
+  TruthScoring truth(run, sources);
   if (FLAGS_estimator == "batch") {
     const ProgressReporter::Style style = ProgressReporter::ParseStyle(FLAGS_progress);
     ProgressReporter front_end("wheelins_run batch front end", ImuRecordsInFile(run.imu), style);
@@ -341,6 +348,7 @@ int Run() {
     const smoother::BatchRunResult batch =
         smoother::RunBatch(run, options, smoother_options, out_dir, progress, sources);
     frontend::WriteSourceFiles(sources, out_dir);
+    truth.ScoreOutages(sources);
     std::string summary =
         batch.summary + frontend::SourceReports(sources) + EventsText(batch.events, out_dir);
     if (truth.enabled())
@@ -382,6 +390,7 @@ int Run() {
 
   const RunEvents events = MergeRunEvents(filter.stats().events, {});  // in time order
   frontend::WriteSourceFiles(sources, out_dir);
+  truth.ScoreOutages(sources);
   std::string summary = Summary(run, mode, filter.ekf(), filter.stats(), outputs.epochs()) +
                         frontend::SourceReports(sources) + EventsText(events, out_dir);
   if (score.enabled()) {

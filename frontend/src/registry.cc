@@ -81,5 +81,14 @@ void WriteSourceFiles(const MeasurementSources& sources, const std::string& out_
   for (const auto& s : sources) s->WriteFiles(out_dir);
 }
 
+std::vector<TimeInterval> SourceOutages(const MeasurementSources& sources) {
+  std::vector<TimeInterval> all;
+  for (const auto& s : sources) {
+    const std::vector<TimeInterval> o = s->Outages();
+    all.insert(all.end(), o.begin(), o.end());
+  }
+  return SortedMerged(std::move(all));
+}
+
 }  // namespace frontend
 }  // namespace wheelins

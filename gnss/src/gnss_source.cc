@@ -100,6 +100,18 @@ class GnssSource final : public frontend::MeasurementSource {
     if (!outages.empty()) WriteOutageFile(out_dir + "/gnss_outages.txt", outages);
   }
 
+  // The outages applied, clipped to the IMU samples polled.
+  std::vector<TimeInterval> Outages() const override {
+    if (!started_) return {};
+    std::vector<TimeInterval> clipped;
+    for (TimeInterval i : outages_) {
+      if (i.start >= last_t_) break;
+      i.end = std::min(i.end, last_t_);
+      clipped.push_back(i);
+    }
+    return clipped;
+  }
+
  private:
   void Start(double t_first) {
     started_ = true;
@@ -117,18 +129,6 @@ class GnssSource final : public frontend::MeasurementSource {
                        "IMU sample at t = " + std::to_string(t_first) + " s)");
     }
   }
-  // The outages applied, clipped to the IMU samples polled.
-  std::vector<TimeInterval> Outages() const {
-    if (!started_) return {};
-    std::vector<TimeInterval> clipped;
-    for (TimeInterval i : outages_) {
-      if (i.start >= last_t_) break;
-      i.end = std::min(i.end, last_t_);
-      clipped.push_back(i);
-    }
-    return clipped;
-  }
-
   GnssSettings settings_;
   std::vector<Fix> fixes_;
   Vec3 omega_ie_n_;

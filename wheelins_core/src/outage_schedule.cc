@@ -12,8 +12,6 @@
 
 namespace wheelins {
 
-namespace {
-
 std::vector<TimeInterval> SortedMerged(std::vector<TimeInterval> in) {
   std::sort(in.begin(), in.end(),
             [](const TimeInterval& a, const TimeInterval& b) { return a.start < b.start; });
@@ -27,8 +25,6 @@ std::vector<TimeInterval> SortedMerged(std::vector<TimeInterval> in) {
   }
   return out;
 }
-
-}  // namespace
 
 std::vector<TimeInterval> OutageSchedule::Resolve(double t_begin, double t_end) const {
   std::vector<TimeInterval> raw;

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "wheelins/core/config.h"
+#include "wheelins/core/outage_schedule.h"
 #include "wheelins/core/types.h"
 #include "wheelins/frontend/measurement.h"
 
@@ -62,6 +63,9 @@ class MeasurementSource {
   // (e.g. the GNSS outages it applied; default none).
   virtual std::string Report() const { return {}; }
   virtual void WriteFiles(const std::string& /*out_dir*/) const {}
+  // After the run: the intervals in which it withheld its measurements (an
+  // outage protocol, e.g. gnss.outages; sorted), which a run scores apart.
+  virtual std::vector<TimeInterval> Outages() const { return {}; }
 };
 using MeasurementSources = std::vector<std::shared_ptr<MeasurementSource>>;
 
@@ -106,6 +110,8 @@ MeasurementSources OpenSources(
 // their files written into out_dir (WriteFiles).
 std::string SourceReports(const MeasurementSources& sources);
 void WriteSourceFiles(const MeasurementSources& sources, const std::string& out_dir);
+// The outages of every source (MeasurementSource::Outages), merged and sorted.
+std::vector<TimeInterval> SourceOutages(const MeasurementSources& sources);
 
 }  // namespace frontend
 }  // namespace wheelins

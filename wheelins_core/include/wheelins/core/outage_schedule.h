@@ -48,6 +48,9 @@ struct OutageSchedule {
 // file, line and key for a malformed value.
 OutageSchedule ReadOutageSchedule(const ConfigReader& parent, const std::string& key);
 
+// The intervals sorted by start, overlapping ones merged.
+std::vector<TimeInterval> SortedMerged(std::vector<TimeInterval> intervals);
+
 // True if t is inside one of the (sorted) intervals.
 bool InOutage(const std::vector<TimeInterval>& outages, double t);
 
