@@ -40,13 +40,16 @@ struct OutageSchedule {
   bool empty() const { return !periodic && list.empty(); }
   // The outages as absolute intervals, clipped to [t_begin, t_end) and
   // dropped where nothing is left; t_begin is the run's first IMU sample
-  // (the schedule's t0).
+  // (the schedule's t0); t_end must be finite (a schedule has no end).
   std::vector<TimeInterval> Resolve(double t_begin, double t_end) const;
 };
 
 // Reads `key` of `parent` (absent: no outages). Throws InputError naming the
 // file, line and key for a malformed value.
 OutageSchedule ReadOutageSchedule(const ConfigReader& parent, const std::string& key);
+
+// The intervals sorted by start, overlapping ones merged.
+std::vector<TimeInterval> SortedMerged(std::vector<TimeInterval> intervals);
 
 // True if t is inside one of the (sorted) intervals.
 bool InOutage(const std::vector<TimeInterval>& outages, double t);
