@@ -4,14 +4,15 @@
 # outage 120, 180 or 240 s after the run's first IMU sample; `gnss.outages`,
 # wheelins/core/outage_schedule.h), on the bundled car and robot routes with
 # MEMS errors over 20 seeds, for the EKF, the batch and the sliding window
-# (its causal output, and its smoothed output beside it). Each run writes the
+# (its causal output; the smoothed output with a lag as long as an outage is
+# config/outages_lag.yaml). Each run writes the
 # outages it applied to gnss_outages.txt and is scored inside them
 # (wheelins_score --outages, unaligned). Its table (pooled.csv, results.md,
 # index.html): per estimator the RMS of the per-outage largest horizontal
 # error averaged over the phases and seeds, and its ratio to the EKF's.
 # The runs start from the datasets' wheel_imu_gnss.yaml (`gnss: true`: the
-# RTK-fixed 1 Hz receiver of the simulator, docs/datasets.md); 2 datasets x 4
-# estimators x 3 phases x 20 seeds = 480 jobs. Run it with
+# RTK-fixed 1 Hz receiver of the simulator, docs/datasets.md); 2 datasets x 3
+# estimators x 3 phases x 20 seeds = 360 jobs. Run it with
 #   snakemake -s workflow/Snakefile --cores 2 --keep-going \
 #       --config manifest=config/outages.yaml
 output: out/outages
@@ -33,10 +34,17 @@ estimators:
     gnss: true                 # the datasets' wheel_imu_gnss.yaml (docs/datasets.md)
     # The three phases (a YAML anchor: the same for every estimator; the
     # comparison and the pooled table pair the runs by phase and seed).
+    # With GNSS the vertical velocity is observed, so the wheel-speed row
+    # compares the wheel speed with the speed in the wheel plane (exact on
+    # a slope; the level row, the paper's, is short by V (1 - cos theta) on
+    # the car's hills: docs/config.md `updates.wheel_speed_in_wheel_plane`).
     variants: &phases
-      phase-120: {gnss: {outages: {length: 60, period: 180, first: 120}}}
-      phase-180: {gnss: {outages: {length: 60, period: 180, first: 180}}}
-      phase-240: {gnss: {outages: {length: 60, period: 180, first: 240}}}
+      phase-120: {gnss: {outages: {length: 60, period: 180, first: 120}},
+                  updates: {wheel_speed_in_wheel_plane: true}}
+      phase-180: {gnss: {outages: {length: 60, period: 180, first: 180}},
+                  updates: {wheel_speed_in_wheel_plane: true}}
+      phase-240: {gnss: {outages: {length: 60, period: 180, first: 240}},
+                  updates: {wheel_speed_in_wheel_plane: true}}
   batch:
     run: batch
     input: wheel
@@ -46,13 +54,6 @@ estimators:
     run: smoother
     input: wheel
     gnss: true                 # the datasets' wheel_imu_gnss.yaml (docs/datasets.md)
-    variants: *phases
-  smoother_smoothed:           # the same runs' smoothed output (a run of its own)
-    run: smoother
-    input: wheel
-    gnss: true                 # the datasets' wheel_imu_gnss.yaml (docs/datasets.md)
-    scores: scores_smoothed.json
-    trajectory: vehicle_smoothed.txt
     variants: *phases
 
 metrics: [outage_largest_horizontal_rms_m, outage_largest_horizontal_max_m, outage_end_horizontal_rms_m,

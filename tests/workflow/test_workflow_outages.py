@@ -78,13 +78,13 @@ class OutagesManifest(unittest.TestCase):
     def test_kf_gins_protocol_manifest(self):
         m = manifest.load(os.path.join(ROOT, "config", "outages.yaml"), ROOT)
         self.assertEqual(set(m["datasets"]), {"car-track3", "robot-track1"})
-        self.assertEqual(set(m["estimators"]), {"ekf", "batch", "smoother", "smoother_smoothed"})
-        self.assertEqual(m["estimators"]["smoother_smoothed"]["scores"], "scores_smoothed.json")
+        self.assertEqual(set(m["estimators"]), {"ekf", "batch", "smoother"})
         for est in m["estimators"].values():
             firsts = sorted(v["gnss"]["outages"]["first"] for v in est["variants"].values())
             self.assertEqual(firsts, [120, 180, 240])  # shifted by 60 s and 120 s
             for v in est["variants"].values():
                 self.assertEqual((v["gnss"]["outages"]["length"], v["gnss"]["outages"]["period"]), (60, 180))
+                self.assertTrue(v["updates"]["wheel_speed_in_wheel_plane"])
         self.assertTrue(all(len(d["seeds"]) == 20 for d in m["datasets"].values()))
         self.assertEqual(m["pooled"]["reference"], "ekf")
         self.assertIn("outage_largest_horizontal_rms_m", m["pooled"]["metrics"])
@@ -94,6 +94,14 @@ class OutagesManifest(unittest.TestCase):
             self.assertTrue(est["gnss"], name)
             self.assertTrue(manifest.base_config(m, "out", "car-track3", name, "1901").endswith(
                 os.path.join("seed_1901", "wheel_imu_gnss.yaml")))
+
+
+    def test_lag_manifest_smooths_over_an_outage(self):
+        m = manifest.load(os.path.join(ROOT, "config", "outages_lag.yaml"), ROOT)
+        self.assertEqual(m["estimators"]["smoother_smoothed"]["scores"], "scores_smoothed.json")
+        for name in ("smoother", "smoother_smoothed"):
+            for v in m["estimators"][name]["variants"].values():
+                self.assertEqual(v["smoother"]["window"], v["gnss"]["outages"]["length"])
 
 
 class OutagesEndToEnd(unittest.TestCase):
