@@ -31,6 +31,18 @@ estimators:
     variants:
       shared: {}
       own: {smoother: {decisions: own}}
+  ekf_gnss:                    # the EKF with the simulated RTK receiver (docs/gnss.md)
+    run: ekf
+    input: wheel
+    gnss: true                 # wheel_imu_gnss.yaml
+    variants: &outage          # one 30 s GNSS outage every 180 s from 25 s (smoke: one)
+      outages: {gnss: {outages: {length: 30, period: 180, first: 25}},
+                updates: {wheel_speed_in_wheel_plane: true}}
+  batch_gnss:                  # the batch, same fixes and outages: it bridges them
+    run: batch
+    input: wheel
+    gnss: true
+    variants: *outage
 
 metrics: [drift_mean_pct, drift_std_pct, heading_rms_deg, final_pct, horizontal_rms_m, wall_s, samples_per_s]
 

@@ -187,8 +187,17 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
                       "with the navigator's decisions, every measurement used (passes, "
                       "iterations and times of both)");
   }
-  line("robust loss", RobustLossName(o.loss) +
+  line("robust loss", "smoother.loss " + RobustLossName(o.loss) +
                           (o.loss == RobustLoss::kNone ? "" : " (scale " + std::to_string(o.loss_scale) + ")"));
+  for (const auto& [kind, n] : r.robust) {
+    std::size_t down = 0;
+    for (const auto& [k, d] : r.down_weighted) {
+      if (k == kind) down = d;
+    }
+    line(("down-weighted " + kind->count_key).c_str(), std::to_string(down) + " of the " + std::to_string(n) +
+                                                 " " + kind->name +
+                                                 " factors beyond their robust loss's scale");
+  }
   line("linear solver", r.linear_solver);
   line("solver passes", std::to_string(r.passes) + " (1 + IMU re-integrations)");
   line("iterations", std::to_string(r.iterations));

@@ -107,6 +107,7 @@ struct BatchSmoother::FactorInfo {
   double t = 0.0;       // node time (IMU factors: the interval's start)
   double t_end = -1.0;  // IMU factors: the interval's end
   int residuals = 0;
+  double loss_scale = 0.0;  // kMeasurement under a robust loss: its scale (0: none)
 };
 
 NavState Node::Nav() const {
@@ -401,6 +402,8 @@ void BatchSmoother::AddFactors() {
     f.measurement = &r.kind();
     f.t = n.t;
     f.residuals = cost->num_residuals();
+    const frontend::LossSpec loss = MeasurementLoss(options_, r);
+    if (loss.type != RobustLoss::kNone) f.loss_scale = loss.scale;
     factors_.push_back(f);
     counts_.Count(r.kind());
   }
@@ -488,6 +491,13 @@ const SolveReport& BatchSmoother::Solve() {
   if (!problem_) throw std::logic_error("BatchSmoother::Solve before Build");
   SolveGraph();
   if (options_.decisions == Decisions::kOwn && !redecided_) Redecide();
+  for (const FactorInfo& f : factors_) {
+    if (f.loss_scale <= 0.0) continue;
+    CountMeasurement(*f.measurement, &report_.robust);
+    if (DownWeighted(*problem_, f.id, f.loss_scale)) {
+      CountMeasurement(*f.measurement, &report_.down_weighted);
+    }
+  }
   return report_;
 }
 

@@ -95,17 +95,28 @@ std::string GraphTimeString(double t) {
   return os.str();
 }
 
-ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& o, const frontend::Measurement& m) {
-  frontend::LossSpec loss{o.loss, o.loss_scale};
+frontend::LossSpec MeasurementLoss(const SmootherOptions& o, const frontend::Measurement& m) {
   switch (m.kind().loss) {
     case frontend::SmootherLoss::kNone:
-      return nullptr;
+      return frontend::LossSpec{};
     case frontend::SmootherLoss::kOwn:
-      loss = m.loss();
-      break;
+      return m.loss();
     case frontend::SmootherLoss::kConfigured:
       break;
   }
+  return frontend::LossSpec{o.loss, o.loss_scale};
+}
+
+bool DownWeighted(const ceres::Problem& problem, ceres::ResidualBlockId id, double scale) {
+  double cost = 0.0;  // 0.5 |S r|^2 without the loss
+  if (!problem.EvaluateResidualBlock(id, /*apply_loss_function=*/false, &cost, nullptr, nullptr)) {
+    return false;
+  }
+  return 2.0 * cost > scale * scale;
+}
+
+ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& o, const frontend::Measurement& m) {
+  const frontend::LossSpec loss = MeasurementLoss(o, m);
   switch (loss.type) {
     case RobustLoss::kHuber:
       return new ceres::HuberLoss(loss.scale);

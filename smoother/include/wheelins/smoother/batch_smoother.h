@@ -155,6 +155,9 @@ struct SolveReport {
   std::string termination;      // of the last pass
   std::string linear_solver;
   std::string brief;            // Ceres' BriefReport of the last pass
+  // Measurement factors under a robust loss, by kind, and of them those the
+  // loss down-weights at the solution (DownWeighted, graph_factors.h).
+  std::vector<std::pair<const frontend::MeasurementKind*, std::size_t>> robust, down_weighted;
 };
 
 // Progress of Build and Solve on long data (wheelins_run --estimator

@@ -87,6 +87,12 @@ void SeedConing(const ImuHistory& coning, const ImuErrors& errors, const NavStat
 // none, or the measurement's own (Measurement::loss(), e.g. gnss.loss).
 ceres::LossFunction* NewMeasurementLoss(const SmootherOptions& options,
                                         const frontend::Measurement& m);
+// The loss that policy gives (type kNone: none).
+frontend::LossSpec MeasurementLoss(const SmootherOptions& options, const frontend::Measurement& m);
+// True if the residual block's whitened squared norm s = |S r|^2 at the
+// problem's current values exceeds scale^2: the robust loss down-weights it
+// (Huber: linear beyond c; Cauchy: weight 1 / (1 + s / c^2) < 1/2).
+bool DownWeighted(const ceres::Problem& problem, ceres::ResidualBlockId id, double scale);
 
 // Adds the factor of measurement `m` on node n (Measurement::NewCost over
 // p, q, v, bg, sg; with `installation` not null, NewCostWithInstallation
