@@ -115,7 +115,6 @@ class GnssSource final : public frontend::MeasurementSource {
  private:
   void Start(double t_first) {
     started_ = true;
-    t_first_ = t_first;
     // Up to the last fix (a schedule repeats without end).
     outages_ = settings_.outages.Resolve(t_first, std::max(t_first, fixes_.back().t) + 1.0);
     // Fixes before the run are not used.
@@ -134,7 +133,6 @@ class GnssSource final : public frontend::MeasurementSource {
   Vec3 omega_ie_n_;
   const frontend::MeasurementKind& kind_;
   bool started_ = false;
-  double t_first_ = 0.0;
   double last_t_ = 0.0;
   std::vector<TimeInterval> outages_;
   std::size_t next_ = 0;
