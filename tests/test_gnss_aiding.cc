@@ -172,6 +172,13 @@ struct Outcome {
 // The interval scored by MaxInside: the outage of the configs below.
 constexpr double kOutageStart = 25.0, kOutageLength = 20.0;  // [s] after t0
 
+// The error over the run, and the largest inside the configs' outage.
+HorizontalError OutageError() {
+  const double t0 = Smoke().t0;
+  return HorizontalError(Smoke().data.wheel.truth, t0 + kOutageStart,
+                         t0 + kOutageStart + kOutageLength);
+}
+
 Outcome Finish(const Run& run, const HorizontalError& error, const std::string& name) {
   Outcome o;
   o.rms = error.Rms();
@@ -186,9 +193,7 @@ Outcome Finish(const Run& run, const HorizontalError& error, const std::string& 
 Outcome RunEkf(const std::string& path) {
   Run run(path);
   const ImuData imu = ReadImu(run.config.imu);
-  const double t0 = Smoke().t0;
-  HorizontalError error(Smoke().data.wheel.truth, t0 + kOutageStart,
-                        t0 + kOutageStart + kOutageLength);
+  HorizontalError error = OutageError();
   ekf::WheelInsFilter filter(run.config, run.ekf);
   for (const auto& source : run.sources) filter.AddSource(source);
   filter.SetEpochCallback([&](const ekf::WheelInsFilter& f) { error.Add(f.Vehicle()); });
@@ -211,9 +216,7 @@ Outcome RunBatch(const std::string& path) {
   for (const auto& source : run.sources) batch.AddSource(source);
   batch.Build(imu);
   batch.Solve();
-  const double t0 = Smoke().t0;
-  HorizontalError error(Smoke().data.wheel.truth, t0 + kOutageStart,
-                        t0 + kOutageStart + kOutageLength);
+  HorizontalError error = OutageError();
   batch.Epochs([&](const estimation::OutputEpoch& e) { error.Add(e.vehicle); });
   Outcome o = Finish(run, error, "batch_out");
   for (const auto& [kind, n] : batch.counts().extension) {
@@ -225,9 +228,7 @@ Outcome RunBatch(const std::string& path) {
 Outcome RunWindow(const std::string& path) {
   Run run(path);
   const ImuData imu = ReadImu(run.config.imu);
-  const double t0 = Smoke().t0;
-  HorizontalError error(Smoke().data.wheel.truth, t0 + kOutageStart,
-                        t0 + kOutageStart + kOutageLength);
+  HorizontalError error = OutageError();
   smoother::SlidingWindowSmoother window(run.config, run.ekf, run.smoother, run.window);
   for (const auto& source : run.sources) window.AddSource(source);
   window.SetCausalSink([&](const estimation::OutputEpoch& e) { error.Add(e.vehicle); });
