@@ -93,6 +93,14 @@ TEST(OutageFile, RoundTripsAndRejectsOverlap) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos);
   }
+  std::ofstream(path) << "1 5\n7 x\n";
+  try {
+    ReadOutageFile(path);
+    FAIL() << "a field that is not a number accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("line 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("end"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

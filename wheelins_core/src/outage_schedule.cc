@@ -5,10 +5,10 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
-#include <sstream>
 #include <stdexcept>
 
 #include "wheelins/core/error.h"
+#include "io_util.h"
 
 namespace wheelins {
 
@@ -93,31 +93,22 @@ void WriteOutageFile(const std::string& path, const std::vector<TimeInterval>& o
 }
 
 std::vector<TimeInterval> ReadOutageFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the outage file");
+  static const char* const kNames[] = {"start", "end"};
   std::vector<TimeInterval> outages;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream fields(line);
-    TimeInterval i;
-    std::string extra;
-    if (!(fields >> i.start >> i.end) || (fields >> extra) || !std::isfinite(i.start) ||
-        !std::isfinite(i.end)) {
-      throw InputError(path, "line " + std::to_string(number),
-                       "expected \"start end\" (two numbers)");
-    }
-    if (!(i.end > i.start)) {
-      throw InputError(path, "line " + std::to_string(number), "end must be after start");
-    }
-    if (!outages.empty() && i.start < outages.back().end) {
-      throw InputError(path, "line " + std::to_string(number),
-                       "outages must be in time order and not overlap");
-    }
-    outages.push_back(i);
-  }
+  // The text-table rules of every reader (io_util.h): '#' comments, blank
+  // lines, the line and column of a field that is not a number.
+  io_internal::ReadTextTable(path, {2}, /*allow_header=*/false,
+                [&](std::size_t line, const double* v, std::size_t /*count*/) {
+                  const std::string where = "line " + std::to_string(line);
+                  io_internal::RequireFinite(path, where, v, 2, kNames);
+                  const TimeInterval i{v[0], v[1]};
+                  if (!(i.end > i.start)) throw InputError(path, where, "end must be after start");
+                  if (!outages.empty() && i.start < outages.back().end) {
+                    throw InputError(path, where, "outages must be in time order and not overlap");
+                  }
+                  outages.push_back(i);
+                },
+                {{"start", "end"}});
   return outages;
 }
 
