@@ -5,7 +5,9 @@
 // the output files.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 
@@ -61,6 +63,33 @@ TEST(UpdateScheduler, FiresEveryIntervalOnTheDataClock) {
       }
     }
     EXPECT_EQ(fired, 20) << "rate " << rate;
+  }
+}
+
+// With an anchor: updates at the first sample at or after each tick
+// anchor + k interval, whatever the sample clock's phase; two clocks 3 ms
+// apart update at most one sample apart.
+TEST(UpdateScheduler, AnchoredTicksAlignTwoClocks) {
+  const double rate = 120.0, anchor = 0.0, interval = 0.5;
+  std::vector<double> epochs[2];
+  const double phase[2] = {0.0012, 0.0042};
+  for (int c = 0; c < 2; ++c) {
+    frontend::UpdateScheduler s(interval, anchor);
+    s.Start(phase[c] + 0.37);  // the start is off the ticks
+    for (int k = 50; k <= static_cast<int>(10 * rate); ++k) {
+      const double t = phase[c] + k / rate;
+      if (s.Due(t)) {
+        epochs[c].push_back(t);
+        s.Mark(t);
+      }
+    }
+  }
+  ASSERT_EQ(epochs[0].size(), epochs[1].size());
+  ASSERT_GE(epochs[0].size(), 18u);
+  for (std::size_t i = 0; i < epochs[0].size(); ++i) {
+    EXPECT_LE(std::abs(epochs[0][i] - epochs[1][i]), 1.0 / rate + 1e-9) << i;
+    const double tick = std::floor(epochs[0][i] / interval) * interval;
+    EXPECT_LT(epochs[0][i] - tick, 1.0 / rate) << "not the first sample after its tick";
   }
 }
 

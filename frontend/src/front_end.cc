@@ -23,7 +23,7 @@ FrontEnd::FrontEnd(const RunConfig& run, const FrontEndOptions& options)
         s.vrw = run.imu_noise.vrw;
         return s;
       }()),
-      scheduler_(run.update_interval) {}
+      scheduler_(run.update_interval, run.update_clock_anchor) {}
 
 void FrontEnd::SetOdometer(const OdoSeries& odo) {
   if (odo.empty()) {

@@ -207,6 +207,9 @@ void ReadNative(const ConfigReader& root, RunConfig* cfg) {
   const ConfigReader upd = root.Child("updates");
   cfg->wheel_speed_std = upd.Vector3("wheel_speed_std", cfg->wheel_speed_std, 0.0, kMaxStd);
   cfg->update_interval = upd.Number("interval", cfg->update_interval, 0.0, kMaxInterval);
+  if (upd.Has("clock_anchor")) {
+    cfg->update_clock_anchor = upd.Number("clock_anchor", 0.0, -kMaxAbsTime, kMaxAbsTime);
+  }
   cfg->speed_window = upd.Number("speed_window", cfg->speed_window, 0.0, kMaxInterval);
   if (!(cfg->speed_window > 0.0)) {
     throw upd.Error("speed_window",

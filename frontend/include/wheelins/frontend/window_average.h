@@ -11,9 +11,15 @@
 //
 // UpdateScheduler fires when at least `interval` seconds have passed since
 // the last update (the original: ODO_dt = 0.5 s), measured on the data's
-// clock; the first update is due `interval` after the start.
+// clock; the first update is due `interval` after the start. With an
+// anchor (updates.clock_anchor; the several-IMU runs set it for every IMU,
+// vehicle_batch.h) the updates are due on the ticks anchor + k interval
+// instead: each IMU updates at its first sample at or after a tick, so
+// the update epochs of IMUs on different clocks are at most one sample
+// apart.
 #pragma once
 
+#include <cmath>
 #include <deque>
 
 #include "wheelins/core/types.h"
@@ -51,9 +57,18 @@ class WindowAverage {
 
 class UpdateScheduler {
  public:
-  explicit UpdateScheduler(double interval) : interval_(interval) {}
+  // anchor: NaN for none.
+  explicit UpdateScheduler(double interval, double anchor = std::nan(""))
+      : interval_(interval), anchor_(anchor) {}
   void Start(double t) { last_ = t; }
-  bool Due(double t) const { return t - last_ >= interval_ - kTimeTolerance; }
+  bool Due(double t) const {
+    if (!std::isnan(anchor_) && interval_ > 0.0) {
+      // The first tick after the last update: anchor + k interval > last_.
+      const double k = std::floor((last_ - anchor_) / interval_ + kTimeTolerance) + 1.0;
+      return t >= anchor_ + k * interval_ - kTimeTolerance;
+    }
+    return t - last_ >= interval_ - kTimeTolerance;
+  }
   void Mark(double t) { last_ = t; }
   double interval() const { return interval_; }
 
@@ -62,6 +77,7 @@ class UpdateScheduler {
   // rounding without moving an update by a whole sample.
   static constexpr double kTimeTolerance = 1e-6;
   double interval_;
+  double anchor_;
   double last_ = 0.0;
 };
 

@@ -9,6 +9,7 @@
 // is an error, not silently ignored).
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <set>
@@ -84,6 +85,9 @@ struct RunConfig {
   MechanizationOptions mechanization;
   Vec3 wheel_speed_std = Vec3(0.035, 0.02, 0.02);  // speed, lateral, vertical [m/s]
   double update_interval = 0.5;  // [s] between wheel-speed/NHC updates
+  // [s] updates on the ticks clock_anchor + k interval (frontend/
+  // window_average.h UpdateScheduler); NaN: interval after the last update.
+  double update_clock_anchor = std::nan("");
   double speed_window = 0.1;     // [s] wheel speed averaged over this window
   // The gyro wheel speed uses the bias/scale-corrected gyro (true) or the raw
   // gyro (false); original key ifCompVel (factors/wheel_nhc.h).
