@@ -14,6 +14,9 @@ wheelins_library(smoother
     ${CMAKE_CURRENT_SOURCE_DIR}/src/smoother_options.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_smoother.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_outputs.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/solve_passes.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/vehicle_batch.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/vehicle_run.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/replay_navigator.cc
   PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::estimation wheelins::frontend Ceres::ceres Eigen3::Eigen
   PRIVATE_DEPS glog::glog)

@@ -59,6 +59,11 @@ void BatchSmoother::ComputeStd() {
     const std::array<double*, kNodeBlockCount> blocks = NodeBlocks(&n);
     for (std::size_t k : estimated) eo.parameter_blocks.push_back(blocks[k]);
   }
+  // This chain's own factors only (a shared problem, vehicle_batch.h, also
+  // holds the other chains' and the ties).
+  if (shared_problem_ != nullptr) {
+    eo.residual_blocks = OwnResidualBlocks();
+  }
   eo.apply_loss_function = true;
   eo.num_threads = options_.threads;
   ceres::CRSMatrix J;
@@ -159,8 +164,6 @@ void BatchSmoother::EmitEpochs(const std::function<void(const estimation::Output
   }
 }
 
-namespace {
-
 std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::size_t epochs) {
   const GraphCounts& c = s.counts();
   const SolveReport& r = s.report();
@@ -226,8 +229,6 @@ std::string BatchTiming(const BatchSmoother& s, const SmootherOptions& o, double
   w.Line("run time", std::to_string(seconds) + " s (EKF front end, solve and I/O)");
   return w.str();
 }
-
-}  // namespace
 
 BatchRunResult RunBatch(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                         const SmootherOptions& options, const std::string& out_dir,

@@ -23,6 +23,7 @@
 #include "wheelins/smoother/imu_factor.h"
 #include "wheelins/smoother/node_factors.h"
 #include "wheelins/smoother/preintegration.h"
+#include "wheelins/smoother/solve_passes.h"
 #include "replay_navigator.h"
 
 namespace wheelins {
@@ -31,54 +32,6 @@ namespace {
 
 // Node times are the navigator's epoch times, copied from the IMU timestamps.
 constexpr double kSampleTimeTolerance = 1e-9;  // [s]
-
-// BatchProgress::solve_lines: one line per iteration of a pass (rate
-// limited by solve_line_seconds), the end of the pass by Done().
-class SolveProgressLines : public ceres::IterationCallback {
- public:
-  SolveProgressLines(const BatchProgress& progress, int pass, int max_iterations)
-      : progress_(progress), pass_(pass), max_iterations_(max_iterations) {}
-
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    const bool due = s.iteration == 0 ||
-                     s.cumulative_time_in_seconds - last_line_ >= progress_.solve_line_seconds;
-    if (!due) return ceres::SOLVER_CONTINUE;
-    last_line_ = s.cumulative_time_in_seconds;
-    std::ostringstream os;
-    os << progress_.label << " solve: pass " << pass_ << ", iteration " << s.iteration
-       << " (at most " << max_iterations_ << "): cost " << std::scientific << std::setprecision(6)
-       << s.cost << std::defaultfloat;
-    if (s.iteration == 0) {
-      os << " (initial)";
-    } else if (s.step_is_successful) {
-      // cost_change = previous cost - this cost.
-      const double before = s.cost + s.cost_change;
-      os << " (" << std::setprecision(3) << (before > 0.0 ? -100.0 * s.cost_change / before : 0.0)
-         << " %)";
-    } else {
-      os << " (step rejected)";
-    }
-    os << ", " << ProgressReporter::FormatDuration(s.cumulative_time_in_seconds) << "\n";
-    *progress_.solve_lines << os.str() << std::flush;
-    return ceres::SOLVER_CONTINUE;
-  }
-
-  void Done(const ceres::Solver::Summary& summary) const {
-    std::ostringstream os;
-    os << progress_.label << " solve: pass " << pass_ << " done: "
-       << static_cast<int>(summary.iterations.size()) - 1 << " iterations, cost " << std::scientific
-       << std::setprecision(6) << summary.initial_cost << " -> " << summary.final_cost
-       << std::defaultfloat << ", " << ceres::TerminationTypeToString(summary.termination_type)
-       << ", " << ProgressReporter::FormatDuration(summary.total_time_in_seconds) << "\n";
-    *progress_.solve_lines << os.str() << std::flush;
-  }
-
- private:
-  const BatchProgress& progress_;
-  int pass_;
-  int max_iterations_;
-  double last_line_ = 0.0;
-};
 
 }  // namespace
 
@@ -329,9 +282,14 @@ void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
 }
 
 void BatchSmoother::AddFactors() {
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_ = std::make_unique<ceres::Problem>(po);
+  if (shared_problem_ != nullptr) {
+    problem_ = shared_problem_;
+  } else {
+    ceres::Problem::Options po;
+    po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    own_problem_ = std::make_unique<ceres::Problem>(po);
+    problem_ = own_problem_.get();
+  }
   quaternion_manifold_ = std::make_unique<ceres::EigenQuaternionManifold>();
   imu_factors_.clear();
   ceres::Problem& P = *problem_;
@@ -491,6 +449,11 @@ const SolveReport& BatchSmoother::Solve() {
   if (!problem_) throw std::logic_error("BatchSmoother::Solve before Build");
   SolveGraph();
   if (options_.decisions == Decisions::kOwn && !redecided_) Redecide();
+  CountRobust();
+  return report_;
+}
+
+void BatchSmoother::CountRobust() {
   for (const FactorInfo& f : factors_) {
     if (f.loss_scale <= 0.0) continue;
     CountMeasurement(*f.measurement, &report_.robust);
@@ -498,7 +461,19 @@ const SolveReport& BatchSmoother::Solve() {
       CountMeasurement(*f.measurement, &report_.down_weighted);
     }
   }
-  return report_;
+}
+
+std::vector<ceres::ResidualBlockId> BatchSmoother::OwnResidualBlocks() const {
+  std::vector<ceres::ResidualBlockId> ids;
+  ids.reserve(factors_.size());
+  for (const FactorInfo& f : factors_) ids.push_back(f.id);
+  return ids;
+}
+
+void BatchSmoother::FinishSharedSolve(const SolveReport& report) {
+  report_ = report;
+  if (options_.covariance) ComputeStd();
+  CountRobust();
 }
 
 void BatchSmoother::Redecide() {
@@ -545,55 +520,18 @@ void BatchSmoother::Redecide() {
 
 void BatchSmoother::SolveGraph() {
   CheckFactors("at the initial guess");
-  const ceres::Solver::Options so = SolverOptions(options_);
-  report_ = SolveReport();
-  report_.linear_solver = std::string("SPARSE_NORMAL_CHOLESKY (") +
-                          ceres::SparseLinearAlgebraLibraryTypeToString(
-                              so.sparse_linear_algebra_library_type) +
-                          ")";
-  for (int pass = 0; pass <= options_.max_reintegrations; ++pass) {
-    ceres::Solver::Summary summary;
-    ceres::Solver::Options pass_options = so;
-    std::unique_ptr<SolveProgressLines> lines;
-    if (progress_.solve_lines != nullptr) {
-      lines = std::make_unique<SolveProgressLines>(progress_, pass + 1, so.max_num_iterations);
-      pass_options.callbacks.push_back(lines.get());
-    }
-    ceres::Solve(pass_options, problem_.get(), &summary);
-    if (lines) lines->Done(summary);
-    ++report_.passes;
-    report_.iterations += static_cast<int>(summary.iterations.size()) - 1;
-    if (pass == 0) report_.initial_cost = summary.initial_cost;
-    report_.final_cost = summary.final_cost;
-    report_.solve_seconds += summary.total_time_in_seconds;
-    report_.evaluation_seconds +=
-        summary.residual_evaluation_time_in_seconds + summary.jacobian_evaluation_time_in_seconds;
-    report_.linear_solver_seconds += summary.linear_solver_time_in_seconds;
-    report_.termination = ceres::TerminationTypeToString(summary.termination_type);
-    report_.brief = summary.BriefReport();
-    if (summary.termination_type == ceres::NO_CONVERGENCE) {
-      throw InputError(run_.config_path, "key smoother.max_iterations",
-                       "the batch solve did not converge in " +
-                           std::to_string(options_.max_iterations) + " iterations (pass " +
-                           std::to_string(pass + 1) + "): " + summary.message);
-    }
-    if (summary.termination_type != ceres::CONVERGENCE || !summary.IsSolutionUsable()) {
-      throw InputError(run_.config_path, "",
-                       "the batch solve failed (" + report_.termination + "): " + summary.message);
-    }
-    CheckFactors("after the solve");
-    // The IMU factors re-integrate themselves inside Evaluate when node i's
-    // errors pass the preintegration's threshold (imu_factor.h): the cost
-    // then changed during the solve, so solve again until a pass makes no
-    // re-integration (at most smoother.max_reintegrations more passes).
-    int total = 0;
-    for (const ImuFactor* f : imu_factors_) total += f->num_reintegrations();
-    const int moved = total - report_.reintegrations;
-    report_.reintegrations = total;
-    if (moved == 0 || pass == options_.max_reintegrations) break;
-    VLOG(1) << "batch: " << moved << " IMU re-integrations in pass " << pass + 1;
-  }
+  SolvePassHooks hooks;
+  hooks.check = [this] { CheckFactors("after the solve"); };
+  hooks.reintegrations = [this] { return reintegrations(); };
+  hooks.config_path = run_.config_path;
+  SolvePasses(problem_, options_, progress_, hooks, &report_);
   if (options_.covariance) ComputeStd();
+}
+
+int BatchSmoother::reintegrations() const {
+  int total = 0;
+  for (const ImuFactor* f : imu_factors_) total += f->num_reintegrations();
+  return total;
 }
 
 }  // namespace smoother

@@ -225,7 +225,24 @@ class BatchSmoother {
   // outlive the smoother. problem() lets the caller add factors on the node
   // and installation blocks after Build (nullptr before).
   void SetInstallationBlocks(InstallationBlocks* blocks) { installation_blocks_ = blocks; }
-  ceres::Problem* problem() { return problem_.get(); }
+  ceres::Problem* problem() { return problem_; }
+  // Several chains in one problem (vehicle_batch.h): set before Build, Build
+  // adds this chain's blocks and factors to `problem` (created with
+  // manifold_ownership DO_NOT_TAKE_OWNERSHIP; it must not outlive this
+  // smoother, which owns its quaternion manifold). The owner then solves
+  // the problem (SolvePasses, solve_passes.h, with CheckFactors and
+  // reintegrations of every chain) and calls FinishSharedSolve on each.
+  void ShareProblem(ceres::Problem* problem) { shared_problem_ = problem; }
+  // The checks of every factor and node state (`when`: "after the solve");
+  // throws InputError naming the factor.
+  void CheckFactors(const char* when) const;
+  // The IMU factors' re-integrations so far, summed.
+  int reintegrations() const;
+  // After the owner's solve of a shared problem: takes its report, computes
+  // the marginal std of this chain's nodes from this chain's own factors
+  // only (the ties to other chains left out: conservative) and counts the
+  // down-weighted measurements.
+  void FinishSharedSolve(const SolveReport& report);
   // The graph's factors after Build, for the calibration's covariance of
   // correlated residuals (calibration.h): the residual block, its kind
   // (graph_factors.h; a measurement factor: its measurement kind too,
@@ -251,8 +268,9 @@ class BatchSmoother {
   void AddPrior(Node* n, const NavState& nav, const ImuErrors& errors,
                 const frontend::ErrorCovariance& P, int dim, const char* what);
   void AddSplitPrior(const Split& split);
-  void CheckFactors(const char* when) const;
   void SolveGraph();
+  void CountRobust();
+  std::vector<ceres::internal::ResidualBlock*> OwnResidualBlocks() const;
   void Redecide();
   // Epochs(); with predicted_at_nodes, a node's sample (but the first's) has
   // the state propagated from the previous node, as a filter's prediction
@@ -296,7 +314,9 @@ class BatchSmoother {
   std::vector<const ImuFactor*> imu_factors_;             // owned by problem_
   std::vector<FactorInfo> factors_;
   std::unique_ptr<ceres::Manifold> quaternion_manifold_;
-  std::unique_ptr<ceres::Problem> problem_;
+  std::unique_ptr<ceres::Problem> own_problem_;
+  ceres::Problem* problem_ = nullptr;         // own_problem_, or the shared one
+  ceres::Problem* shared_problem_ = nullptr;  // ShareProblem
   Eigen::Matrix<double, factors::kFull, factors::kFull> P0_;
   NavState nav0_;
   ImuErrors errors0_;
@@ -321,6 +341,11 @@ struct BatchRunResult {
   estimation::Mode mode = estimation::Mode::kWheelImu;
   RunEvents events;  // BatchSmoother::events()
 };
+// The summary of a solved batch (`epochs`: the epochs written) and its
+// wall-clock figures (timing.txt), as RunBatch writes them.
+std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::size_t epochs);
+std::string BatchTiming(const BatchSmoother& s, const SmootherOptions& o, double seconds);
+
 // `sources`: of registered measurement kinds (frontend::OpenSources).
 BatchRunResult RunBatch(const RunConfig& run, const frontend::NavigatorFactory& navigator,
                         const SmootherOptions& options, const std::string& out_dir,

@@ -1,0 +1,146 @@
+// Several wheel IMUs of one vehicle in one full-batch graph (the
+// several-wheel runs; docs/vehicle.md).
+//
+// Each IMU is a chain: the full-batch smoother of its own single-IMU run
+// (batch_smoother.h: its front end, nodes, IMU and IMU-error factors, its
+// wheel-speed/NHC, ZUPT and ZIHR factors, its prior, its registered
+// sources), every chain in ONE Ceres problem (BatchSmoother::ShareProblem).
+// The chains are tied at their node epochs by pair models of factors/ (a
+// model over two IMUs' states, PairModelCost): two non-steered wheels on
+// one axle by the rigid axle (factors/rigid_axle.h: the centres a track
+// width apart along the common axle, the axles parallel). A node of chain
+// A is tied to the node of chain B nearest in time when they are at most
+// RigidTieOptions::max_lag apart (the update clocks of the chains share an
+// anchor: updates.clock_anchor, so that the nodes of two IMUs sampled alike
+// coincide).
+//
+// Solve: one solve of the whole problem (SolvePasses, solve_passes.h: the
+// re-integration passes over every chain's IMU factors), then each chain's
+// marginal std from its own factors (BatchSmoother::FinishSharedSolve:
+// the ties left out, so the std is that of the chain alone: conservative).
+// Each chain writes its own outputs (its wheel centre, as a single-IMU run);
+// the vehicle's point is the v origin from the tied wheels.
+//
+// Not (yet): the chassis IMU as a chain, steered wheels, own decisions
+// (smoother.decisions: own is refused: the re-decided graph would be built
+// into the shared problem twice).
+//
+// Errors (InputError naming the chain's config and key): fewer than two
+// chains, a chain tied to no other one (steered, or not on an axle with
+// another wheel), smoother.decisions own.
+//
+// Frames, signs, units: wheelins/core/conventions.h.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wheelins/core/config.h"
+#include "wheelins/core/imu_checks.h"
+#include "wheelins/frontend/navigator.h"
+#include "wheelins/frontend/registry.h"
+#include "wheelins/smoother/batch_smoother.h"
+#include "wheelins/smoother/smoother_options.h"
+
+namespace ceres {
+class Problem;
+}
+
+namespace wheelins {
+namespace smoother {
+
+// One IMU of the vehicle.
+struct VehicleChainSpec {
+  std::string name;                   // e.g. "rear_left" (outputs, summary)
+  RunConfig run;                      // its single-IMU run config
+  frontend::NavigatorFactory navigator;  // its front end (ekf/navigator.h)
+  Vec3 p_v_wheel = Vec3::Zero();      // its wheel centre in v (origin: rear axle centre) [m]
+  bool steered = false;               // a front wheel: not tied by a rigid axle
+  double time_offset = 0.0;           // [s] its IMU time + time_offset = the vehicle clock
+  frontend::MeasurementSources sources;  // registered kinds for this chain (e.g. GNSS)
+};
+
+struct RigidTieOptions {
+  double position_std = 0.02;         // [m] per axis (rigid_axle.h sigma_p)
+  double axle_std = 0.5 * kDegToRad;  // [rad] (sigma_a)
+  double max_lag = 0.02;              // [s] nodes further apart are not tied
+};
+
+// Ties between two chains, counted.
+struct TieCount {
+  std::size_t a = 0, b = 0;     // chain indices, a < b
+  std::size_t ties = 0;         // node pairs tied
+  std::size_t untied = 0;       // nodes of a with no node of b within max_lag
+  double max_lag = 0.0;         // largest |t_b - t_a| of a tie [s]
+};
+
+class VehicleBatch {
+ public:
+  VehicleBatch(std::vector<VehicleChainSpec> chains, const SmootherOptions& options,
+               const RigidTieOptions& ties);
+  ~VehicleBatch();
+  // Runs every chain's front end over its IMU data (imu[i] for chain i) and
+  // builds the one graph with the ties.
+  void Build(const std::vector<const ImuData*>& imu);
+  // Solves it; throws InputError as BatchSmoother::Solve.
+  const SolveReport& Solve();
+  void SetProgress(const BatchProgress& progress) { progress_ = progress; }
+
+  std::size_t size() const { return chains_.size(); }
+  const BatchSmoother& chain(std::size_t i) const { return *chains_[i]; }
+  BatchSmoother& mutable_chain(std::size_t i) { return *chains_[i]; }
+  const VehicleChainSpec& spec(std::size_t i) const { return specs_[i]; }
+  const std::vector<TieCount>& ties() const { return tie_counts_; }
+  const SolveReport& report() const { return report_; }
+
+ private:
+  void AddTies(std::size_t a, std::size_t b);
+
+  std::vector<VehicleChainSpec> specs_;
+  SmootherOptions options_;
+  RigidTieOptions tie_options_;
+  BatchProgress progress_;
+  std::vector<std::unique_ptr<BatchSmoother>> chains_;
+  // Declared after chains_ (destroyed before them: it refers to their
+  // quaternion manifolds).
+  std::unique_ptr<ceres::Problem> problem_;
+  std::vector<TieCount> tie_counts_;
+  SolveReport report_;
+};
+
+// wheelins_run --estimator batch with a vehicle config (docs/vehicle.md):
+// reads every chain's IMU data (time_offset applied), runs the vehicle
+// batch and writes each chain's outputs (estimation/outputs.h) into
+// out_dir/<name>/ with its summary.txt; returns the vehicle's summary (the
+// chains, the ties, the solve), each chain's summary and wheel-centre
+// trajectory (for scoring against its own truth), and the trajectory of
+// the v origin: at each epoch of the first chain, the mean over the chains
+// with an epoch at the same time (1 us) of their wheel centre moved by
+// -C_n_v p^v_wheel (C_n_v the chain's vehicle attitude).
+struct VehicleChainOutput {
+  std::string name;
+  std::string out_dir;
+  std::string summary;  // its batch summary (BatchSummary)
+  std::string label;    // "batch wheel_imu rear_left"
+  Trajectory vehicle;   // its wheel centre, C_n_v
+  RunEvents events;
+};
+struct VehicleRunResult {
+  std::string summary;
+  std::string timing;
+  std::vector<VehicleChainOutput> chains;
+  Trajectory origin;
+};
+VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
+                                 const SmootherOptions& options, const RigidTieOptions& ties,
+                                 const std::string& out_dir,
+                                 const BatchProgress& progress = BatchProgress());
+
+// The chains' pairs that a rigid axle ties: both wheels not steered, their
+// centres on one line across the vehicle (same x and z in v within 1 mm).
+std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(
+    const std::vector<VehicleChainSpec>& chains);
+
+}  // namespace smoother
+}  // namespace wheelins

@@ -1,0 +1,150 @@
+// The several-IMU batch; the design is in vehicle_batch.h.
+#include "wheelins/smoother/vehicle_batch.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "wheelins/core/error.h"
+#include "wheelins/factors/rigid_axle.h"
+#include "wheelins/smoother/solve_passes.h"
+
+namespace wheelins {
+namespace smoother {
+namespace {
+
+// Wheel centres on one line across the vehicle: x and z in v equal within this.
+constexpr double kAxleTolerance = 1e-3;  // [m]
+
+}  // namespace
+
+std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(
+    const std::vector<VehicleChainSpec>& chains) {
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t a = 0; a < chains.size(); ++a) {
+    for (std::size_t b = a + 1; b < chains.size(); ++b) {
+      const Vec3 d = chains[b].p_v_wheel - chains[a].p_v_wheel;
+      if (chains[a].steered || chains[b].steered) continue;
+      if (std::abs(d.x()) > kAxleTolerance || std::abs(d.z()) > kAxleTolerance) continue;
+      if (std::abs(d.y()) < kAxleTolerance) continue;  // one wheel twice: not an axle
+      pairs.emplace_back(a, b);
+    }
+  }
+  return pairs;
+}
+
+VehicleBatch::VehicleBatch(std::vector<VehicleChainSpec> chains, const SmootherOptions& options,
+                           const RigidTieOptions& ties)
+    : specs_(std::move(chains)), options_(options), tie_options_(ties) {
+  if (specs_.size() < 2) {
+    throw InputError(specs_.empty() ? std::string() : specs_.front().run.config_path, "key imus",
+                     "a vehicle run needs at least two IMUs (one IMU: run its own config)");
+  }
+  if (options_.decisions == Decisions::kOwn) {
+    throw InputError(specs_.front().run.config_path, "key smoother.decisions",
+                     "own decisions are not available for a vehicle run (the chains run on their "
+                     "front ends' decisions): use shared");
+  }
+  if (!(tie_options_.position_std > 0.0) || !(tie_options_.axle_std > 0.0) ||
+      !(tie_options_.max_lag >= 0.0)) {
+    throw InputError(specs_.front().run.config_path, "key vehicle",
+                     "the rigid tie's std must be > 0 and its max lag >= 0");
+  }
+  const auto pairs = AxlePairs(specs_);
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
+    const bool tied = std::any_of(pairs.begin(), pairs.end(),
+                                  [i](const auto& p) { return p.first == i || p.second == i; });
+    if (!tied) {
+      throw InputError(specs_[i].run.config_path, "key imus." + specs_[i].name,
+                       std::string("IMU '") + specs_[i].name + "' is tied to no other IMU (" +
+                           (specs_[i].steered ? "a steered wheel"
+                                              : "no other non-steered wheel on its axle") +
+                           "): it would run alone");
+    }
+  }
+}
+
+VehicleBatch::~VehicleBatch() = default;
+
+void VehicleBatch::Build(const std::vector<const ImuData*>& imu) {
+  if (imu.size() != specs_.size()) {
+    throw std::invalid_argument("VehicleBatch::Build: one ImuData per chain");
+  }
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_.reset();
+  chains_.clear();
+  problem_ = std::make_unique<ceres::Problem>(po);
+  for (std::size_t i = 0; i < specs_.size(); ++i) {
+    auto chain = std::make_unique<BatchSmoother>(specs_[i].run, specs_[i].navigator, options_);
+    for (const auto& source : specs_[i].sources) chain->AddSource(source);
+    BatchProgress progress = progress_;
+    progress.label = progress_.label + " " + specs_[i].name;
+    chain->SetProgress(progress);
+    chain->ShareProblem(problem_.get());
+    chain->Build(*imu[i]);
+    chains_.push_back(std::move(chain));
+  }
+  tie_counts_.clear();
+  for (const auto& [a, b] : AxlePairs(specs_)) AddTies(a, b);
+}
+
+void VehicleBatch::AddTies(std::size_t a, std::size_t b) {
+  std::vector<Node>& na = chains_[a]->mutable_nodes();
+  std::vector<Node>& nb = chains_[b]->mutable_nodes();
+  TieCount count;
+  count.a = a;
+  count.b = b;
+  const WheelInstallation& inst_a = specs_[a].run.installation;
+  const WheelInstallation& inst_b = specs_[b].run.installation;
+  factors::RigidAxleModel model;
+  model.d = (specs_[b].p_v_wheel - specs_[a].p_v_wheel).y();
+  model.sigma_p = tie_options_.position_std;
+  model.sigma_a = tie_options_.axle_std;
+  for (Node& x : na) {
+    const auto it = std::lower_bound(nb.begin(), nb.end(), x.t,
+                                     [](const Node& n, double t) { return n.t < t; });
+    Node* best = nullptr;
+    if (it != nb.end()) best = &*it;
+    if (it != nb.begin() && (best == nullptr || x.t - (it - 1)->t < best->t - x.t)) {
+      best = &*(it - 1);
+    }
+    if (best == nullptr || std::abs(best->t - x.t) > tie_options_.max_lag) {
+      ++count.untied;
+      continue;
+    }
+    model.dt = best->t - x.t;
+    problem_->AddResidualBlock(
+        factors::PairModelCost<factors::RigidAxleModel>::Create(model, inst_a, inst_b), nullptr,
+        x.p_n, x.q_n_b, x.v_n, x.bg, x.sg, best->p_n, best->q_n_b, best->v_n, best->bg, best->sg);
+    ++count.ties;
+    count.max_lag = std::max(count.max_lag, std::abs(model.dt));
+  }
+  VLOG(1) << "vehicle batch: " << count.ties << " rigid-axle ties " << specs_[a].name << " - "
+          << specs_[b].name << ", " << count.untied << " nodes untied";
+  tie_counts_.push_back(count);
+}
+
+const SolveReport& VehicleBatch::Solve() {
+  if (!problem_) throw std::logic_error("VehicleBatch::Solve before Build");
+  for (const auto& c : chains_) c->CheckFactors("at the initial guess");
+  SolvePassHooks hooks;
+  hooks.check = [this] {
+    for (const auto& c : chains_) c->CheckFactors("after the solve");
+  };
+  hooks.reintegrations = [this] {
+    int total = 0;
+    for (const auto& c : chains_) total += c->reintegrations();
+    return total;
+  };
+  hooks.config_path = specs_.front().run.config_path;
+  SolvePasses(problem_.get(), options_, progress_, hooks, &report_);
+  for (const auto& c : chains_) c->FinishSharedSolve(report_);
+  return report_;
+}
+
+}  // namespace smoother
+}  // namespace wheelins

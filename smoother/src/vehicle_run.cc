@@ -1,0 +1,124 @@
+// wheelins_run's several-IMU batch (vehicle_batch.h, RunVehicleBatch).
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include "wheelins/core/io.h"
+#include "wheelins/estimation/outputs.h"
+#include "wheelins/estimation/summary.h"
+#include "wheelins/smoother/vehicle_batch.h"
+
+namespace wheelins {
+namespace smoother {
+namespace {
+
+// Epochs of two chains at the same time (the same IMU sample times).
+constexpr double kSameEpoch = 1e-6;  // [s]
+
+void ShiftClock(double offset, ImuData* imu) {
+  if (offset == 0.0) return;
+  for (ImuSample& s : imu->samples) s.t += offset;
+  for (ImuGap& g : imu->gaps) {
+    g.t_begin += offset;
+    g.t_end += offset;
+  }
+}
+
+// The v origin from chain i's wheel centre and vehicle attitude.
+Vec3 Origin(const TrajectoryPoint& wheel, const Vec3& p_v_wheel) {
+  return wheel.p_n - wheel.q_n_x.toRotationMatrix() * p_v_wheel;
+}
+
+std::string VehicleSummary(const VehicleBatch& b, const RigidTieOptions& ties) {
+  std::ostringstream os;
+  os << "vehicle batch: " << b.size() << " IMUs in one graph (docs/vehicle.md)\n";
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const VehicleChainSpec& s = b.spec(i);
+    os << "  imu " << s.name << ": " << s.run.config_path << ", wheel centre in v ["
+       << s.p_v_wheel.x() << ", " << s.p_v_wheel.y() << ", " << s.p_v_wheel.z() << "] m, "
+       << b.chain(i).counts().nodes << " nodes; outputs in " << s.name << "/\n";
+  }
+  for (const TieCount& t : b.ties()) {
+    os << "  rigid axle " << b.spec(t.a).name << " - " << b.spec(t.b).name << ": " << t.ties
+       << " ties (" << t.untied << " nodes of " << b.spec(t.a).name << " with no node of "
+       << b.spec(t.b).name << " within " << ties.max_lag << " s; largest lag " << t.max_lag
+       << " s), std " << ties.position_std << " m, " << ties.axle_std * kRadToDeg << " deg\n";
+  }
+  const SolveReport& r = b.report();
+  std::ostringstream cost;
+  cost.precision(9);
+  cost << r.initial_cost << " -> " << r.final_cost;
+  os << "  solve: " << r.passes << " passes, " << r.iterations << " iterations, cost "
+     << cost.str() << ", " << r.termination << "\n";
+  return os.str();
+}
+
+}  // namespace
+
+VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
+                                 const SmootherOptions& options, const RigidTieOptions& ties,
+                                 const std::string& out_dir, const BatchProgress& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  std::vector<ImuData> imu;
+  imu.reserve(chains.size());
+  for (const VehicleChainSpec& c : chains) {
+    imu.push_back(ReadImu(c.run.imu));
+    ShiftClock(c.time_offset, &imu.back());
+  }
+  std::vector<const ImuData*> views;
+  for (const ImuData& d : imu) views.push_back(&d);
+  VehicleBatch batch(std::move(chains), options, ties);
+  batch.SetProgress(progress);
+  batch.Build(views);
+  batch.Solve();
+
+  VehicleRunResult result;
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    const BatchSmoother& chain = batch.chain(i);
+    VehicleChainOutput out;
+    out.name = batch.spec(i).name;
+    out.out_dir = out_dir + "/" + out.name;
+    std::filesystem::create_directories(out.out_dir);
+    estimation::RunOutputs outputs(out.out_dir);
+    chain.Epochs([&](const estimation::OutputEpoch& e) {
+      outputs.Write(e);
+      out.vehicle.push_back(e.vehicle);
+    });
+    outputs.Close();
+    out.summary = BatchSummary(chain, options, outputs.epochs());
+    out.label = "batch " + estimation::ModeName(chain.mode()) + " " + out.name;
+    out.events = chain.events();
+    result.chains.push_back(std::move(out));
+  }
+  // The v origin at the first chain's epochs (header).
+  std::vector<std::size_t> cursor(batch.size(), 0);
+  for (const TrajectoryPoint& p : result.chains.front().vehicle) {
+    Vec3 sum = Origin(p, batch.spec(0).p_v_wheel);
+    int n = 1;
+    for (std::size_t i = 1; i < batch.size(); ++i) {
+      const Trajectory& other = result.chains[i].vehicle;
+      std::size_t& k = cursor[i];
+      while (k < other.size() && other[k].t < p.t - kSameEpoch) ++k;
+      if (k < other.size() && std::abs(other[k].t - p.t) <= kSameEpoch) {
+        sum += Origin(other[k], batch.spec(i).p_v_wheel);
+        ++n;
+      }
+    }
+    TrajectoryPoint o = p;
+    o.p_n = sum / n;
+    result.origin.push_back(o);
+  }
+  result.summary = VehicleSummary(batch, ties);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  std::ostringstream timing;
+  timing << "run time: " << seconds << " s (" << batch.size()
+         << " front ends, the one solve and I/O); solver " << batch.report().solve_seconds << " s\n";
+  result.timing = timing.str();
+  return result;
+}
+
+}  // namespace smoother
+}  // namespace wheelins
