@@ -366,6 +366,32 @@ bool ConfigReader::IsMapping(const std::string& key) const {
   return map[key].IsMap();
 }
 
+std::vector<ConfigReader> ConfigReader::Items(const std::string& key) const {
+  const std::string full = KeyPath(key);
+  shared_->used.insert(full);
+  std::vector<ConfigReader> items;
+  if (!Has(key)) return items;
+  const YAML::Node& map = *node_;
+  const YAML::Node value = map[key];
+  if (!value.IsSequence()) throw Error(key, "expected a list of mappings, got " + Describe(value));
+  shared_->children.insert(full);
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const std::string item = full + "[" + std::to_string(i) + "]";
+    if (!value[i].IsMap()) {
+      throw Error(key, "item " + std::to_string(i) + ": expected a mapping (key: value), got " +
+                           Describe(value[i]));
+    }
+    shared_->used.insert(item);
+    shared_->children.insert(item);
+    items.push_back(ConfigReader(shared_, std::make_shared<YAML::Node>(value[i]), item));
+  }
+  return items;
+}
+
+int ConfigReader::line() const {
+  return node_ && node_->Mark().line >= 0 ? node_->Mark().line + 1 : 0;
+}
+
 std::string ConfigReader::Path(const std::string& key) const {
   return ResolvePath(String(key), shared_->base_dir);
 }
@@ -391,6 +417,13 @@ void ConfigReader::CheckNoUnknownKeys() const {
         unknown.emplace_back(kv.first.Mark().line + 1, full);
       } else if (shared_->children.count(full) && kv.second.IsMap()) {
         pending.push_back(ConfigReader(shared_, std::make_shared<YAML::Node>(kv.second), full));
+      } else if (shared_->children.count(full) && kv.second.IsSequence()) {
+        for (std::size_t i = 0; i < kv.second.size(); ++i) {  // Items(): lists of mappings
+          const std::string item = full + "[" + std::to_string(i) + "]";
+          if (shared_->children.count(item) && kv.second[i].IsMap())
+            pending.push_back(
+                ConfigReader(shared_, std::make_shared<YAML::Node>(kv.second[i]), item));
+        }
       }
     }
   }

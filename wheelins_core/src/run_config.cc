@@ -198,26 +198,7 @@ void ReadNative(const ConfigReader& root, RunConfig* cfg) {
   init.Ignore("vehicle_heading");
   ic.static_duration = init.Number("static_duration", 0.0, 0.0, kMaxInterval);
 
-  const ConfigReader mech = root.Child("mechanization");
-  MechanizationOptions& m = cfg->mechanization;
-  m.gravity = mech.Number("gravity", m.gravity, kMinGravity, kMaxGravity);
-  m.earth_rotation = mech.Bool("earth_rotation", m.earth_rotation);
-  m.latitude = mech.Number("latitude", 0.0, -kMaxLatitudeDeg, kMaxLatitudeDeg) * kDegToRad;
-
-  const ConfigReader upd = root.Child("updates");
-  cfg->wheel_speed_std = upd.Vector3("wheel_speed_std", cfg->wheel_speed_std, 0.0, kMaxStd);
-  cfg->update_interval = upd.Number("interval", cfg->update_interval, 0.0, kMaxInterval);
-  cfg->speed_window = upd.Number("speed_window", cfg->speed_window, 0.0, kMaxInterval);
-  if (!(cfg->speed_window > 0.0)) {
-    throw upd.Error("speed_window",
-                    "must be > 0 s: the wheel speed is the gyro averaged over this window, and "
-                    "an empty window would disable every wheel update (a window shorter than "
-                    "the sample interval uses the latest sample)");
-  }
-  cfg->wheel_speed_gyro_compensation =
-      upd.Bool("wheel_speed_gyro_compensation", cfg->wheel_speed_gyro_compensation);
-  cfg->wheel_speed_in_wheel_plane =
-      upd.Bool("wheel_speed_in_wheel_plane", cfg->wheel_speed_in_wheel_plane);
+  ReadSharedRunSections(root, cfg);
 }
 
 // The original Wheel-INS layout (i2Nav-WHU/Wheel-INS config/*.yaml). All the
@@ -290,6 +271,30 @@ void ReadOriginal(const ConfigReader& root, RunConfig* cfg) {
 }
 
 }  // namespace
+
+void ReadSharedRunSections(const ConfigReader& root, RunConfig* cfg) {
+  const ConfigReader mech = root.Child("mechanization");
+  MechanizationOptions& m = cfg->mechanization;
+  m.gravity = mech.Number("gravity", m.gravity, kMinGravity, kMaxGravity);
+  m.earth_rotation = mech.Bool("earth_rotation", m.earth_rotation);
+  m.latitude =
+      mech.Number("latitude", m.latitude * kRadToDeg, -kMaxLatitudeDeg, kMaxLatitudeDeg) * kDegToRad;
+
+  const ConfigReader upd = root.Child("updates");
+  cfg->wheel_speed_std = upd.Vector3("wheel_speed_std", cfg->wheel_speed_std, 0.0, kMaxStd);
+  cfg->update_interval = upd.Number("interval", cfg->update_interval, 0.0, kMaxInterval);
+  cfg->speed_window = upd.Number("speed_window", cfg->speed_window, 0.0, kMaxInterval);
+  if (!(cfg->speed_window > 0.0)) {
+    throw upd.Error("speed_window",
+                    "must be > 0 s: the wheel speed is the gyro averaged over this window, and "
+                    "an empty window would disable every wheel update (a window shorter than "
+                    "the sample interval uses the latest sample)");
+  }
+  cfg->wheel_speed_gyro_compensation =
+      upd.Bool("wheel_speed_gyro_compensation", cfg->wheel_speed_gyro_compensation);
+  cfg->wheel_speed_in_wheel_plane =
+      upd.Bool("wheel_speed_in_wheel_plane", cfg->wheel_speed_in_wheel_plane);
+}
 
 bool IsOriginalWheelInsLayout(const ConfigReader& root) {
   return root.Has("imupath") || root.Has("imunoise");

@@ -134,6 +134,12 @@ class ConfigReader {
   std::vector<std::vector<double>> NumberRows(const std::string& key, int cols) const;
   // True if the key is present and holds a mapping (a section).
   bool IsMapping(const std::string& key) const;
+  // A list of mappings (`imus: [{name: a}, ...]`): one reader per item, key
+  // path "key[i]" in messages; the unknown-key check walks into each item.
+  // A missing key gives no items; anything but a list of mappings is an error.
+  std::vector<ConfigReader> Items(const std::string& key) const;
+  // First line (1-based) of this mapping in the file; 0 if unknown/absent.
+  int line() const;
   // A path, '~' expanded, relative paths taken from the config file's folder.
   std::string Path(const std::string& key) const;
   std::string Path(const std::string& key, const std::string& def) const;
@@ -174,6 +180,11 @@ RunConfig LoadRunConfig(const std::string& path,
 // modules. Checks the unknown keys of everything but `module_sections`.
 RunConfig LoadRunConfig(const ConfigReader& root,
                         const std::vector<std::string>& module_sections = {});
+// Reads the sections a several-IMU run shares (wheelins/core/vehicle_config.h)
+// as a single run reads them: `mechanization:` into cfg->mechanization and
+// `updates:` into the wheel_speed_* / update_interval / speed_window fields;
+// absent keys keep the values already in `cfg` (docs/config.md).
+void ReadSharedRunSections(const ConfigReader& root, RunConfig* cfg);
 // True if the mapping looks like an original Wheel-INS config (has imupath
 // or imunoise).
 bool IsOriginalWheelInsLayout(const ConfigReader& root);
