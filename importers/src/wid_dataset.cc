@@ -19,7 +19,7 @@ namespace {
 constexpr const char* kImuFile = "imu.bin";
 constexpr const char* kTruthFile = "truth.txt";
 constexpr const char* kOdoFile = "odometer.txt";
-constexpr const char* kGnssFile = "gnss.txt";
+constexpr const char* kGnssFile = kWidGnssFileName;
 constexpr const char* kConfigFile = "config.yaml";
 constexpr const char* kSummaryFile = "import_summary.txt";
 constexpr int kPrecision = 9;
@@ -44,6 +44,37 @@ double NominalRate(const ImuSeries& s) {
 }
 
 }  // namespace
+
+std::string WidGnssSection(const WidImuImport& imp, const Vec3& gnss_std, std::size_t fixes,
+                           const std::string& lever_arm_from) {
+  std::ostringstream c;
+  c << std::setprecision(kPrecision);
+  std::ostringstream origin;
+  origin << std::fixed << std::setprecision(kOriginAngleDecimals) << "[" << imp.origin.lat * kRadToDeg
+         << ", " << imp.origin.lon * kRadToDeg << ", " << std::setprecision(kOriginHeightDecimals)
+         << imp.origin.h << "]";
+  c << "gnss:   # GNSS.csv's " << fixes << " RTK update epochs (held rows dropped), KF-GINS "
+    << "format, std " << Vec(gnss_std) << " m (n, e, d)\n"
+    << "  path: " << kGnssFile << "   # reference clock, like truth.txt\n"
+    << "  lever_arm: [0, 0, 0]   # [m] antenna from " << lever_arm_from
+    << " in v (x forward, y right, z down):\n"
+    << "                         # NOT documented by WID (README: roughly 1 to 1.5 m from any "
+       "wheel); zero, not measured\n"
+    << "  origin: " << origin.str() << "   # [deg, deg, m] n origin: the reference's first epoch\n";
+  return c.str();
+}
+
+std::string WidSharedSections(const WidImuImport& imp) {
+  std::ostringstream c;
+  c << std::setprecision(kPrecision);
+  c << "updates:\n"
+    << "  wheel_speed_std: [" << kDotWheelSpeedStd << ", " << kDotWheelSpeedStd << ", "
+    << kDotWheelSpeedStd << "]   # [m/s] speed, lateral, vertical (DOT on a car wheel)\n";
+  c << "mechanization:\n"
+    << "  earth_rotation: true\n"
+    << "  latitude: " << imp.origin.lat * kRadToDeg << "   # [deg] of the first GNSS epoch\n";
+  return c.str();
+}
 
 WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions& o,
                                 const std::string& output_dir) {
@@ -102,20 +133,7 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
     << "  end_time: " << end_time << "   # [s] reference clock: last instant with both\n"
     << "  max_gap: " << imp.max_gap << "   # [s]\n";
   c << "truth:\n  path: " << kTruthFile << "   # GNSS antenna, update epochs only\n";
-  if (o.gnss_section) {
-    std::ostringstream origin;
-    origin << std::fixed << std::setprecision(kOriginAngleDecimals) << "[" << imp.origin.lat * kRadToDeg
-           << ", " << imp.origin.lon * kRadToDeg << ", " << std::setprecision(kOriginHeightDecimals)
-           << imp.origin.h << "]";
-    c << "gnss:   # GNSS.csv's " << gnss.size() << " RTK update epochs (held rows dropped), KF-GINS "
-      << "format, std " << Vec(o.gnss_std) << " m (n, e, d)\n"
-      << "  path: " << kGnssFile << "   # reference clock, like truth.txt\n"
-      << "  lever_arm: [0, 0, 0]   # [m] antenna from the wheel centre in v (x forward, y right, "
-         "z down):\n"
-      << "                         # NOT documented by WID (README: roughly 1 to 1.5 m from any "
-         "wheel); zero, not measured\n"
-      << "  origin: " << origin.str() << "   # [deg, deg, m] n origin: the reference's first epoch\n";
-  }
+  if (o.gnss_section) c << WidGnssSection(imp, o.gnss_std, gnss.size(), "the wheel centre");
   if (!files.odometer.empty()) {
     c << "odometer:\n  path: " << kOdoFile << "   # wheel speed of " << o.odometer->imu_path
       << ", radius " << o.radius << " m\n";
@@ -166,12 +184,7 @@ WidDatasetFiles WriteWidDataset(const WidImuImport& imp, const WidDatasetOptions
   c << "  static_duration: " << static_duration
     << "   # [s] standstill from start_time, from the IMU (reference: motion from "
     << imp.first_motion_ref << " s)\n";
-  c << "updates:\n"
-    << "  wheel_speed_std: [" << kDotWheelSpeedStd << ", " << kDotWheelSpeedStd << ", "
-    << kDotWheelSpeedStd << "]   # [m/s] speed, lateral, vertical (DOT on a car wheel)\n";
-  c << "mechanization:\n"
-    << "  earth_rotation: true\n"
-    << "  latitude: " << imp.origin.lat * kRadToDeg << "   # [deg] of the first GNSS epoch\n";
+  c << WidSharedSections(imp);
   // Checked (output_file.h): a full disk or an unwritable folder is an
   // InputError naming the file and the system's reason.
   WriteTextFile(files.config, c.str());

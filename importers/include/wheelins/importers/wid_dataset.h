@@ -66,6 +66,9 @@ constexpr double kMinWrittenLeverArm = 0.03;  // [m]
 constexpr double kWidRtkStdHorizontal = 0.02;
 constexpr double kWidRtkStdVertical = 0.04;
 
+// gnss.txt: the name the config's gnss: section (WidGnssSection) gives.
+constexpr const char* kWidGnssFileName = "gnss.txt";
+
 struct WidDatasetOptions {
   double radius = 0.29;                 // [m] written to the config
   std::optional<Vec3> lever_arm_b;      // override the estimate [m]
@@ -79,6 +82,16 @@ struct WidDatasetOptions {
 struct WidDatasetFiles {
   std::string imu, truth, odometer, gnss, config, summary;
 };
+
+// The config's gnss: section as config.yaml writes it (path gnss.txt, the
+// lever arm written as zero "from <lever_arm_from>", the n origin); `fixes`
+// is the number of epochs of gnss.txt. Also written into vehicle.yaml
+// (wid_vehicle.h).
+std::string WidGnssSection(const WidImuImport& imp, const Vec3& gnss_std, std::size_t fixes,
+                           const std::string& lever_arm_from);
+// The config's updates: and mechanization: sections (the sections a
+// vehicle.yaml shares, wheelins/core/vehicle_config.h).
+std::string WidSharedSections(const WidImuImport& imp);
 
 // Creates `output_dir` if needed and writes the files above. Throws
 // InputError if a file cannot be written.
