@@ -8,5 +8,7 @@ wheelins_test(test_importers_wid SOURCES test_importers_wid.cc DEPS importers wh
 wheelins_test(test_importers_trial SOURCES test_importers_trial.cc DEPS importers wheelins_core glog::glog)
 # The checks on the real WID recordings and on copies cut from them (skipped without them).
 wheelins_test(test_importers_wid_checks SOURCES test_importers_wid_checks.cc DEPS importers wheelins_core)
+# Several hubs as one vehicle (issue 20): synthetic two-hub trials, and trial02 (skipped without it).
+wheelins_test(test_importers_vehicle SOURCES test_importers_vehicle.cc DEPS importers wheelins_core)
 # The import's GNSS file (gnss.txt, KF-GINS format) and gnss: section, on a synthetic trial.
 wheelins_test(test_importers_gnss SOURCES test_importers_gnss.cc DEPS importers wheelins_core)

@@ -366,6 +366,7 @@ WidVehicleImport ImportWidVehicle(const std::string& trial_dir, const WidVehicle
     }
   }
   v.time_offset.assign(v.imus.size(), 0.0);
+  CheckOverlap(&v, vo);  // before the hub-to-hub alignment needs it, and after
   AlignHubs(&v, vo, o);
   CheckOverlap(&v, vo);
   EstimateGeometry(&v, vo, o);

@@ -12,6 +12,7 @@
 // importer's offset is L = -imu_start (t_ref = t_sensor - L).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -51,6 +52,12 @@ struct SyntheticTrialOptions {
   // IMU rows removed over [gap_begin, gap_begin + gap_length) (sensor clock).
   double gap_begin = -1.0;
   double gap_length = 0.0;
+  // Several hubs of one car (wid_vehicle.h): the GNSS track is the rear
+  // axle centre, this wheel's centre is lateral_offset [m] to its right
+  // (v frame y), so it rolls at v - psi_dot y; heading_amplitude [rad] of
+  // the route's heading wave (0.3 by default: gentle turns).
+  double lateral_offset = 0.0;
+  double heading_amplitude = 0.3;
 };
 
 struct SyntheticTrial {
@@ -81,7 +88,20 @@ inline double Speed(const SyntheticTrialOptions& o, double t) {
   return gate * (o.speed + 1.5 * std::sin(2.0 * kPi * s / 11.0) + 0.8 * std::sin(2.0 * kPi * s / 4.7));
 }
 
-inline double Heading(double t) { return 0.6 + 0.3 * std::sin(2.0 * kPi * t / 60.0); }
+constexpr double kHeadingPeriod = 60.0;  // [s]
+inline double Heading(const SyntheticTrialOptions& o, double t) {
+  return 0.6 + o.heading_amplitude * std::sin(2.0 * kPi * t / kHeadingPeriod);
+}
+// This wheel centre's forward speed: the rigid car turning at psi_dot
+// above kRigidSpeed; below, the turn fades out with the speed (at rest the
+// heading wave goes on but the car does not turn, nor do its wheels).
+constexpr double kRigidSpeed = 2.0;  // [m/s]
+inline double WheelSpeed(const SyntheticTrialOptions& o, double t) {
+  const double psi_dot =
+      o.heading_amplitude * 2.0 * kPi / kHeadingPeriod * std::cos(2.0 * kPi * t / kHeadingPeriod);
+  const double v = Speed(o, t);
+  return v - psi_dot * o.lateral_offset * std::min(1.0, std::abs(v) / kRigidSpeed);
+}
 
 }  // namespace synthetic_detail
 
@@ -92,7 +112,7 @@ inline SyntheticTrial WriteSyntheticTrial(const std::string& dir, const std::str
   SyntheticTrial out;
   out.imu_path = dir + "/" + imu_name + ".csv";
   out.gnss_path = dir + "/GNSS.csv";
-  out.initial_heading = Heading(o.motion_start);
+  out.initial_heading = Heading(o, o.motion_start);
   std::mt19937 rng(o.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   const double t_end = o.motion_start + o.drive + 3.0;
@@ -104,12 +124,12 @@ inline SyntheticTrial WriteSyntheticTrial(const std::string& dir, const std::str
   for (std::size_t i = 1; i < n; ++i) {
     const double t = (static_cast<double>(i) - 0.5) * kStep;
     const double v = Speed(o, t);
-    north[i] = north[i - 1] + v * std::cos(Heading(t)) * kStep;
-    east[i] = east[i - 1] + v * std::sin(Heading(t)) * kStep;
-    angle[i] = angle[i - 1] + v / (AxleSign(o.axle) * o.radius) * kStep;
+    north[i] = north[i - 1] + v * std::cos(Heading(o, t)) * kStep;
+    east[i] = east[i - 1] + v * std::sin(Heading(o, t)) * kStep;
+    angle[i] = angle[i - 1] + WheelSpeed(o, t) / (AxleSign(o.axle) * o.radius) * kStep;
   }
   out.distance = 0.0;
-  for (std::size_t i = 1; i < n; ++i) out.distance += Speed(o, (i - 0.5) * kStep) * kStep;
+  for (std::size_t i = 1; i < n; ++i) out.distance += WheelSpeed(o, (i - 0.5) * kStep) * kStep;
   const auto at = [&](const std::vector<double>& x, double t) {
     const double u = std::max(0.0, std::min(t / kStep, static_cast<double>(n - 2)));
     const std::size_t k = static_cast<std::size_t>(u);
@@ -134,8 +154,8 @@ inline SyntheticTrial WriteSyntheticTrial(const std::string& dir, const std::str
       in_gap = true;
       continue;
     }
-    const double v = Speed(o, t_ref);
-    const double v_dot = (Speed(o, t_ref + 1e-3) - Speed(o, t_ref - 1e-3)) / 2e-3;
+    const double v = WheelSpeed(o, t_ref);
+    const double v_dot = (WheelSpeed(o, t_ref + 1e-3) - WheelSpeed(o, t_ref - 1e-3)) / 2e-3;
     // Axle along DOT z; gravity and the forward acceleration turn in the
     // wheel plane (DOT x, y) with the wheel angle.
     const double alpha = at(angle, t_ref);
