@@ -51,6 +51,8 @@
 #include "wheelins/frontend/registry.h"
 #include "wheelins/smoother/sliding_window.h"
 #include "wheelins/smoother/batch_smoother.h"
+#include "wheelins/smoother/vehicle_batch.h"
+#include "wheelins/core/vehicle_config.h"
 
 DEFINE_string(config, "", "run configuration (native or original Wheel-INS YAML)");
 DEFINE_string(estimator, "ekf",
@@ -76,7 +78,7 @@ double ImuRecordsInFile(const ImuSource& source) {
 // The config sections other modules read: the estimators' and those of the
 // registered measurement kinds (frontend/registry.h).
 std::vector<std::string> ModuleSections() {
-  std::vector<std::string> sections = {"ekf", "smoother"};
+  std::vector<std::string> sections = {"ekf", "smoother", "ties"};
   for (const std::string& s : frontend::MeasurementRegistry::Global().sections())
     sections.push_back(s);
   return sections;
@@ -303,11 +305,87 @@ int RunSmoother() {
   return 0;
 }
 
+// A vehicle config (several IMUs, wheelins/core/vehicle_config.h;
+// docs/vehicle.md) with --estimator batch: the wheel IMUs' chains in one
+// graph (smoother/vehicle_batch.h). Each chain's outputs, summary.txt and
+// scores.json (against its own wheel's truth) in DIR/<name>/; in DIR the
+// vehicle's summary, vehicle.txt (the v origin: rear axle centre) and,
+// with the vehicle's truth, its scores.json.
+int RunVehicle() {
+  const ConfigReader root = ConfigReader::Load(FLAGS_config);
+  const VehicleRunConfig vehicle = LoadVehicleRunConfig(root, ModuleSections());
+  if (FLAGS_estimator != "batch") {
+    throw InputError(vehicle.config_path, "--estimator " + FLAGS_estimator,
+                     "a vehicle config (several IMUs) runs with --estimator batch; the stacked "
+                     "EKF and the several-IMU window are not available yet (docs/vehicle.md)");
+  }
+  const ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
+  const smoother::SmootherOptions smoother_options =
+      smoother::ReadSmootherOptions(root.Child("smoother"));
+  const smoother::RigidTieOptions ties = smoother::ReadRigidTieOptions(root.Child("ties"));
+  std::string notes;
+  if (root.Has("gnss")) {
+    notes += "  gnss: not used by the vehicle batch yet (docs/vehicle.md)\n";
+  }
+  root.CheckNoUnknownKeys();
+  std::vector<smoother::VehicleChainSpec> chains;
+  for (std::size_t i = 0; i < vehicle.imus.size(); ++i) {
+    const VehicleImu& imu = vehicle.imus[i];
+    if (imu.wheel == VehicleWheel::kBody) {
+      notes += "  imu " + imu.name + ": the chassis IMU, not fused yet (docs/vehicle.md), left out\n";
+      continue;
+    }
+    smoother::VehicleChainSpec c;
+    c.name = imu.name;
+    c.run = VehicleImuRun(vehicle, i);
+    ekf::EkfOptions resolved = options;
+    resolved.mode = ekf::ResolveMode(options, c.run);
+    resolved.mode_auto = false;
+    c.navigator = frontend::NavigatorFactory(resolved);
+    c.p_v_wheel = imu.p_v_wheel;
+    c.steered = IsFrontWheel(imu.wheel);
+    chains.push_back(std::move(c));
+  }
+  const std::string out_dir = !FLAGS_output.empty() ? FLAGS_output : vehicle.shared.output_dir;
+  if (out_dir.empty()) {
+    throw InputError(vehicle.config_path, "key output.dir", "no output folder: give --output DIR");
+  }
+  const OutputFolderLock lock(out_dir);
+  const ProgressReporter::Style style = ProgressReporter::ParseStyle(FLAGS_progress);
+  smoother::BatchProgress progress;
+  progress.solve_lines = style == ProgressReporter::Style::kOff ? nullptr : &std::cerr;
+  progress.label = "wheelins_run vehicle batch";
+  const std::vector<smoother::VehicleChainSpec> specs = chains;
+  const smoother::VehicleRunResult r =
+      smoother::RunVehicleBatch(std::move(chains), smoother_options, ties, out_dir, progress);
+  std::string summary = r.summary + notes;
+  for (std::size_t i = 0; i < r.chains.size(); ++i) {
+    const smoother::VehicleChainOutput& c = r.chains[i];
+    TruthScoring truth(specs[i].run, {});
+    std::string chain_summary = c.summary + EventsText(c.events, c.out_dir);
+    if (truth.enabled())
+      chain_summary += ScoresText(truth, ScoreTrajectory(truth, c.vehicle), c.label,
+                                  estimation::Mode::kWheelImu, c.out_dir, c.events);
+    WriteTextFile(c.out_dir + "/summary.txt", chain_summary);
+    summary += chain_summary;
+  }
+  WriteTrajectory(out_dir + "/vehicle.txt", r.origin, TrajectoryFormat::kWheelInsTraj);
+  if (!vehicle.shared.truth_path.empty()) {
+    TruthScoring truth(vehicle.shared, {});
+    const evaluation::Scores scores = ScoreTrajectory(truth, r.origin);
+    summary += evaluation::FormatTable(scores, "batch vehicle (v origin)");
+    WriteTextFile(out_dir + "/scores.json", evaluation::ToJson(scores, "batch vehicle", nullptr) + "\n");
+  }
+  WriteSummary(out_dir, summary, r.timing);
+  return 0;
+}
+
 int Run() {
   if (FLAGS_config.empty()) {
     std::cerr << "wheelins_run: --config FILE is required\n";
     return 2;
   }
+  if (IsVehicleConfig(FLAGS_config)) return RunVehicle();
   if (FLAGS_estimator == "smoother") return RunSmoother();
   if (FLAGS_estimator != "ekf" && FLAGS_estimator != "batch") {
     std::cerr << "wheelins_run: unknown --estimator '" << FLAGS_estimator

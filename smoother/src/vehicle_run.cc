@@ -17,15 +17,6 @@ namespace {
 // Epochs of two chains at the same time (the same IMU sample times).
 constexpr double kSameEpoch = 1e-6;  // [s]
 
-void ShiftClock(double offset, ImuData* imu) {
-  if (offset == 0.0) return;
-  for (ImuSample& s : imu->samples) s.t += offset;
-  for (ImuGap& g : imu->gaps) {
-    g.t_begin += offset;
-    g.t_end += offset;
-  }
-}
-
 // The v origin from chain i's wheel centre and vehicle attitude.
 Vec3 Origin(const TrajectoryPoint& wheel, const Vec3& p_v_wheel) {
   return wheel.p_n - wheel.q_n_x.toRotationMatrix() * p_v_wheel;
@@ -57,6 +48,14 @@ std::string VehicleSummary(const VehicleBatch& b, const RigidTieOptions& ties) {
 
 }  // namespace
 
+RigidTieOptions ReadRigidTieOptions(const ConfigReader& ties) {
+  RigidTieOptions o;
+  o.position_std = ties.Number("position_std", o.position_std, 1e-6, 10.0);
+  o.axle_std = ties.Number("axle_std", o.axle_std * kRadToDeg, 1e-6, 90.0) * kDegToRad;
+  o.max_lag = ties.Number("max_lag", o.max_lag, 0.0, 1.0);
+  return o;
+}
+
 VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
                                  const SmootherOptions& options, const RigidTieOptions& ties,
                                  const std::string& out_dir, const BatchProgress& progress) {
@@ -65,7 +64,6 @@ VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
   imu.reserve(chains.size());
   for (const VehicleChainSpec& c : chains) {
     imu.push_back(ReadImu(c.run.imu));
-    ShiftClock(c.time_offset, &imu.back());
   }
   std::vector<const ImuData*> views;
   for (const ImuData& d : imu) views.push_back(&d);

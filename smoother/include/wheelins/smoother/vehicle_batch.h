@@ -53,19 +53,22 @@ namespace smoother {
 // One IMU of the vehicle.
 struct VehicleChainSpec {
   std::string name;                   // e.g. "rear_left" (outputs, summary)
-  RunConfig run;                      // its single-IMU run config
+  RunConfig run;                      // its single-IMU run config, in the vehicle clock
   frontend::NavigatorFactory navigator;  // its front end (ekf/navigator.h)
   Vec3 p_v_wheel = Vec3::Zero();      // its wheel centre in v (origin: rear axle centre) [m]
   bool steered = false;               // a front wheel: not tied by a rigid axle
-  double time_offset = 0.0;           // [s] its IMU time + time_offset = the vehicle clock
   frontend::MeasurementSources sources;  // registered kinds for this chain (e.g. GNSS)
 };
 
+// The `ties:` section of a vehicle config (docs/config.md "Vehicle runs").
 struct RigidTieOptions {
   double position_std = 0.02;         // [m] per axis (rigid_axle.h sigma_p)
-  double axle_std = 0.5 * kDegToRad;  // [rad] (sigma_a)
+  double axle_std = 0.5 * kDegToRad;  // [rad] (sigma_a; the key is in deg)
   double max_lag = 0.02;              // [s] nodes further apart are not tied
 };
+// Reads `ties:` (keys position_std [m], axle_std [deg], max_lag [s]; absent:
+// the defaults above); InputError naming the file, line and key.
+RigidTieOptions ReadRigidTieOptions(const ConfigReader& ties);
 
 // Ties between two chains, counted.
 struct TieCount {
@@ -110,7 +113,7 @@ class VehicleBatch {
 };
 
 // wheelins_run --estimator batch with a vehicle config (docs/vehicle.md):
-// reads every chain's IMU data (time_offset applied), runs the vehicle
+// reads every chain's IMU data, runs the vehicle
 // batch and writes each chain's outputs (estimation/outputs.h) into
 // out_dir/<name>/ with its summary.txt; returns the vehicle's summary (the
 // chains, the ties, the solve), each chain's summary and wheel-centre
