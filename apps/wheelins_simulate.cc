@@ -10,6 +10,7 @@
 
 #include "app_flags.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -41,8 +42,10 @@ int Run() {
   const wheelins::simulator::WrittenFiles files =
       wheelins::simulator::WriteDataset(config, d, FLAGS_output);
   const double t_all = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("%s: %zu samples at %g Hz, %.1f s, %.1f m; simulated in %.2f s, written in %.2f s\n",
-              config.name.c_str(), d.wheel.samples.size(), config.imu_rate, d.duration,
+  const std::size_t samples = d.wheels.empty() ? d.wheel.samples.size() : d.wheels.front().samples.size();
+  std::printf("%s: %zu samples at %g Hz (%zu wheel IMUs), %.1f s, %.1f m; simulated in %.2f s, "
+              "written in %.2f s\n",
+              config.name.c_str(), samples, config.imu_rate, std::max<std::size_t>(d.wheels.size(), 1), d.duration,
               d.distance, t_sim, t_all - t_sim);
   std::printf("%zu files, %.1f MB in %s\n", files.paths.size(), files.bytes / 1e6,
               FLAGS_output.c_str());

@@ -7,11 +7,13 @@ wheelins_library(simulator
     src/route.cc
     src/motion.cc
     src/imu_kinematics.cc
+    src/wheel_track.cc
     src/sensor_model.cc
     src/gnss_model.cc
     src/gnss_config.cc
     src/simulation_config.cc
     src/simulation.cc
     src/dataset_writer.cc
+    src/vehicle_writer.cc
   PUBLIC_DEPS wheelins::wheelins_core Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp glog::glog)

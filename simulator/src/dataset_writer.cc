@@ -9,9 +9,11 @@
 
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
+#include "writer_internal.h"
 
 namespace wheelins::simulator {
 
+namespace writer_internal {
 namespace {
 constexpr double kMilliGalPerMPerSec2 = 1.0 / kMilliGalToMPerSec2;
 constexpr double kPpmPerUnit = 1.0 / kPpm;
@@ -20,6 +22,8 @@ constexpr double kSecondsPerHourInv = 1.0 / kSecondsPerHour;
 const Vec3 kInitPosStd(0.05, 0.05, 0.05);   // [m]
 const Vec3 kInitVelStd(0.05, 0.05, 0.05);   // [m/s]
 const Vec3 kInitAttStdDeg(0.1, 0.1, 0.1);   // [deg]
+
+}  // namespace
 
 std::string Num(double x) {
   char buf[64];
@@ -82,16 +86,28 @@ double StaticDuration(const TruthSeries& truth) {
   return truth.empty() ? 0.0 : truth.back().t - truth.front().t;
 }
 
+std::string SharedSections(const SimulationConfig& c) {
+  std::ostringstream y;
+  // Earth rotation is modelled when the gyros sense it (conventions.h);
+  // set it false to reproduce the original Wheel-INS, which ignores it.
+  y << "mechanization:\n  gravity: " << Num(c.gravity) << "\n  earth_rotation: "
+    << (c.earth_rotation ? "true" : "false") << "  # as sensed in the data\n  latitude: "
+    << Num(c.latitude * kRadToDeg) << "\n";
+  y << "updates:\n  wheel_speed_std: " << List(c.wheel_speed_std) << "\n  interval: "
+    << Num(c.update_interval) << "\n";
+  return y.str();
+}
+
 std::string NativeCommon(const SimulationConfig& c, const Dataset& d, const SimulatedImu& imu,
-                         const ImuErrorSpec& errors, const std::string& imu_file,
-                         const std::string& truth_file) {
+                         const ImuErrorSpec& errors, const std::string& sensor,
+                         const std::string& imu_file, const std::string& truth_file) {
   std::ostringstream y;
   const NoiseValues n = FilterNoise(errors);
   const TruthRecord& t0 = imu.truth.front();
   y << "imu:\n  path: " << imu_file << "\n  format: wheelins_bin\n  rate: " << Num(c.imu_rate)
     << "\n  start_time: " << Num(d.t_begin) << "\n  end_time: -1\n";
   y << "truth:\n  path: " << truth_file << "\n";
-  y << "imu_noise:  # the filter's noise: the sensor class of the simulation (" << (imu.mount.spinning ? c.wheel_sensor : c.body_sensor)
+  y << "imu_noise:  # the filter's noise: the sensor class of the simulation (" << sensor
     << "); bias/scale std = hypot(turn-on, drift)\n"
     << "  arw: " << Num(n.arw) << "        # deg/sqrt(h)\n  vrw: " << Num(n.vrw)
     << "        # m/s/sqrt(h)\n  gb_std: " << Num(n.gb) << "     # deg/h\n  ab_std: " << Num(n.ab)
@@ -102,13 +118,7 @@ std::string NativeCommon(const SimulationConfig& c, const Dataset& d, const Simu
     << "\n  attitude_std: " << List(kInitAttStdDeg) << "\n  attitude_rpy: "
     << List(t0.rpy_imu * kRadToDeg) << "\n  vehicle_heading: " << Num(t0.rpy_vehicle.z() * kRadToDeg)
     << "\n  static_duration: " << Num(StaticDuration(imu.truth)) << "  # s, until the wheel centre moves\n";
-  // Earth rotation is modelled when the gyros sense it (conventions.h);
-  // set it false to reproduce the original Wheel-INS, which ignores it.
-  y << "mechanization:\n  gravity: " << Num(c.gravity) << "\n  earth_rotation: "
-    << (c.earth_rotation ? "true" : "false") << "  # as sensed in the data\n  latitude: "
-    << Num(c.latitude * kRadToDeg) << "\n";
-  y << "updates:\n  wheel_speed_std: " << List(c.wheel_speed_std) << "\n  interval: "
-    << Num(c.update_interval) << "\n";
+  y << SharedSections(c);
   return y.str();
 }
 
@@ -160,12 +170,114 @@ std::size_t FileSize(const std::string& p) {
   const auto s = std::filesystem::file_size(p, ec);
   return ec ? 0 : static_cast<std::size_t>(s);
 }
-}  // namespace
 
-WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std::string& dir) {
+std::string InstallationYaml(const WheelInstallation& w) {
+  std::ostringstream y;
+  y << "installation:\n  axle_direction: " << (w.axle == AxleDirection::kRight ? "right" : "left")
+    << "\n  C_w0_b: " << Matrix(w.C_w0_b) << "\n  mount_pitch: " << Num(w.mount_pitch * kRadToDeg)
+    << "    # deg\n  mount_heading: " << Num(w.mount_heading * kRadToDeg)
+    << "  # deg\n  lever_arm: " << List(w.lever_arm_b) << "\n  wheel_radius: " << Num(w.wheel_radius)
+    << "\n";
+  return y.str();
+}
+
+void WriteOriginalConfig(const SimulationConfig& c, const Dataset& d, const WheelInstallation& w,
+                         const ImuErrorSpec& errors, const std::string& path, WrittenFiles* out) {
+  const bool original_ok = w.axle == AxleDirection::kRight &&
+                           (w.C_w0_b - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-12;
+  if (!original_ok) return;
+  const NoiseValues n = FilterNoise(errors);
+  std::ostringstream y;
+  y << Header(c, "Wheel-IMU run config in the original Wheel-INS layout (i2Nav-WHU/Wheel-INS)");
+  y << "# run the original program from this folder (paths are relative)\n";
+  y << "imupath: \"wheel_imu.bin\"\noutputpath: \"./\"\nimudatalen: 7\nimudatarate: "
+    << Num(c.imu_rate) << "\nstarttime: " << Num(d.t_begin) << "\nendtime: -1\n";
+  y << "initposstd: " << List(kInitPosStd) << "\ninitvelstd: " << List(kInitVelStd)
+    << "\ninitattstd: " << List(kInitAttStdDeg) << "\n";
+  y << "imunoise:\n  arw: " << Num(n.arw) << "\n  vrw: " << Num(n.vrw) << "\n  gbstd: " << Num(n.gb)
+    << "\n  abstd: " << Num(n.ab) << "\n  gsstd: " << Num(n.gs) << "\n  asstd: " << Num(n.as)
+    << "\n  corrtime: " << Num(n.corr_h) << "\n";
+  y << "MisalignAngle: " << List(Vec3(0.0, w.mount_pitch, w.mount_heading) * kRadToDeg)
+    << "  # roll pitch heading [deg]\nWheelLA: " << List(w.lever_arm_b) << "\nODO_std: "
+    << List(c.wheel_speed_std) << "\nODO_dt: " << Num(c.update_interval) << "\nWheel_Radius: "
+    << Num(w.wheel_radius) << "\nifCompVel: true\n";
+  WriteText(path, y.str(), out);
+}
+
+std::string ImuTruthYaml(const char* section, const std::string& sensor, const ImuErrorSpec& spec,
+                         const SimulatedImu& imu) {
+  std::ostringstream y;
+  y << section << ":\n  sensor: " << sensor << "\n" << SpecYaml(spec)
+    << TriadYaml("gyro", imu.gyro_errors, true) << TriadYaml("accel", imu.accel_errors, false);
+  return y.str();
+}
+
+void WriteBodyAndOdometer(const SimulationConfig& c, const Dataset& d, const std::string& dir,
+                          std::ostringstream* truth, WrittenFiles* out) {
+  auto path = [&dir](const char* f) { return (std::filesystem::path(dir) / f).string(); };
+  WriteOdometer(path("odometer.bin"), d.odometer, OdoFileFormat::kBinary);
+  out->paths.push_back(path("odometer.bin"));
+  if (d.body) {
+    WriteWheelInsImuBinary(path("body_imu.bin"), d.body->samples);
+    out->paths.push_back(path("body_imu.bin"));
+    WriteTruth(path("body_truth.txt"), Decimate(d.body->truth, c));
+    out->paths.push_back(path("body_truth.txt"));
+    std::ostringstream y;
+    y << Header(c, "Body-IMU + odometer (ODO/INS) run config, native layout (docs/config.md)");
+    y << NativeCommon(c, d, *d.body, c.body_errors, c.body_sensor, "body_imu.bin", "body_truth.txt");
+    y << "odometer:\n  path: odometer.bin\n";
+    y << "body:\n  C_v_b: " << Matrix(c.body.C_v_b) << "\n  lever_arm: " << List(c.body.lever_arm_b)
+      << "\n";
+    WriteText(path("body_imu.yaml"), y.str(), out);
+    if (c.gnss.enabled) {
+      // Body IMU at p_imu_v = r - C_v_b l_b (r the odometer point, l_b the
+      // body lever arm): the antenna from the IMU in b is
+      // C_v_b^T (l_v - r) + l_b.
+      const Vec3 lever_b =
+          c.body.C_v_b.transpose() * (c.gnss.lever_arm_v - c.odometer_point_v) + c.body.lever_arm_b;
+      y << GnssSection(c, lever_b, "  # body IMU -> antenna, in b [m]\n  lever_arm_frame: imu\n");
+      WriteText(path("body_imu_gnss.yaml"), y.str(), out);
+    }
+    *truth << ImuTruthYaml("body_imu", c.body_sensor, c.body_errors, *d.body);
+  }
+  *truth << "odometer:\n  rate: " << Num(c.odometer.rate) << "\n  noise_std: " << Num(c.odometer.noise_std)
+         << "\n  scale: " << Num(c.odometer.scale) << "\n  point_from_wheel_centre_v: "
+         << List(c.odometer_point_v) << "\n";
+}
+
+void WriteGnss(const SimulationConfig& c, const Dataset& d, const std::string& dir,
+               const char* reference, WrittenFiles* out) {
+  if (!c.gnss.enabled) return;
+  auto path = [&dir](const char* f) { return (std::filesystem::path(dir) / f).string(); };
+  const GnssSpec& g = c.gnss;
+  std::ostringstream h;
+  h << Header(c, "GNSS truth: the true antenna at every epoch of gnss.txt (docs/formats.md)");
+  h << "# class " << g.class_name << ": white_std [h, v] [" << Num(g.noise.white_horizontal)
+    << ", " << Num(g.noise.white_vertical) << "] m, gm_std [" << Num(g.noise.gm_horizontal)
+    << ", " << Num(g.noise.gm_vertical) << "] m, gm_time " << Num(g.noise.gm_time)
+    << " s; rate " << Num(g.rate) << " Hz; lever_arm " << List(g.lever_arm_v)
+    << " (" << reference << " -> antenna, in v) [m]; errors " << (g.errors ? "on" : "off") << "\n";
+  WriteGnssFiles(g, d.gnss, path("gnss.txt"), path("gnss_truth.txt"), h.str());
+  out->paths.push_back(path("gnss.txt"));
+  out->paths.push_back(path("gnss_truth.txt"));
+}
+
+void CountBytes(WrittenFiles* out) {
+  out->bytes = 0;
+  for (const auto& p : out->paths) out->bytes += FileSize(p);
+}
+
+void CreateFolder(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir, "", "cannot create the output folder: " + ec.message());
+}
+}  // namespace writer_internal
+
+WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std::string& dir) {
+  using namespace writer_internal;
+  if (c.several_wheels()) return WriteVehicleDataset(c, d, dir);
+  CreateFolder(dir);
   if (d.wheel.truth.empty()) throw InputError(dir, "", "dataset without truth cannot be written");
   WrittenFiles out;
   auto path = [&dir](const char* f) { return (std::filesystem::path(dir) / f).string(); };
@@ -174,19 +286,17 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
   out.paths.push_back(path("wheel_imu.bin"));
   WriteTruth(path("truth.txt"), Decimate(d.wheel.truth, c));
   out.paths.push_back(path("truth.txt"));
-  WriteOdometer(path("odometer.bin"), d.odometer, OdoFileFormat::kBinary);
-  out.paths.push_back(path("odometer.bin"));
+  std::ostringstream truth;
+  truth << Header(c, "Realised sensor errors at the first sample and true parameters");
+  truth << ImuTruthYaml("wheel_imu", c.wheel_sensor, c.wheel_errors, d.wheel);
+  truth << "  slip_gain: " << Num(c.slip_gain) << "\n  earth_rotation_sensed: "
+        << (c.earth_rotation ? "true" : "false") << "\n";
 
-  const WheelInstallation& w = c.wheel;
   {
     std::ostringstream y;
     y << Header(c, "Wheel-IMU run config, native layout (docs/config.md); true installation");
-    y << NativeCommon(c, d, d.wheel, c.wheel_errors, "wheel_imu.bin", "truth.txt");
-    y << "installation:\n  axle_direction: " << (w.axle == AxleDirection::kRight ? "right" : "left")
-      << "\n  C_w0_b: " << Matrix(w.C_w0_b) << "\n  mount_pitch: " << Num(w.mount_pitch * kRadToDeg)
-      << "    # deg\n  mount_heading: " << Num(w.mount_heading * kRadToDeg)
-      << "  # deg\n  lever_arm: " << List(w.lever_arm_b) << "\n  wheel_radius: " << Num(w.wheel_radius)
-      << "\n";
+    y << NativeCommon(c, d, d.wheel, c.wheel_errors, c.wheel_sensor, "wheel_imu.bin", "truth.txt");
+    y << InstallationYaml(c.wheel);
     WriteText(path("wheel_imu.yaml"), y.str(), &out);
     // The same run aided by the receiver: its own config, so that every run
     // of wheel_imu.yaml stays dead reckoning.
@@ -195,76 +305,11 @@ WrittenFiles WriteDataset(const SimulationConfig& c, const Dataset& d, const std
       WriteText(path("wheel_imu_gnss.yaml"), y.str(), &out);
     }
   }
-  const bool original_ok = w.axle == AxleDirection::kRight &&
-                           (w.C_w0_b - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-12;
-  if (original_ok) {
-    const NoiseValues n = FilterNoise(c.wheel_errors);
-    std::ostringstream y;
-    y << Header(c, "Wheel-IMU run config in the original Wheel-INS layout (i2Nav-WHU/Wheel-INS)");
-    y << "# run the original program from this folder (paths are relative)\n";
-    y << "imupath: \"wheel_imu.bin\"\noutputpath: \"./\"\nimudatalen: 7\nimudatarate: "
-      << Num(c.imu_rate) << "\nstarttime: " << Num(d.t_begin) << "\nendtime: -1\n";
-    y << "initposstd: " << List(kInitPosStd) << "\ninitvelstd: " << List(kInitVelStd)
-      << "\ninitattstd: " << List(kInitAttStdDeg) << "\n";
-    y << "imunoise:\n  arw: " << Num(n.arw) << "\n  vrw: " << Num(n.vrw) << "\n  gbstd: " << Num(n.gb)
-      << "\n  abstd: " << Num(n.ab) << "\n  gsstd: " << Num(n.gs) << "\n  asstd: " << Num(n.as)
-      << "\n  corrtime: " << Num(n.corr_h) << "\n";
-    y << "MisalignAngle: " << List(Vec3(0.0, w.mount_pitch, w.mount_heading) * kRadToDeg)
-      << "  # roll pitch heading [deg]\nWheelLA: " << List(w.lever_arm_b) << "\nODO_std: "
-      << List(c.wheel_speed_std) << "\nODO_dt: " << Num(c.update_interval) << "\nWheel_Radius: "
-      << Num(w.wheel_radius) << "\nifCompVel: true\n";
-    WriteText(path("wheelins_original.yaml"), y.str(), &out);
-  }
-
-  std::ostringstream truth;
-  truth << Header(c, "Realised sensor errors at the first sample and true parameters");
-  truth << "wheel_imu:\n  sensor: " << c.wheel_sensor << "\n" << SpecYaml(c.wheel_errors)
-        << TriadYaml("gyro", d.wheel.gyro_errors, true) << TriadYaml("accel", d.wheel.accel_errors, false);
-  truth << "  slip_gain: " << Num(c.slip_gain) << "\n  earth_rotation_sensed: "
-        << (c.earth_rotation ? "true" : "false") << "\n";
-
-  if (d.body) {
-    WriteWheelInsImuBinary(path("body_imu.bin"), d.body->samples);
-    out.paths.push_back(path("body_imu.bin"));
-    WriteTruth(path("body_truth.txt"), Decimate(d.body->truth, c));
-    out.paths.push_back(path("body_truth.txt"));
-    std::ostringstream y;
-    y << Header(c, "Body-IMU + odometer (ODO/INS) run config, native layout (docs/config.md)");
-    y << NativeCommon(c, d, *d.body, c.body_errors, "body_imu.bin", "body_truth.txt");
-    y << "odometer:\n  path: odometer.bin\n";
-    y << "body:\n  C_v_b: " << Matrix(c.body.C_v_b) << "\n  lever_arm: " << List(c.body.lever_arm_b)
-      << "\n";
-    WriteText(path("body_imu.yaml"), y.str(), &out);
-    if (c.gnss.enabled) {
-      // Body IMU at p_imu_v = r - C_v_b l_b (r the odometer point, l_b the
-      // body lever arm): the antenna from the IMU in b is
-      // C_v_b^T (l_v - r) + l_b.
-      const Vec3 lever_b =
-          c.body.C_v_b.transpose() * (c.gnss.lever_arm_v - c.odometer_point_v) + c.body.lever_arm_b;
-      y << GnssSection(c, lever_b, "  # body IMU -> antenna, in b [m]\n  lever_arm_frame: imu\n");
-      WriteText(path("body_imu_gnss.yaml"), y.str(), &out);
-    }
-    truth << "body_imu:\n  sensor: " << c.body_sensor << "\n" << SpecYaml(c.body_errors)
-          << TriadYaml("gyro", d.body->gyro_errors, true) << TriadYaml("accel", d.body->accel_errors, false);
-  }
-  truth << "odometer:\n  rate: " << Num(c.odometer.rate) << "\n  noise_std: " << Num(c.odometer.noise_std)
-        << "\n  scale: " << Num(c.odometer.scale) << "\n  point_from_wheel_centre_v: "
-        << List(c.odometer_point_v) << "\n";
+  WriteOriginalConfig(c, d, c.wheel, c.wheel_errors, path("wheelins_original.yaml"), &out);
+  WriteBodyAndOdometer(c, d, dir, &truth, &out);
   WriteText(path("sensor_truth.yaml"), truth.str(), &out);
-  if (c.gnss.enabled) {
-    const GnssSpec& g = c.gnss;
-    std::ostringstream h;
-    h << Header(c, "GNSS truth: the true antenna at every epoch of gnss.txt (docs/formats.md)");
-    h << "# class " << g.class_name << ": white_std [h, v] [" << Num(g.noise.white_horizontal)
-      << ", " << Num(g.noise.white_vertical) << "] m, gm_std [" << Num(g.noise.gm_horizontal)
-      << ", " << Num(g.noise.gm_vertical) << "] m, gm_time " << Num(g.noise.gm_time)
-      << " s; rate " << Num(g.rate) << " Hz; lever_arm " << List(g.lever_arm_v)
-      << " (wheel centre -> antenna, in v) [m]; errors " << (g.errors ? "on" : "off") << "\n";
-    WriteGnssFiles(g, d.gnss, path("gnss.txt"), path("gnss_truth.txt"), h.str());
-    out.paths.push_back(path("gnss.txt"));
-    out.paths.push_back(path("gnss_truth.txt"));
-  }
-  for (const auto& p : out.paths) out.bytes += FileSize(p);
+  WriteGnss(c, d, dir, "wheel centre", &out);
+  CountBytes(&out);
   return out;
 }
 

@@ -24,6 +24,14 @@ ImuMount ImuMount::Wheel(const WheelInstallation& inst, double slip_gain) {
   return m;
 }
 
+ImuMount ImuMount::WheelOnTrack(const WheelInstallation& inst, double slip_gain,
+                                std::shared_ptr<const WheelTrack> track) {
+  ImuMount m = Wheel(inst, slip_gain);
+  m.reference_offset_v = track->position_v();
+  m.track = std::move(track);
+  return m;
+}
+
 ImuMount ImuMount::Body(const BodyInstallation& inst, const Vec3& odometer_point_v) {
   ImuMount m;
   m.spinning = false;
@@ -36,22 +44,45 @@ ImuMount ImuMount::Body(const BodyInstallation& inst, const Vec3& odometer_point
 ImuKinematics EvaluateImu(const VehicleState& vs, const ImuMount& m, double gravity) {
   ImuKinematics k;
   double alpha = 0.0, alpha_dot = 0.0, alpha_ddot = 0.0;
+  k.distance = vs.speed.s;
+  WheelTrackState track;  // delta = 0 unless the mount rolls on a track
   if (m.spinning) {
     const double sigma = AxleSign(m.axle) / m.wheel_radius;
     const double kg = m.slip_gain / gravity;
     const SpeedState& sp = vs.speed;
-    alpha = sigma * (sp.s + 0.5 * kg * sp.v * sp.v);
-    alpha_dot = sigma * sp.v * (1.0 + kg * sp.a);
-    alpha_ddot = sigma * (sp.a + kg * (sp.a * sp.a + sp.v * sp.jerk));
+    if (m.track) {
+      track = m.track->Evaluate(sp.s);
+      k.distance = track.distance;
+      alpha = sigma * (track.distance + 0.5 * kg * sp.v * sp.v);
+      alpha_dot = sigma * sp.v * (track.rate + kg * sp.a);
+      alpha_ddot = sigma * (sp.a * track.rate + sp.v * sp.v * track.rate_d1 +
+                            kg * (sp.a * sp.a + sp.v * sp.jerk));
+    } else {
+      alpha = sigma * (sp.s + 0.5 * kg * sp.v * sp.v);
+      alpha_dot = sigma * sp.v * (1.0 + kg * sp.a);
+      alpha_ddot = sigma * (sp.a + kg * (sp.a * sp.a + sp.v * sp.jerk));
+    }
   }
-  const Mat3 C_v_b = m.C_v_m * Rx(alpha) * m.C_m_b;
+  k.steer = track.steer;
+  const Mat3 C_v_b = (m.track ? Rz(track.steer) * m.C_v_m : m.C_v_m) * Rx(alpha) * m.C_m_b;
   const Mat3 C_b_v = C_v_b.transpose();
   const Vec3 e_b = m.C_m_b.transpose() * Vec3::UnitX();
-  const Vec3 w_nv_b = C_b_v * vs.omega_nv_v;
-  const Vec3 w_vb_b = e_b * alpha_dot;
   k.C_n_b = vs.C_n_v * C_v_b;
-  k.omega_nb_b = w_nv_b + w_vb_b;
-  k.domega_nb_b = -w_vb_b.cross(w_nv_b) + C_b_v * vs.domega_nv_v + e_b * alpha_ddot;
+  if (m.track) {
+    // Steering rate about z_v: omega_vb^b = C_b_v delta_dot e_z + e_b alpha_dot.
+    const double v = vs.speed.v;
+    const Vec3 steer_rate_v = Vec3::UnitZ() * (track.steer_d1 * v);
+    const Vec3 steer_accel_v = Vec3::UnitZ() * (track.steer_d2 * v * v + track.steer_d1 * vs.speed.a);
+    const Vec3 w_nm_b = C_b_v * (vs.omega_nv_v + steer_rate_v);
+    const Vec3 w_vb_b = C_b_v * steer_rate_v + e_b * alpha_dot;
+    k.omega_nb_b = C_b_v * vs.omega_nv_v + w_vb_b;
+    k.domega_nb_b = -w_vb_b.cross(w_nm_b) + C_b_v * (vs.domega_nv_v + steer_accel_v) + e_b * alpha_ddot;
+  } else {
+    const Vec3 w_nv_b = C_b_v * vs.omega_nv_v;
+    const Vec3 w_vb_b = e_b * alpha_dot;
+    k.omega_nb_b = w_nv_b + w_vb_b;
+    k.domega_nb_b = -w_vb_b.cross(w_nv_b) + C_b_v * vs.domega_nv_v + e_b * alpha_ddot;
+  }
   k.wheel_angle = alpha;
   k.wheel_rate = alpha_dot;
 

@@ -124,6 +124,24 @@ VehicleMotion::VehicleMotion(Route route, SpeedProfile speed)
   if (route_.prepared_distance() < speed_.distance()) route_.Prepare(speed_.distance() + 1.0);
 }
 
+void VehicleAngularRates(const Jet& psi, const Jet& theta, const Jet& phi, double v, double a,
+                         Vec3* omega_nv_v, Vec3* domega_nv_v) {
+  // Time derivatives of the Euler angles.
+  const double dpsi = psi.d1 * v, ddpsi = psi.d2 * v * v + psi.d1 * a;
+  const double dth = theta.d1 * v, ddth = theta.d2 * v * v + theta.d1 * a;
+  const double dphi = phi.d1 * v, ddphi = phi.d2 * v * v + phi.d1 * a;
+  const double sth = std::sin(theta.f), cth = std::cos(theta.f);
+  const double sph = std::sin(phi.f), cph = std::cos(phi.f);
+  *omega_nv_v = Vec3(dphi - dpsi * sth, dth * cph + dpsi * cth * sph,
+                     -dth * sph + dpsi * cth * cph);
+  *domega_nv_v = Vec3(
+      ddphi - ddpsi * sth - dpsi * dth * cth,
+      ddth * cph - dth * dphi * sph + ddpsi * cth * sph - dpsi * dth * sth * sph +
+          dpsi * dphi * cth * cph,
+      -ddth * sph - dth * dphi * cph + ddpsi * cth * cph - dpsi * dth * sth * cph -
+          dpsi * dphi * cth * sph);
+}
+
 VehicleState VehicleMotion::Evaluate(double t, bool with_position) const {
   VehicleState vs;
   vs.t = t;
@@ -135,24 +153,12 @@ VehicleState VehicleMotion::Evaluate(double t, bool with_position) const {
   const Jet lat = route_.lateral().Evaluate(s);
   const Jet ver = route_.vertical().Evaluate(s);
 
-  // Time derivatives of the Euler angles.
-  const double dpsi = psi.d1 * v, ddpsi = psi.d2 * v * v + psi.d1 * a;
-  const double dth = theta.d1 * v, ddth = theta.d2 * v * v + theta.d1 * a;
-  const double dphi = phi.d1 * v, ddphi = phi.d2 * v * v + phi.d1 * a;
   const double sps = std::sin(psi.f), cps = std::cos(psi.f);
   const double sth = std::sin(theta.f), cth = std::cos(theta.f);
-  const double sph = std::sin(phi.f), cph = std::cos(phi.f);
 
   vs.rpy = Vec3(phi.f, theta.f, psi.f);
   vs.C_n_v = Rz(psi.f) * Ry(theta.f) * Rx(phi.f);
-  vs.omega_nv_v = Vec3(dphi - dpsi * sth, dth * cph + dpsi * cth * sph,
-                       -dth * sph + dpsi * cth * cph);
-  vs.domega_nv_v = Vec3(
-      ddphi - ddpsi * sth - dpsi * dth * cth,
-      ddth * cph - dth * dphi * sph + ddpsi * cth * sph - dpsi * dth * sth * sph +
-          dpsi * dphi * cth * cph,
-      -ddth * sph - dth * dphi * cph + ddpsi * cth * cph - dpsi * dth * sth * cph -
-          dpsi * dphi * cth * sph);
+  VehicleAngularRates(psi, theta, phi, v, a, &vs.omega_nv_v, &vs.domega_nv_v);
 
   const Vec3 tangent(cth * cps, cth * sps, -sth);
   const Vec3 dtangent_ds = psi.d1 * Vec3(-cth * sps, cth * cps, 0.0) +

@@ -16,6 +16,7 @@ namespace {
 enum SimulationStream : std::uint64_t {
   kStreamWheelImu = 1,
   kStreamBodyImu = 2,
+  kStreamWheelImus = 10,  // + WheelImuSpec::index: one stream per named wheel
   kStreamOdometer = 1000,
   kStreamRoughness = 1001,
   kStreamNhc = 1002,
@@ -87,17 +88,37 @@ SensedEnvironment Environment(const SimulationConfig& c) {
   return env;
 }
 
+// The truth of an IMU: its reference point, the vehicle attitude (a steered
+// wheel: the attitude of its own turned v, C_n_v Rz(delta)), the IMU.
 TruthRecord MakeTruth(const VehicleState& vs, const ImuKinematics& k) {
   TruthRecord r;
   r.t = vs.t;
   r.p_wheel_n = k.p_ref_n;
   r.v_wheel_n = k.v_ref_n;
-  r.rpy_vehicle = vs.rpy;
+  r.rpy_vehicle = k.steer != 0.0 ? MatrixToEuler<double>(vs.C_n_v * Rz(k.steer)) : vs.rpy;
   r.rpy_imu = MatrixToEuler<double>(k.C_n_b);
   r.p_imu_n = k.p_n;
+  r.distance = k.distance;
+  return r;
+}
+
+// The truth of the v origin (several-wheel vehicle): the IMU columns hold
+// the v origin and C_n_v too.
+TruthRecord MakeVehicleTruth(const VehicleState& vs) {
+  TruthRecord r;
+  r.t = vs.t;
+  r.p_wheel_n = r.p_imu_n = vs.p_n;
+  r.v_wheel_n = vs.v_n;
+  r.rpy_vehicle = r.rpy_imu = vs.rpy;
   r.distance = vs.speed.s;
   return r;
 }
+
+// One simulated IMU of the run and its error model.
+struct SimulatedSensor {
+  SimulatedImu* out;
+  ImuErrorModel errors;
+};
 }  // namespace
 
 VehicleMotion BuildMotion(const SimulationConfig& c) {
@@ -161,49 +182,63 @@ Dataset Simulate(const SimulationConfig& c, const SimulationOptions& options) {
   d.t_begin = t0;
   d.duration = (n - 1) * dt;
   d.distance = motion.speed().Evaluate(t0 + d.duration).s;
-  d.wheel.mount = ImuMount::Wheel(c.wheel, c.slip_gain);
-  ImuErrorModel wheel_errors(c.wheel_errors, c.seed, kStreamWheelImu);
-  d.wheel.gyro_errors = wheel_errors.gyro().current();
-  d.wheel.accel_errors = wheel_errors.accel().current();
-  std::optional<ImuErrorModel> body_errors;
+  // The IMUs: the single wheel, or the named wheels in kWheelNames order;
+  // then the body IMU.
+  std::vector<SimulatedSensor> sensors;
+  if (c.several_wheels()) {
+    d.wheels.resize(c.wheel_imus.size());
+    for (std::size_t i = 0; i < c.wheel_imus.size(); ++i) {
+      const WheelImuSpec& w = c.wheel_imus[i];
+      d.wheels[i].mount = ImuMount::WheelOnTrack(
+          w.installation, w.slip_gain,
+          std::make_shared<const WheelTrack>(motion.route(), w.position_v, w.steered,
+                                             d.distance + 1.0));
+      sensors.push_back({&d.wheels[i], ImuErrorModel(w.errors, c.seed, kStreamWheelImus + w.index)});
+    }
+  } else {
+    d.wheel.mount = ImuMount::Wheel(c.wheel, c.slip_gain);
+    sensors.push_back({&d.wheel, ImuErrorModel(c.wheel_errors, c.seed, kStreamWheelImu)});
+  }
   if (c.body_enabled) {
     d.body.emplace();
     d.body->mount = ImuMount::Body(c.body, c.odometer_point_v);
-    body_errors.emplace(c.body_errors, c.seed, kStreamBodyImu);
-    d.body->gyro_errors = body_errors->gyro().current();
-    d.body->accel_errors = body_errors->accel().current();
+    sensors.push_back({&*d.body, ImuErrorModel(c.body_errors, c.seed, kStreamBodyImu)});
   }
+  for (SimulatedSensor& s : sensors) {
+    s.out->gyro_errors = s.errors.gyro().current();
+    s.out->accel_errors = s.errors.accel().current();
+    s.out->samples.reserve(n);
+    if (options.keep_truth) s.out->truth.reserve(n);
+  }
+  if (options.keep_truth && c.several_wheels()) d.vehicle_truth.reserve(n);
   const Quadrature quad(c.substeps);
-  d.wheel.samples.reserve(n);
-  if (options.keep_truth) d.wheel.truth.reserve(n);
-  if (d.body) {
-    d.body->samples.reserve(n);
-    if (options.keep_truth) d.body->truth.reserve(n);
-  }
 
+  std::vector<ImuSample> exact(sensors.size());
   for (long k = 0; k < n; ++k) {
     const double t = t0 + k * dt;
-    ImuSample wheel_true, body_true;
-    wheel_true.t = body_true.t = t;
-    wheel_true.dt = body_true.dt = dt;
+    for (ImuSample& e : exact) {
+      e = ImuSample();
+      e.t = t;
+      e.dt = dt;
+    }
     for (std::size_t q = 0; q < quad.nodes.size(); ++q) {
       const VehicleState vs = motion.Evaluate(t - dt + quad.nodes[q] * dt, false);
-      Vec3 gyro, accel;
-      SensedRates(EvaluateImu(vs, d.wheel.mount, c.gravity), env, &gyro, &accel);
-      wheel_true.gyro += quad.weights[q] * gyro;
-      wheel_true.accel += quad.weights[q] * accel;
-      if (d.body) {
-        SensedRates(EvaluateImu(vs, d.body->mount, c.gravity), env, &gyro, &accel);
-        body_true.gyro += quad.weights[q] * gyro;
-        body_true.accel += quad.weights[q] * accel;
+      for (std::size_t i = 0; i < sensors.size(); ++i) {
+        Vec3 gyro, accel;
+        SensedRates(EvaluateImu(vs, sensors[i].out->mount, c.gravity), env, &gyro, &accel);
+        exact[i].gyro += quad.weights[q] * gyro;
+        exact[i].accel += quad.weights[q] * accel;
       }
     }
-    d.wheel.samples.push_back(wheel_errors.Apply(wheel_true));
-    if (d.body) d.body->samples.push_back(body_errors->Apply(body_true));
+    for (std::size_t i = 0; i < sensors.size(); ++i) {
+      sensors[i].out->samples.push_back(sensors[i].errors.Apply(exact[i]));
+    }
     if (options.keep_truth) {
       const VehicleState vs = motion.Evaluate(t, true);
-      d.wheel.truth.push_back(MakeTruth(vs, EvaluateImu(vs, d.wheel.mount, c.gravity)));
-      if (d.body) d.body->truth.push_back(MakeTruth(vs, EvaluateImu(vs, d.body->mount, c.gravity)));
+      for (SimulatedSensor& s : sensors) {
+        s.out->truth.push_back(MakeTruth(vs, EvaluateImu(vs, s.out->mount, c.gravity)));
+      }
+      if (c.several_wheels()) d.vehicle_truth.push_back(MakeVehicleTruth(vs));
     }
   }
 

@@ -24,6 +24,10 @@ constexpr double kMinWheelRadius = 0.01;    // [m]
 constexpr double kMaxWheelRadius = 5.0;     // [m]
 constexpr double kMaxOffset = 1.0;          // [m]
 constexpr int kMaxSubsteps = 64;
+constexpr double kMinTrackWidth = 0.05;     // [m] (track width, wheelbase)
+constexpr double kMaxTrackWidth = 20.0;     // [m]
+constexpr double kMaxVehicleSize = 20.0;    // [m] |wheel position| in v
+constexpr int kFirstFrontWheel = 2;         // kWheelNames: rear_left, rear_right, front_*
 constexpr int kSegmentStride = 3;           // length, curvature_begin, curvature_end
 constexpr int kBumpStride = 3;              // start, length, peak angle
 constexpr int kPhaseStride = 2;             // speed, duration
@@ -145,6 +149,74 @@ ImuErrorSpec ReadSensor(const ConfigReader& r, std::string* name) {
   ReadErrorTerms(r, "accel_error_terms", &spec.accel.terms);
   return spec;
 }
+// The installation keys of wheel_imu (and of each wheel_imus entry).
+WheelInstallation ReadWheelInstallation(const ConfigReader& wi) {
+  WheelInstallation w;
+  w.axle = wi.Choice("axle_direction", "right", {"right", "left"}) == "right" ? AxleDirection::kRight
+                                                                            : AxleDirection::kLeft;
+  if (wi.Has("C_w0_b") && wi.Has("rpy_w0_b")) throw wi.Error("C_w0_b", "give only one of C_w0_b, rpy_w0_b");
+  if (wi.Has("C_w0_b")) {
+    w.C_w0_b = wi.Matrix3("C_w0_b");
+    if ((w.C_w0_b.transpose() * w.C_w0_b - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
+        w.C_w0_b.determinant() < 0.0) {
+      throw wi.Error("C_w0_b", "not a rotation matrix");
+    }
+  } else {
+    w.C_w0_b = EulerToMatrix<double>(
+        wi.Vector3("rpy_w0_b", Vec3::Zero(), -kMaxAngleDeg, kMaxAngleDeg) * kDegToRad);
+  }
+  w.mount_pitch = wi.Number("mount_pitch", 0.0, -kMaxSlopeDeg, kMaxSlopeDeg) * kDegToRad;
+  w.mount_heading = wi.Number("mount_heading", 0.0, -kMaxSlopeDeg, kMaxSlopeDeg) * kDegToRad;
+  w.lever_arm_b = wi.Vector3("lever_arm", Vec3::Zero(), -kMaxLeverArm, kMaxLeverArm);
+  w.wheel_radius = wi.Number("wheel_radius", kMinWheelRadius, kMaxWheelRadius);
+  return w;
+}
+
+// wheel_imus: one entry per wheel (kWheelNames), each with the keys of
+// wheel_imu plus slip_gain, position and steered; the vehicle's track_width
+// (and wheelbase with a front wheel).
+void ReadWheelImus(const ConfigReader& root, const ConfigReader& veh, SimulationConfig* c) {
+  if (root.Has("wheel_imu")) throw root.Error("wheel_imu", "give only one of wheel_imu, wheel_imus");
+  for (const char* key : {"wheel_side", "odometer_point"}) {
+    if (veh.Has(key)) {
+      throw veh.Error(key, "not with wheel_imus (the route is the path of the rear axle centre, "
+                           "where the odometer is; each wheel is named)");
+    }
+  }
+  const ConfigReader wheels = root.Child("wheel_imus");
+  if (!root.IsMapping("wheel_imus") || wheels.Keys().empty()) {
+    throw root.Error("wheel_imus", "expected a mapping of wheel names (rear_left, rear_right, "
+                                   "front_left, front_right) to wheel IMUs");
+  }
+  for (const std::string& key : wheels.Keys()) {
+    bool known = false;
+    for (const char* name : kWheelNames) known = known || key == name;
+    if (!known) {
+      throw wheels.Error(key, "unknown wheel '" + key +
+                                  "' (rear_left, rear_right, front_left, front_right)");
+    }
+  }
+  c->track_width = veh.Number("track_width", kMinTrackWidth, kMaxTrackWidth);
+  const bool has_front = wheels.Has("front_left") || wheels.Has("front_right");
+  c->wheelbase = has_front ? veh.Number("wheelbase", kMinTrackWidth, kMaxTrackWidth)
+                           : veh.Number("wheelbase", 0.0, 0.0, kMaxTrackWidth);
+  for (int i = 0; i < kWheelCount; ++i) {
+    if (!wheels.Has(kWheelNames[i])) continue;
+    const ConfigReader wi = wheels.Child(kWheelNames[i], true);
+    WheelImuSpec w;
+    w.name = kWheelNames[i];
+    w.index = i;
+    const bool front = i >= kFirstFrontWheel;
+    const double side = (i % 2 == 0) ? -1.0 : 1.0;  // left wheels at y < 0 (v is right-handed FRD)
+    w.position_v = wi.Vector3("position", Vec3(front ? c->wheelbase : 0.0, side * c->track_width / 2.0, 0.0),
+                              -kMaxVehicleSize, kMaxVehicleSize);
+    w.steered = wi.Bool("steered", front);
+    w.installation = ReadWheelInstallation(wi);
+    w.slip_gain = wi.Number("slip_gain", c->slip_gain, 0.0, 1.0);
+    w.errors = ReadSensor(wi, &w.sensor);
+    c->wheel_imus.push_back(w);
+  }
+}
 }  // namespace
 
 ImuErrorSpec SensorClass(const std::string& name) {
@@ -163,6 +235,11 @@ void SimulationConfig::DisableErrors() {
   odometer.noise_std = 0.0;
   odometer.scale = 0.0;
   gnss.errors = false;
+  for (WheelImuSpec& w : wheel_imus) {
+    w.errors = ImuErrorSpec::None();
+    w.sensor = "none";
+    w.slip_gain = 0.0;
+  }
 }
 
 SimulationConfig LoadSimulationConfig(const std::string& path) {
@@ -268,31 +345,24 @@ SimulationConfig LoadSimulationConfig(const std::string& path) {
 
   // Vehicle and Wheel-IMU.
   const ConfigReader veh = root.Child("vehicle", true);
-  c.wheel_side = veh.Choice("wheel_side", "right", {"left", "right"}) == "left" ? WheelSide::kLeft
-                                                                             : WheelSide::kRight;
   c.slip_gain = veh.Number("slip_gain", 0.0, 0.0, 1.0);
-  c.odometer_point_v = veh.Vector3("odometer_point", Vec3::Zero(), -kMaxLeverArm, kMaxLeverArm);
-
-  const ConfigReader wi = root.Child("wheel_imu", true);
-  WheelInstallation& w = c.wheel;
-  w.axle = wi.Choice("axle_direction", "right", {"right", "left"}) == "right" ? AxleDirection::kRight
-                                                                            : AxleDirection::kLeft;
-  if (wi.Has("C_w0_b") && wi.Has("rpy_w0_b")) throw wi.Error("C_w0_b", "give only one of C_w0_b, rpy_w0_b");
-  if (wi.Has("C_w0_b")) {
-    w.C_w0_b = wi.Matrix3("C_w0_b");
-    if ((w.C_w0_b.transpose() * w.C_w0_b - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
-        w.C_w0_b.determinant() < 0.0) {
-      throw wi.Error("C_w0_b", "not a rotation matrix");
-    }
-  } else {
-    w.C_w0_b = EulerToMatrix<double>(
-        wi.Vector3("rpy_w0_b", Vec3::Zero(), -kMaxAngleDeg, kMaxAngleDeg) * kDegToRad);
+  if (!root.Has("wheel_imus")) {
+    c.wheel_side = veh.Choice("wheel_side", "right", {"left", "right"}) == "left"
+                       ? WheelSide::kLeft
+                       : WheelSide::kRight;
+    c.odometer_point_v = veh.Vector3("odometer_point", Vec3::Zero(), -kMaxLeverArm, kMaxLeverArm);
   }
-  w.mount_pitch = wi.Number("mount_pitch", 0.0, -kMaxSlopeDeg, kMaxSlopeDeg) * kDegToRad;
-  w.mount_heading = wi.Number("mount_heading", 0.0, -kMaxSlopeDeg, kMaxSlopeDeg) * kDegToRad;
-  w.lever_arm_b = wi.Vector3("lever_arm", Vec3::Zero(), -kMaxLeverArm, kMaxLeverArm);
-  w.wheel_radius = wi.Number("wheel_radius", kMinWheelRadius, kMaxWheelRadius);
-  c.wheel_errors = ReadSensor(wi, &c.wheel_sensor);
+
+  if (root.Has("wheel_imus")) {
+    ReadWheelImus(root, veh, &c);
+  } else {
+    for (const char* key : {"track_width", "wheelbase"}) {
+      if (veh.Has(key)) throw veh.Error(key, "only with wheel_imus (several wheel IMUs)");
+    }
+    const ConfigReader wi = root.Child("wheel_imu", true);
+    c.wheel = ReadWheelInstallation(wi);
+    c.wheel_errors = ReadSensor(wi, &c.wheel_sensor);
+  }
 
   // Body IMU (optional).
   const ConfigReader bi = root.Child("body_imu");

@@ -12,6 +12,18 @@
 //   alpha_dot = sigma (v / r)(1 + k a / g),
 //   alpha     = sigma (s + k v^2 / (2 g)) / r,
 //   alpha_ddot = sigma (a + k (a^2 + v jerk) / g) / r.
+// A wheel on a track (several-wheel vehicle, wheel_track.h: rolled distance
+// S(s), its derivatives S' and S'', steering delta(s)), with the slip
+// relative to the vehicle's speed v (g is gravity here):
+//   alpha      = sigma (S + k v^2 / (2 g)) / r,
+//   alpha_dot  = sigma v (S' + k a / g) / r,
+//   alpha_ddot = sigma (a S' + v^2 S'' + k (a^2 + v jerk) / g) / r,
+// C_v_m = Rz(delta) Rz(AxleYaw(axle)), delta_dot = delta' v,
+// delta_ddot = delta'' v^2 + delta' a, and the wheel frame turns with the
+// steering: omega_vb^b = C_b_v delta_dot e_z + e_b alpha_dot,
+//   d/dt omega_nb^b = -omega_vb^b x (C_b_v (omega_nv^v + delta_dot e_z))
+//                     + C_b_v (domega_nv^v + delta_ddot e_z) + e_b alpha_ddot;
+// the reference point is the wheel centre at p^v (reference_offset_v).
 // Rates, with e_b = C_b_m e_x (the axle in b) and omega_vb^b = e_b alpha_dot:
 //   omega_nb^b = C_b_v omega_nv^v + e_b alpha_dot,
 //   d/dt omega_nb^b = -(e_b alpha_dot) x (C_b_v omega_nv^v)
@@ -32,8 +44,11 @@
 // nodes on each of `substeps` sub-intervals) of the continuous kinematics.
 #pragma once
 
+#include <memory>
+
 #include "wheelins/core/types.h"
 #include "wheelins/simulator/motion.h"
+#include "wheelins/simulator/wheel_track.h"
 
 namespace wheelins::simulator {
 
@@ -46,8 +61,14 @@ struct ImuMount {
   double wheel_radius = 0.0;              // [m] (spinning only)
   AxleDirection axle = AxleDirection::kRight;
   double slip_gain = 0.0;                 // k: slip = k a / g [-]
+  // Several-wheel vehicle: the wheel's rolling and steering (null: the
+  // single wheel at the v origin).
+  std::shared_ptr<const WheelTrack> track;
 
   static ImuMount Wheel(const WheelInstallation& inst, double slip_gain);
+  // A wheel at track->position_v() on a several-wheel vehicle.
+  static ImuMount WheelOnTrack(const WheelInstallation& inst, double slip_gain,
+                               std::shared_ptr<const WheelTrack> track);
   static ImuMount Body(const BodyInstallation& inst, const Vec3& odometer_point_v);
 };
 
@@ -59,6 +80,8 @@ struct ImuKinematics {
   Vec3 p_ref_n = Vec3::Zero(), v_ref_n = Vec3::Zero();              // reference point
   double wheel_angle = 0.0;  // alpha [rad]
   double wheel_rate = 0.0;   // alpha_dot [rad/s]
+  double steer = 0.0;        // delta [rad] (a steered wheel on a track)
+  double distance = 0.0;     // rolled by the wheel (track: S(s); else s) [m]
 };
 
 struct SensedEnvironment {

@@ -79,6 +79,13 @@ SpeedProfile SpeedProfileFromRecord(const OdoSeries& record, double stop_thresho
                                     const std::vector<InsertedStop>& stops = {},
                                     double max_accel = 0.5);
 
+// omega_nv^v and its time derivative (formula above) from the route angles
+// psi, theta, phi (with their s-derivatives) at speed v and acceleration a.
+// With v = 1, a = 0 they are the rates per metre travelled, Omega(s) =
+// omega_nv^v / v and Omega'(s) = d Omega / ds (wheel_track.h).
+void VehicleAngularRates(const Jet& psi, const Jet& theta, const Jet& phi, double v, double a,
+                         Vec3* omega_nv_v, Vec3* domega_nv_v);
+
 // The motion of the vehicle frame v at one time.
 struct VehicleState {
   double t = 0.0;

@@ -9,6 +9,7 @@
 // error source (random.h): identical seeds give identical datasets.
 #pragma once
 
+#include <memory>
 #include <optional>
 
 #include "wheelins/simulator/imu_kinematics.h"
@@ -33,12 +34,17 @@ struct SimulatedImu {
 };
 
 struct Dataset {
-  SimulatedImu wheel;
+  SimulatedImu wheel;       // the single wheel (empty with wheel_imus)
+  // With wheel_imus (several-wheel vehicle): one per SimulationConfig::
+  // wheel_imus entry, and the truth of the v origin (rear axle centre; the
+  // IMU columns repeat it).
+  std::vector<SimulatedImu> wheels;
+  TruthSeries vehicle_truth;
   std::optional<SimulatedImu> body;
   OdoSeries odometer;       // measured forward speed of the odometer point
   std::vector<GnssEpoch> gnss;  // written fixes (gnss_model.h), if enabled
   double duration = 0.0;    // [s]
-  double distance = 0.0;    // travelled by the wheel centre [m]
+  double distance = 0.0;    // travelled by the wheel centre (wheel_imus: the v origin) [m]
   double t_begin = 0.0;     // time of the first sample [s]
 };
 

@@ -58,6 +58,24 @@ struct SpeedSpec {
   double duration = -1.0;       // [s] of the whole run; < 0: the profile's
 };
 
+// One wheel IMU of a several-wheel vehicle (definition key wheel_imus.<name>,
+// docs/datasets.md): the wheel centre rigidly at position_v in v (origin at
+// the rear axle centre), its own installation, slip and sensor errors.
+struct WheelImuSpec {
+  std::string name;                // one of kWheelNames
+  int index = 0;                   // its place in kWheelNames (random stream, order)
+  Vec3 position_v = Vec3::Zero();  // wheel centre in v, before steering [m]
+  bool steered = false;            // turns with the route's curvature (wheel_track.h)
+  WheelInstallation installation;
+  double slip_gain = 0.0;          // slip = k a / g
+  ImuErrorSpec errors;
+  std::string sensor = "none";     // class name, for the record
+};
+// The wheels a vehicle may carry, in output order.
+inline constexpr const char* kWheelNames[] = {"rear_left", "rear_right", "front_left",
+                                              "front_right"};
+inline constexpr int kWheelCount = 4;
+
 struct SimulationConfig {
   std::string file;             // the definition file
   std::string name;
@@ -82,6 +100,14 @@ struct SimulationConfig {
   BodyInstallation body;
   ImuErrorSpec body_errors;
   std::string body_sensor = "none";
+  // Several wheel IMUs (definition key wheel_imus): empty for the single
+  // wheel above; else the route is the path of the rear axle centre (the v
+  // origin), the odometer is there, wheel_side / wheel / slip_gain /
+  // odometer_point_v are unused and the body lever arm ends at the v origin.
+  std::vector<WheelImuSpec> wheel_imus;  // in kWheelNames order
+  double track_width = 0.0;      // [m] between the wheel centres of one axle
+  double wheelbase = 0.0;        // [m] rear axle -> front axle
+  bool several_wheels() const { return !wheel_imus.empty(); }
   OdometerSpec odometer;
   GnssSpec gnss;                // enabled only if the definition has a gnss block
   // Settings written into the generated estimator configs.
