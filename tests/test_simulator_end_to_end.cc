@@ -22,6 +22,7 @@
 #include "wheelins/core/mechanization.h"
 #include "wheelins/simulator/dataset_writer.h"
 #include "wheelins/simulator/simulation.h"
+#include "support/simulated_mechanization.h"
 
 namespace wheelins::simulator {
 namespace {
@@ -32,32 +33,8 @@ constexpr double kMaxDriftFraction = 1e-3;   // 0.1 % of the distance travelled
 constexpr double kWheelSpeedRelTol = 1e-6;
 constexpr double kNoiseRelTol = 0.10;
 
-struct DriftResult {
-  double max_horizontal = 0.0;  // [m]
-  double max_3d = 0.0;          // [m]
-  double final_horizontal = 0.0;
-  double max_heading_deg = 0.0;
-};
-
-// Mechanization from the exact initial state over samples 1..N.
-DriftResult RunMechanization(const SimulatedImu& imu, const VehicleMotion& motion, double gravity) {
-  MechanizationOptions opt;
-  opt.gravity = gravity;
-  Mechanization mech(opt);
-  NavState state = ExactImuState(motion, imu.mount, imu.samples.front().t, gravity);
-  DriftResult r;
-  for (std::size_t k = 1; k < imu.samples.size(); ++k) {
-    mech.Propagate(imu.samples[k], &state);
-    const TruthRecord& t = imu.truth[k];
-    const Vec3 e = state.p_n - t.p_imu_n;
-    r.max_horizontal = std::max(r.max_horizontal, e.head<2>().norm());
-    r.max_3d = std::max(r.max_3d, e.norm());
-    const double dpsi = WrapPi(Heading<double>(state.C_n_b()) - Heading<double>(EulerToMatrix<double>(t.rpy_imu)));
-    r.max_heading_deg = std::max(r.max_heading_deg, std::abs(dpsi) * kRadToDeg);
-    r.final_horizontal = e.head<2>().norm();
-  }
-  return r;
-}
+using test::DriftResult;
+using test::RunMechanization;
 
 class RobotRouteExact : public ::testing::Test {
  protected:
