@@ -5,6 +5,8 @@
 #
 #   scripts/generate_datasets.sh                 # all: smoke robot-track1 car-track3
 #   scripts/generate_datasets.sh robot-track1    # one
+#   scripts/generate_datasets.sh car2w-track3 robot2w-track1   # the two-wheel
+#                                     vehicles (issue 20), not part of "all"
 # Environment: BUILD_DIR (default build/release), the folder where the
 # wheelins_simulate program was built (apps/wheelins_simulate inside it);
 # it is built there if missing.

@@ -19,6 +19,13 @@
 //                        antenna per fix (gnss_model.h), if the definition
 //                        has a gnss block; the run configs then gain a gnss
 //                        section (path, lever_arm, origin, loss, loss_scale)
+// With wheel_imus (several wheel IMUs, docs/datasets.md): per wheel a folder
+// <wheel>/ with wheel_imu.bin, truth.txt, wheel_imu.yaml (a single-wheel run
+// config), wheelins_original.yaml (if representable) and sensor_truth.yaml;
+// at the top vehicle.yaml (the vehicle run config of issue 20: vehicle,
+// imus, truth, mechanization, updates, gnss), vehicle_truth.txt (the v
+// origin), the body IMU, odometer and GNSS files as above (lever arms from
+// the v origin) and sensor_truth.yaml (body IMU, odometer).
 // Every file is a function of the definition and the seed only (no time
 // stamps, no absolute paths), so equal seeds give byte-identical folders.
 #pragma once
