@@ -7,6 +7,8 @@
 //    rate omega_nv^v_z, from the truth velocities and from the wheel spin;
 //  - with every error off, the mechanization of each wheel IMU's samples
 //    reproduces its truth (0.1 % of the distance), the steered ones too;
+//  - a rear wheel's rolled distance on a flat route is s - y (psi - psi0);
+//    a steered wheel on a circle has the Ackermann angle;
 //  - the same seed gives byte-identical files, and dropping wheels leaves the
 //    remaining wheel's files byte-identical;
 //  - vehicle.yaml lists the wheels and the body in the issue-20 schema, and
@@ -32,16 +34,21 @@
 #include "wheelins/core/io.h"
 #include "wheelins/simulator/dataset_writer.h"
 #include "wheelins/simulator/simulation.h"
+#include "wheelins/simulator/wheel_track.h"
 
 namespace wheelins::simulator {
 namespace {
 
 const std::string kFourWheels = std::string(WHEELINS_TEST_DATA_DIR) + "/vehicle_four_wheels.yaml";
 const std::string kSmoke = std::string(WHEELINS_SOURCE_DIR) + "/data/smoke/simulation.yaml";
+const std::string kRobotTwoWheels =
+    std::string(WHEELINS_SOURCE_DIR) + "/data/robot2w-track1/simulation.yaml";
 constexpr double kRigidTol = 1e-9;           // [m], [m/s], [rad/s]
 constexpr double kMaxDriftFraction = 1e-3;   // 0.1 % of the distance
 constexpr double kMinYawRate = 0.1;          // [rad/s]: the figure-eight turns
 constexpr double kMinSteerDeg = 2.0;         // the front wheels do steer
+constexpr double kRolledDistanceTol = 1e-8;  // of the distance (the table's quadrature accumulates)
+constexpr double kIrregularStep = 0.0731;    // [m], not a multiple of the table step
 constexpr int kRearLeft = 0, kRearRight = 1; // indices into wheel_imus (kWheelNames order)
 // A single-wheel EKF run of one wheel of the vehicle has other random draws
 // than the single-wheel dataset's wheel: its error is within this factor.
@@ -136,6 +143,50 @@ TEST(FourWheelsExact, MechanizationOfEveryWheelReproducesItsTruth) {
   ASSERT_TRUE(d.body.has_value());
   EXPECT_LT(test::RunMechanization(*d.body, x.motion, x.config.gravity).max_3d,
             kMaxDriftFraction * d.distance);
+}
+
+// ---------------------------------------------------------------------------
+// The rolled distance of a wheel at (0, y, 0) on a flat route is
+// S = s - y (psi(s) - psi(0)) (dS/ds = 1 - y psi'): on the robot's KML route
+// (a heading spline with a knot every 0.25 m), between and on the table nodes,
+// to 1e-8 of the distance (measured: 1.9e-6 m at y = 0.165 m, 9.4e-6 m at
+// 0.8 m over 1288 m, the quadrature of the table across the spline's knots).
+TEST(WheelTrack, RolledDistanceOnAFlatRouteIsSMinusYPsi) {
+  const VehicleMotion motion = BuildMotion(LoadSimulationConfig(kRobotTwoWheels));
+  const Route& route = motion.route();
+  const double length = motion.speed().distance();
+  for (const double y : {-0.165, 0.165, 0.8}) {
+    const WheelTrack track(route, Vec3(0.0, y, 0.0), false, length);
+    double max_error = 0.0;
+    for (double s = 0.0; s < length; s += kIrregularStep) {
+      const double exact = s - y * (route.Heading(s).f - route.Heading(0.0).f);
+      max_error = std::max(max_error, std::abs(track.Evaluate(s).distance - exact));
+    }
+    std::printf("y = %.3f m: max |S - (s - y dpsi)| = %.3g m over %.0f m\n", y, max_error, length);
+    EXPECT_LT(max_error, kRolledDistanceTol * length) << y;
+  }
+}
+
+// A steered front wheel on a flat circle of curvature kappa: the bicycle /
+// Ackermann angle delta = atan(L kappa / (1 - y kappa)) and the rolling rate
+// |w| = hypot(1 - y kappa, L kappa).
+TEST(WheelTrack, SteeredWheelOnACircleHasTheAckermannAngle) {
+  constexpr double kRadius = 10.0, kLeadIn = 5.0, kTransition = 5.0, kWheelbase = 2.8;
+  const double kappa = 1.0 / kRadius;
+  Route route = RouteFromSegments({{kLeadIn, 0.0, 0.0}, {kTransition, 0.0, kappa}},
+                                  {{2.0 * kPi * kRadius, kappa, kappa}}, 0.0);
+  const double length = kLeadIn + kTransition + 2.0 * kPi * kRadius;
+  route.Prepare(length + 1.0);
+  for (const double y : {-0.8, 0.8}) {
+    const WheelTrack track(route, Vec3(kWheelbase, y, 0.0), true, length);
+    for (double s = kLeadIn + kTransition + 1.0; s < length; s += 1.0) {
+      const WheelTrackState st = track.Evaluate(s);
+      EXPECT_NEAR(st.steer, std::atan(kWheelbase * kappa / (1.0 - y * kappa)), kRigidTol) << s;
+      EXPECT_NEAR(st.rate, std::hypot(1.0 - y * kappa, kWheelbase * kappa), kRigidTol) << s;
+      EXPECT_NEAR(st.steer_d1, 0.0, kRigidTol) << s;
+      EXPECT_NEAR(st.rate_d1, 0.0, kRigidTol) << s;
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------
