@@ -331,8 +331,10 @@ int RunVehicle() {
   std::vector<smoother::VehicleChainSpec> chains;
   for (std::size_t i = 0; i < vehicle.imus.size(); ++i) {
     const VehicleImu& imu = vehicle.imus[i];
-    if (imu.wheel == VehicleWheel::kBody) {
-      notes += "  imu " + imu.name + ": the chassis IMU, not fused yet (docs/vehicle.md), left out\n";
+    if (imu.wheel == VehicleWheel::kBody || IsFrontWheel(imu.wheel)) {
+      notes += "  imu " + imu.name + ": " +
+               (imu.wheel == VehicleWheel::kBody ? "the chassis IMU" : "a steered front wheel") +
+               ", not fused yet (docs/vehicle.md), left out\n";
       continue;
     }
     smoother::VehicleChainSpec c;
@@ -343,7 +345,6 @@ int RunVehicle() {
     resolved.mode_auto = false;
     c.navigator = frontend::NavigatorFactory(resolved);
     c.p_v_wheel = imu.p_v_wheel;
-    c.steered = IsFrontWheel(imu.wheel);
     chains.push_back(std::move(c));
   }
   const std::string out_dir = !FLAGS_output.empty() ? FLAGS_output : vehicle.shared.output_dir;

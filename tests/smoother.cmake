@@ -15,3 +15,7 @@ wheelins_test(test_smoother_gaps SOURCES test_smoother_gaps.cc DEPS smoother ekf
 wheelins_test(test_smoother_gaps_wid SOURCES test_smoother_gaps_wid.cc DEPS smoother ekf importers simulator
   PROPERTIES LABELS long)
 wheelins_test(test_smoother_decisions SOURCES test_smoother_decisions.cc DEPS smoother ekf simulator)
+# The several-IMU batch through wheelins_run (docs/vehicle.md).
+wheelins_test(test_vehicle_batch SOURCES test_vehicle_batch.cc DEPS simulator wheelins_core)
+target_compile_definitions(test_vehicle_batch PRIVATE WHEELINS_RUN_BIN="$<TARGET_FILE:wheelins_run>")
+add_dependencies(test_vehicle_batch wheelins_run)
