@@ -22,11 +22,18 @@
 // epoch, p_n, q_n_b, v_n, bg, sg (factors/cost.h order; the EKF's error
 // state of factors/error_state.h), with the run's installation held
 // constant (NewCostWithInstallation frees it for the calibration).
-// Not yet: a model over the states of several IMUs (the several-wheel
-// issue) or with a state block of its own (a barometer bias, a road-slope
-// state). Both need a way for a measurement to name the blocks it touches
-// beyond one node's navigation blocks, and for the EKF to carry extra error
-// states; neither exists today (docs/adding_a_factor.md, "Limits").
+// A model over the states of two IMUs (the several-wheel runs) is a "pair"
+// model of factors/ (factors/rigid_axle.h: operator() over two
+// ModelStates and their installations) with its one Ceres adapter,
+// factors::PairModelCost over both nodes' navigation blocks; the several-IMU
+// batch (smoother/vehicle_batch.h) adds it between the chains' nodes. It
+// does not come through this class (one node) nor the registry yet: a
+// pair kind would name the two IMUs it joins and the EKF would linearise it
+// over both chains' error states of its stacked state.
+// Not yet: a model with a state block of its own (a barometer bias, a
+// road-slope state): it needs a way for a measurement to name blocks beyond
+// the nodes' navigation blocks, and for the EKF to carry extra error states
+// (docs/adding_a_factor.md, "Limits").
 //
 // Frames, signs, units: wheelins/core/conventions.h.
 #pragma once
