@@ -424,6 +424,65 @@ TEST(FactorsGnssPosition, JacobiansNumericAndCeres) {
   g_worst.Print("GnssPositionModel");
 }
 
+// GnssLeverArmCost = ModelCostWithInstallation<GnssPositionModel> with the
+// block in place of the model's lever arm (both frames); its antenna
+// lever-arm block against numeric differentiation (5-point stencil).
+TEST(FactorsGnssLeverArmCost, EqualToModelCostAndLeverArmBlockNumeric) {
+  std::mt19937 rng(test::kSeed + 10);
+  double worst = 0.0;
+  for (int k = 0; k < kNumScenarios; ++k) {
+    const Scenario s = test::RandomWheelScenario(&rng, k);
+    for (const auto frame :
+         {GnssPositionModel::LeverArmFrame::kBody, GnssPositionModel::LeverArmFrame::kVehicle}) {
+      GnssPositionModel m;
+      m.frame = frame;
+      m.lever_arm = Vec3(-0.4, -0.7, -1.1);
+      m.p_ant_n = s.x.p_n + Vec3(0.5, -0.3, 0.2);
+      m.sigma = Vec3(0.02, 0.03, 0.05);
+      m.gyro_raw_b = s.gyro_raw_b;
+      m.omega_ie_n = s.omega_ie_n;
+      m.dt = 0.003;
+      std::unique_ptr<ceres::CostFunction> cost(GnssLeverArmCost::Create(m, s.inst));
+      std::unique_ptr<ceres::CostFunction> plain(
+          ModelCostWithInstallation<GnssPositionModel>::Create(m, s.inst));
+      Vec3 p = s.x.p_n, v = s.x.v_n, bg = s.e.bg, sg = s.e.sg, lever = s.inst.lever_arm_b;
+      Quat q = s.x.q_n_b;
+      double mount[kSizeMount] = {s.inst.mount_pitch, s.inst.mount_heading};
+      double radius_scale = 1.0;
+      Vec3 antenna = m.lever_arm;
+      std::vector<const double*> params = {p.data(),  q.coeffs().data(), v.data(),
+                                           bg.data(), sg.data(),         lever.data(),
+                                           mount,     &radius_scale,     antenna.data()};
+      Eigen::Vector3d r, r_plain;
+      Eigen::Matrix<double, 3, kSizeAntennaLever, Eigen::RowMajor> J_ana;
+      std::vector<double*> J(params.size(), nullptr);
+      J[kBlockAntennaLever] = J_ana.data();
+      ASSERT_TRUE(cost->Evaluate(params.data(), r.data(), J.data()));
+      ASSERT_TRUE(plain->Evaluate(params.data(), r_plain.data(), nullptr));
+      EXPECT_LT((r - r_plain).norm(), 1e-12 * (1.0 + r_plain.norm())) << s.label;
+      const double h = test::kNumericStep;
+      const double steps[4] = {2.0 * h, h, -h, -2.0 * h};
+      Eigen::Matrix<double, 3, kSizeAntennaLever> J_num;
+      for (int i = 0; i < kSizeAntennaLever; ++i) {
+        Eigen::Vector3d rk[4];
+        for (int j = 0; j < 4; ++j) {
+          Vec3 a = antenna;
+          a(i) += steps[j];
+          params[kBlockAntennaLever] = a.data();
+          ASSERT_TRUE(cost->Evaluate(params.data(), rk[j].data(), nullptr));
+        }
+        params[kBlockAntennaLever] = antenna.data();
+        J_num.col(i) = (-rk[0] + 8.0 * rk[1] - 8.0 * rk[2] + rk[3]) / (12.0 * h);
+      }
+      const Eigen::Matrix<double, 3, kSizeAntennaLever> J_a = J_ana;
+      worst = std::max(worst, test::ColumnwiseRelativeError(J_a, J_num));
+      EXPECT_LT(test::ColumnwiseRelativeError(J_a, J_num), kNumericRelTol) << s.label;
+    }
+  }
+  std::printf("[ measured ] GnssLeverArmCost: worst column-relative error of the antenna "
+              "lever-arm Jacobian vs numeric %.2e\n", worst);
+}
+
 TEST(FactorsWheelCentrePosition, JacobiansNumericAndCeres) {
   g_worst = WorstErrors{};
   std::mt19937 rng(test::kSeed + 7);

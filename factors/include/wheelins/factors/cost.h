@@ -71,6 +71,19 @@ ModelState<T> StateFromBlocks(const T* p_n, const T* q_n_b, const T* v_n, const 
   return x;
 }
 
+// The ModelInstallation<T> of the calibration blocks over the nominal
+// installation (C_w0_b, axle direction, nominal radius).
+template <typename T>
+ModelInstallation<T> InstallationFromBlocks(const WheelInstallation& nominal, const T* lever_arm_b,
+                                            const T* mount, const T* radius_scale) {
+  ModelInstallation<T> inst = ModelInstallation<T>::FromInstallation(nominal);
+  inst.lever_arm_b = Eigen::Map<const Vec3T<T>>(lever_arm_b);
+  inst.mount_pitch = mount[kMountPitch];
+  inst.mount_heading = mount[kMountHeading];
+  inst.radius_scale = radius_scale[0];
+  return inst;
+}
+
 template <class Model, typename T>
 bool WhitenedResidual(const Model& model, const ModelState<T>& x,
                       const ModelInstallation<T>& inst, T* residual) {
@@ -121,11 +134,8 @@ class ModelCostWithInstallation {
                   const T* lever_arm_b, const T* mount, const T* radius_scale,
                   T* residual) const {
     const ModelState<T> x = StateFromBlocks(p_n, q_n_b, v_n, bg, sg);
-    ModelInstallation<T> inst = ModelInstallation<T>::FromInstallation(nominal_);
-    inst.lever_arm_b = Eigen::Map<const Vec3T<T>>(lever_arm_b);
-    inst.mount_pitch = mount[kMountPitch];
-    inst.mount_heading = mount[kMountHeading];
-    inst.radius_scale = radius_scale[0];
+    const ModelInstallation<T> inst =
+        InstallationFromBlocks(nominal_, lever_arm_b, mount, radius_scale);
     return WhitenedResidual(model_, x, inst, residual);
   }
 

@@ -41,6 +41,14 @@
 // Residual r = p_ant - v_ant dt - z (3 rows, not whitened).
 // Degenerate (false): the axle (nearly) vertical (kVehicle).
 //
+// GnssLeverArmCost: the same model with the antenna lever arm l_ant^v (or
+// l_ant^b) as a parameter block, for the calibration against a GNSS
+// reference (wheelins_calibrate, docs/calibration.md), which estimates it
+// (or holds the block constant): the residual is the model's with
+// `lever_arm` replaced by the block (Residual(x, inst, l_ant)). Blocks, in
+// order: p_n, q_n_b, v_n, bg, sg, lever_arm_b, mount, radius_scale
+// (cost.h), antenna_lever_arm[3]; whitened by SqrtInformation().
+//
 // Used by: the EKF and both smoothers (gnss/gnss_source.h), the calibration.
 #pragma once
 
@@ -71,18 +79,25 @@ struct GnssPositionModel {
 
   template <typename T>
   bool operator()(const ModelState<T>& x, const ModelInstallation<T>& inst, T* residual) const {
+    return Residual(x, inst, Vec3T<T>(lever_arm.cast<T>()), residual);
+  }
+
+  // The residual with the antenna lever arm `l_ant` in place of `lever_arm`
+  // (GnssLeverArmCost).
+  template <typename T>
+  bool Residual(const ModelState<T>& x, const ModelInstallation<T>& inst, const Vec3T<T>& l_ant,
+                T* residual) const {
     const Vec3T<T> omega_nb_b = BodyRateWrtNav(CorrectedGyro(gyro_raw_b, x), x.C_n_b, omega_ie_n);
     Vec3T<T> p_ant;
     Vec3T<T> v_ant;
     if (frame == LeverArmFrame::kBody) {
-      const Vec3T<T> l = lever_arm.cast<T>();
-      p_ant = x.p_n + x.C_n_b * l;
-      v_ant = x.v_n + x.C_n_b * omega_nb_b.cross(l);
+      p_ant = x.p_n + x.C_n_b * l_ant;
+      v_ant = x.v_n + x.C_n_b * omega_nb_b.cross(l_ant);
     } else {
       Mat3T<T> C_n_v;
       v_ant = x.v_n + x.C_n_b * omega_nb_b.cross(inst.lever_arm_b);
       if (!VehicleFrame(x.C_n_b, inst, v_ant, &C_n_v)) return false;
-      p_ant = x.p_n + x.C_n_b * inst.lever_arm_b + C_n_v * lever_arm.cast<T>();
+      p_ant = x.p_n + x.C_n_b * inst.lever_arm_b + C_n_v * l_ant;
     }
     Eigen::Map<Vec3T<T>> r(residual);
     r = p_ant - v_ant * T(dt) - p_ant_n.cast<T>();
@@ -121,6 +136,47 @@ struct GnssPositionModel {
   static ceres::CostFunction* Create(const GnssPositionModel& m, const WheelInstallation& inst) {
     return ModelCost<GnssPositionModel>::Create(m, inst);
   }
+};
+
+// Size and index of the antenna lever-arm block of GnssLeverArmCost.
+constexpr int kSizeAntennaLever = 3;
+constexpr int kBlockAntennaLever = kBlockRadiusScale + 1;
+
+// The model with the installation blocks and the antenna lever arm free
+// (header comment).
+class GnssLeverArmCost {
+ public:
+  GnssLeverArmCost(const GnssPositionModel& model, const WheelInstallation& nominal)
+      : model_(model), nominal_(nominal) {}
+
+  template <typename T>
+  bool operator()(const T* p_n, const T* q_n_b, const T* v_n, const T* bg, const T* sg,
+                  const T* lever_arm_b, const T* mount, const T* radius_scale,
+                  const T* antenna_lever_arm, T* residual) const {
+    const ModelState<T> x = StateFromBlocks(p_n, q_n_b, v_n, bg, sg);
+    const ModelInstallation<T> inst =
+        InstallationFromBlocks(nominal_, lever_arm_b, mount, radius_scale);
+    Vec3T<T> r;
+    if (!model_.Residual(x, inst, Vec3T<T>(Eigen::Map<const Vec3T<T>>(antenna_lever_arm)),
+                         r.data())) {
+      return false;
+    }
+    Eigen::Map<Vec3T<T>> whitened(residual);
+    whitened = model_.SqrtInformation().cast<T>() * r;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const GnssPositionModel& model,
+                                     const WheelInstallation& nominal) {
+    return new ceres::AutoDiffCostFunction<GnssLeverArmCost, GnssPositionModel::kResidualDim,
+                                           kSizePos, kSizeQuat, kSizeVel, kSizeBg, kSizeSg,
+                                           kSizeLever, kSizeMount, kSizeRadiusScale,
+                                           kSizeAntennaLever>(new GnssLeverArmCost(model, nominal));
+  }
+
+ private:
+  GnssPositionModel model_;
+  WheelInstallation nominal_;
 };
 
 }  // namespace factors
