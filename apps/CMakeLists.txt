@@ -25,4 +25,4 @@ wheelins_app(wheelins_score SOURCES wheelins_score.cc DEPS evaluation wheelins_c
 wheelins_app(wheelins_import_wid SOURCES wheelins_import_wid.cc DEPS importers wheelins_core)
 wheelins_app(wheelins_simulate SOURCES wheelins_simulate.cc DEPS simulator wheelins_core)
 wheelins_app(wheelins_run SOURCES wheelins_run.cc DEPS ekf smoother evaluation gnss_registration wheelins_core)
-wheelins_app(wheelins_calibrate SOURCES wheelins_calibrate.cc DEPS smoother_calibration smoother ekf wheelins_core)
+wheelins_app(wheelins_calibrate SOURCES wheelins_calibrate.cc DEPS smoother_calibration smoother ekf gnss wheelins_core)

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <exception>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 
 #include "wheelins/core/error.h"
 
@@ -15,6 +17,16 @@ namespace apps {
 namespace {
 char kHelpShort[] = "--helpshort";
 }  // namespace
+
+Vec3 ParseVec3(const std::string& value, const std::string& flag) {
+  Vec3 v;
+  char c1 = 0, c2 = 0;
+  std::istringstream is(value);
+  if (!(is >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || !is.eof()) {
+    throw std::invalid_argument("--" + flag + ": expected 'x,y,z', got '" + value + "'");
+  }
+  return v;
+}
 
 void ParseAppFlags(int* argc, char*** argv, const std::string& usage) {
   static const std::string message =

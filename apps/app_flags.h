@@ -12,6 +12,8 @@
 #include <functional>
 #include <string>
 
+#include "wheelins/core/types.h"
+
 namespace wheelins {
 namespace apps {
 
@@ -23,6 +25,10 @@ void ParseAppFlags(int* argc, char*** argv, const std::string& usage);
 constexpr const char* kProgressFlagHelp =
     "progress on stderr (wheelins/core/progress.h): auto (a bar with ETA on a terminal, else a "
     "line every 10 %; a solver: a line per iteration), bar, lines, off";
+
+// The value 'x,y,z' of the flag --`flag`; std::invalid_argument naming the
+// flag otherwise.
+Vec3 ParseVec3(const std::string& value, const std::string& flag);
 
 // Exit status of a program ended by an exception (bad input or any error).
 constexpr int kExitError = 1;

@@ -67,16 +67,6 @@ imp::WidImportOptions OptionsFromFlags() {
   return o;
 }
 
-// 'x,y,z' of the flag `flag`.
-Vec3 ParseVec3(const std::string& s, const std::string& flag) {
-  Vec3 v;
-  char c1 = 0, c2 = 0;
-  std::istringstream is(s);
-  if (!(is >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || !is.eof())
-    throw std::invalid_argument("--" + flag + ": expected 'x,y,z', got '" + s + "'");
-  return v;
-}
-
 // The program (after flag parsing); its exit status.
 int Run() {
   if (FLAGS_trial.empty() || FLAGS_imu.empty())
@@ -91,9 +81,9 @@ int Run() {
   imp::WidDatasetOptions out;
   out.radius = FLAGS_radius;
   out.trial_label = FLAGS_trial + " " + FLAGS_imu;
-  if (!FLAGS_lever_arm.empty()) out.lever_arm_b = ParseVec3(FLAGS_lever_arm, "lever_arm");
+  if (!FLAGS_lever_arm.empty()) out.lever_arm_b = wheelins::apps::ParseVec3(FLAGS_lever_arm, "lever_arm");
   if (!FLAGS_gnss_std.empty()) {
-    out.gnss_std = ParseVec3(FLAGS_gnss_std, "gnss_std");
+    out.gnss_std = wheelins::apps::ParseVec3(FLAGS_gnss_std, "gnss_std");
     if (!(out.gnss_std.array() > 0.0).all() || !out.gnss_std.allFinite())
       throw std::invalid_argument("--gnss_std: every std must be > 0 [m], got '" + FLAGS_gnss_std + "'");
   }

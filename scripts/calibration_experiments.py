@@ -99,6 +99,8 @@ def definition(route, seed, pitch, heading, lever):
 def wrong_config(true_cfg, path):
     text = open(true_cfg).read()
     inst = text[text.index("\ninstallation:"):]
+    after = re.search(r"\n[A-Za-z_]", inst[1:])  # the next section (e.g. gnss:) keeps its keys
+    inst = inst[:after.start() + 1] if after else inst
     r = float(re.search(r"wheel_radius:\s*(\S+)", inst).group(1))
     new = re.sub(r"mount_pitch:\s*\S+", "mount_pitch: 0", inst)
     new = re.sub(r"mount_heading:\s*\S+", "mount_heading: 0", new)

@@ -25,6 +25,7 @@ wheelins_library(smoother_calibration
   SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration.cc
           ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration_io.cc
           ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration_reference.cc
+          ${CMAKE_CURRENT_SOURCE_DIR}/src/calibration_gnss.cc
           ${CMAKE_CURRENT_SOURCE_DIR}/src/hac_covariance.cc
   PUBLIC_DEPS smoother
   PRIVATE_DEPS yaml-cpp glog::glog)

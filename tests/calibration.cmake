@@ -24,3 +24,9 @@ endif()
 # The HAC covariance of the calibration (smoother/hac_covariance.h).
 wheelins_test(test_smoother_hac_covariance SOURCES test_smoother_hac_covariance.cc
   DEPS smoother_calibration smoother ekf)
+# Against a GNSS reference (calibration.h step 3g; issue 19 item 8).
+wheelins_test(test_calibration_gnss SOURCES test_calibration_gnss.cc
+  DEPS smoother_calibration smoother ekf gnss wheelins_core
+  PROPERTIES FIXTURES_REQUIRED calibration_smoke)
+target_compile_definitions(test_calibration_gnss PRIVATE
+  WHEELINS_CALIBRATION_SMOKE_DIR="${WHEELINS_CALIBRATION_SMOKE_DIR}")

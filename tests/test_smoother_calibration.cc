@@ -16,6 +16,7 @@
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
 #include "wheelins/core/rotation.h"
+#include "support/wrong_installation.h"
 #include "wheelins/smoother/calibration.h"
 
 namespace wheelins {
@@ -37,11 +38,7 @@ struct Fixture {
 Fixture Load() {
   Fixture f;
   f.run = LoadRunConfig(kDir + "/wheel_imu.yaml", {"ekf", "smoother"});
-  f.wrong = f.run;
-  f.wrong.installation.mount_pitch = 0.0;
-  f.wrong.installation.mount_heading = 0.0;
-  f.wrong.installation.lever_arm_b.setZero();
-  f.wrong.installation.wheel_radius *= 1.03;
+  f.wrong = test::WrongInstallation(f.run);
   f.imu = ReadImu(f.run.imu);
   f.truth = ReadWheelCentreReference(kDir + "/truth.txt");
   return f;

@@ -163,10 +163,12 @@ GnssSettings ReadSettings(const ConfigReader& s) {
   return g;
 }
 
-std::shared_ptr<frontend::MeasurementSource> Open(const ConfigReader& section,
-                                                  const RunConfig& run,
-                                                  const frontend::MeasurementKind& kind) {
-  GnssSettings settings = ReadSettings(section);
+// The source of the file settings.path (its fixes in the NED frame about
+// settings.origin, or the first fix); `track`: see OpenGnssFile.
+std::shared_ptr<frontend::MeasurementSource> MakeSource(GnssSettings settings,
+                                                        const RunConfig& run,
+                                                        const frontend::MeasurementKind& kind,
+                                                        TruthSeries* track = nullptr) {
   const std::vector<GnssFix> raw = ReadGnssFile(settings.path);
   if (raw.empty()) throw InputError(settings.path, "", "no GNSS epoch in the file");
   if (!settings.origin_given) settings.origin = raw.front().position;
@@ -175,8 +177,20 @@ std::shared_ptr<frontend::MeasurementSource> Open(const ConfigReader& section,
   fixes.reserve(raw.size());
   for (const GnssFix& r : raw) {
     fixes.push_back({r.t, ned.ToNed(r.position), settings.std_scale * r.std_ned});
+    if (track != nullptr) {
+      TruthRecord rec;
+      rec.t = r.t;
+      rec.p_wheel_n = fixes.back().p_ant_n;
+      track->push_back(rec);
+    }
   }
   return std::make_shared<GnssSource>(std::move(settings), std::move(fixes), run, kind);
+}
+
+std::shared_ptr<frontend::MeasurementSource> Open(const ConfigReader& section,
+                                                  const RunConfig& run,
+                                                  const frontend::MeasurementKind& kind) {
+  return MakeSource(ReadSettings(section), run, kind);
 }
 
 }  // namespace
@@ -200,6 +214,20 @@ const frontend::MeasurementKind& GnssKind() {
   static const frontend::MeasurementKind& kind =
       frontend::MeasurementRegistry::Global().Register(GnssRegistration());
   return kind;
+}
+
+std::shared_ptr<frontend::MeasurementSource> OpenGnssFile(const std::string& path,
+                                                          const Vec3& lever_arm_v,
+                                                          const Geodetic* origin,
+                                                          const RunConfig& run, TruthSeries* track) {
+  GnssSettings settings;
+  settings.path = path;
+  settings.lever_arm = lever_arm_v;
+  if (origin != nullptr) {
+    settings.origin_given = true;
+    settings.origin = *origin;
+  }
+  return MakeSource(std::move(settings), run, GnssKind(), track);
 }
 
 }  // namespace gnss

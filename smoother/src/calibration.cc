@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
@@ -27,6 +28,7 @@
 
 namespace wheelins {
 namespace smoother {
+using calibration_internal::AddGnssReference;
 using calibration_internal::AddReference;
 using calibration_internal::BlockPrior;
 using calibration_internal::CalibrationGraph;
@@ -171,6 +173,7 @@ Eigen::MatrixXd CalibrationCovariance(const RunConfig& run, const SmootherOption
   InstallationBlocks& blocks = g->blocks;
   std::vector<double*> cov_blocks = {blocks.mount, blocks.lever_arm_b, blocks.radius_scale};
   if (with_td) cov_blocks.push_back(g->time_offset);
+  if (res->antenna_lever_arm_estimated) cov_blocks.push_back(g->antenna_lever_arm);
   std::vector<EpochResidualBlock> tagged;
   for (const BatchSmoother::FactorTag& f : smoother->factor_tags()) {
     tagged.push_back({f.id, f.kind == FactorKind::kPrior ? -1 : static_cast<int>(f.node),
@@ -211,7 +214,9 @@ void FillEstimates(const RunConfig& run, double nominal_radius, bool with_td,
                    const CalibrationGraph& g, const Eigen::MatrixXd& C,
                    const Eigen::MatrixXd& white, CalibrationResult* res) {
   const InstallationBlocks& blocks = g.blocks;
-  const int n = kCalInstallationSize + (with_td ? 1 : 0);
+  const int n_td = with_td ? 1 : 0;
+  const int n_ant = res->antenna_lever_arm_estimated ? 3 : 0;
+  const int n = kCalInstallationSize + n_td + n_ant;
   // Units: rad -> deg, scale -> radius [m].
   Eigen::VectorXd unit = Eigen::VectorXd::Ones(n);
   unit[kCalMountPitch] = unit[kCalMountHeading] = kRadToDeg;
@@ -219,10 +224,12 @@ void FillEstimates(const RunConfig& run, double nominal_radius, bool with_td,
   res->names = {"mount_pitch_deg", "mount_heading_deg", "lever_arm_m[0]", "lever_arm_m[1]",
                 "lever_arm_m[2]", "radius_m"};
   if (with_td) res->names.push_back("time_offset_s");
+  for (int i = 0; i < n_ant; ++i) res->names.push_back("antenna_lever_arm_m[" + std::to_string(i) + "]");
+  const Vec3 antenna = Eigen::Map<const Vec3>(g.antenna_lever_arm);
   res->value.resize(n);
   res->value << blocks.mount[factors::kMountPitch], blocks.mount[factors::kMountHeading],
       blocks.lever_arm_b[0], blocks.lever_arm_b[1], blocks.lever_arm_b[2], blocks.radius_scale[0],
-      Eigen::VectorXd::Constant(n - kCalInstallationSize, g.time_offset[0]);
+      Eigen::VectorXd::Constant(n_td, g.time_offset[0]), antenna.head(n_ant);
   res->value = res->value.cwiseProduct(unit);
   res->std = C.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseProduct(unit);
   res->std_white = white.diagonal().cwiseMax(0.0).cwiseSqrt().cwiseProduct(unit);
@@ -235,6 +242,7 @@ void FillEstimates(const RunConfig& run, double nominal_radius, bool with_td,
   res->installation.wheel_radius = blocks.radius_scale[0] * nominal_radius;
   res->time_offset = g.time_offset[0];
   res->origin_offset = Eigen::Map<const Vec3>(g.origin);
+  if (res->reference_format == "gnss") res->antenna_lever_arm_v = antenna;
 }
 
 // Steps 5 and 6: the observability verdicts from the covariance C
@@ -246,10 +254,12 @@ void ObservabilityVerdicts(const RunConfig& run, const CalibrationOptions& opt,
                            CalibrationResult* res) {
   const int n = static_cast<int>(C.rows());
   // Step 5 (internal units).
+  const int n_ant = res->antenna_lever_arm_estimated ? 3 : 0;
   Eigen::VectorXd prior_sd(n);
   prior_sd << opt.prior_mount_std_deg * kDegToRad, opt.prior_mount_std_deg * kDegToRad,
       Vec3::Constant(opt.prior_lever_arm_std), opt.prior_radius_scale_std,
-      Eigen::VectorXd::Constant(n - kCalInstallationSize, opt.prior_time_offset_std);
+      Eigen::VectorXd::Constant(n - kCalInstallationSize - n_ant, opt.prior_time_offset_std),
+      Eigen::VectorXd::Constant(n_ant, opt.prior_antenna_lever_arm_std);
   const Eigen::MatrixXd I = (0.5 * (C + C.transpose())).inverse();
   const Eigen::MatrixXd D = I - Eigen::MatrixXd(prior_sd.cwiseInverse().cwiseAbs2().asDiagonal());
   const Eigen::MatrixXd W = prior_sd.asDiagonal() * D * prior_sd.asDiagonal();
@@ -299,19 +309,34 @@ void ObservabilityVerdicts(const RunConfig& run, const CalibrationOptions& opt,
 
 }  // namespace
 
-CalibrationResult Calibrate(const RunConfig& run_in, const frontend::NavigatorFactory& navigator,
-                            const SmootherOptions& smoother_options,
-                            const CalibrationOptions& opt, const ImuData& imu,
-                            const TruthSeries* reference, const std::string& reference_file,
-                            const BatchProgress& progress) {
+namespace {
+
+// Steps 1-6 with the wheel-centre reference, a GNSS reference (step 3g) or
+// neither (both null).
+CalibrationResult CalibrateWith(const RunConfig& run_in, const frontend::NavigatorFactory& navigator,
+                                const SmootherOptions& smoother_options,
+                                const CalibrationOptions& opt, const ImuData& imu,
+                                const TruthSeries* reference, const GnssReference* gnss,
+                                const std::string& reference_file, const BatchProgress& progress) {
   CalibrationResult res;
-  res.with_reference = reference != nullptr;
+  res.with_reference = reference != nullptr || gnss != nullptr;
   if (navigator(run_in)->mode() != estimation::Mode::kWheelImu) {
     throw InputError(run_in.config_path, "installation",
                      "the calibration needs a wheel-IMU configuration (installation section)");
   }
-  const RunConfig run =
-      CalibrationRunConfig(run_in, opt, imu, reference, reference_file, &res);  // step 1
+  if (gnss != nullptr) {
+    res.reference_format = "gnss";
+    res.antenna_lever_arm_estimated = gnss->estimate_lever_arm;
+    res.antenna_lever_arm_v = gnss->lever_arm_v;
+    if (opt.estimate_time_offset) {
+      throw InputError(reference_file, "",
+                       "the clock offset is not estimated against a GNSS reference (its times "
+                       "must be on the IMU clock)");
+    }
+  }
+  // Steps 1 and 3g: a GNSS reference's span and first metres are those of its fixes.
+  const TruthSeries* span = gnss != nullptr ? &gnss->track : reference;
+  const RunConfig run = CalibrationRunConfig(run_in, opt, imu, span, reference_file, &res);
   const double nominal_radius = run.installation.wheel_radius;
   SmootherOptions so = smoother_options;
   so.covariance = false;  // node marginals not needed
@@ -320,11 +345,15 @@ CalibrationResult Calibrate(const RunConfig& run_in, const frontend::NavigatorFa
   so.decisions = Decisions::kShared;
   BatchSmoother smoother(run, navigator, so);
   smoother.SetProgress(progress);
+  std::vector<calibration_internal::GnssEpoch> gnss_epochs;
+  if (gnss != nullptr) smoother.AddSource(RecordingGnssSource(*gnss, opt, &gnss_epochs));
   CalibrationGraph graph;
   BuildCalibrationGraph(opt, res.guess, imu, &smoother, &graph);  // step 2
   res.nodes = smoother.mutable_nodes().size();
   if (reference != nullptr) {
     AddReference(run, opt, imu, *reference, reference_file, &smoother, &graph, &res);  // step 3
+  } else if (gnss != nullptr) {
+    AddGnssReference(run, opt, *gnss, gnss_epochs, reference_file, &smoother, &graph, &res);
   }
   SolveCalibration(&smoother, &res);  // step 4
   const bool with_td = reference != nullptr && opt.estimate_time_offset;
@@ -332,8 +361,31 @@ CalibrationResult Calibrate(const RunConfig& run_in, const frontend::NavigatorFa
   const Eigen::MatrixXd C = CalibrationCovariance(run, smoother_options, opt, with_td, &smoother,
                                                   &graph, &hac, &res);  // step 4
   FillEstimates(run, nominal_radius, with_td, graph, C, hac.model, &res);
-  ObservabilityVerdicts(run, opt, nominal_radius, reference != nullptr, C, &res);  // steps 5, 6
+  ObservabilityVerdicts(run, opt, nominal_radius, res.with_reference, C, &res);  // steps 5, 6
   return res;
+}
+
+}  // namespace
+
+CalibrationResult Calibrate(const RunConfig& run_in, const frontend::NavigatorFactory& navigator,
+                            const SmootherOptions& smoother_options,
+                            const CalibrationOptions& opt, const ImuData& imu,
+                            const TruthSeries* reference, const std::string& reference_file,
+                            const BatchProgress& progress) {
+  CalibrationResult res = CalibrateWith(run_in, navigator, smoother_options, opt, imu, reference,
+                                        nullptr, reference_file, progress);
+  if (reference != nullptr) res.reference_format = "wheel_centre";
+  return res;
+}
+
+CalibrationResult Calibrate(const RunConfig& run_in, const frontend::NavigatorFactory& navigator,
+                            const SmootherOptions& smoother_options,
+                            const CalibrationOptions& opt, const ImuData& imu,
+                            const GnssReference& gnss, const std::string& reference_file,
+                            const BatchProgress& progress) {
+  if (gnss.source == nullptr) throw std::invalid_argument("Calibrate: GnssReference without a source");
+  return CalibrateWith(run_in, navigator, smoother_options, opt, imu, nullptr, &gnss,
+                       reference_file, progress);
 }
 
 }  // namespace smoother

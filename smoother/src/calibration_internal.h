@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "wheelins/factors/gnss_position.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/calibration.h"
 
@@ -45,6 +46,7 @@ struct CalibrationGraph {
   InstallationBlocks blocks;
   double origin[3] = {0, 0, 0};
   double time_offset[1] = {0.0};
+  double antenna_lever_arm[3] = {0, 0, 0};  // l_ant^v [m] (step 3g)
   std::vector<ceres::ResidualBlockId> calibration_priors;
   std::vector<std::pair<std::size_t, ceres::ResidualBlockId>> reference_blocks;  // (node, id)
 };
@@ -63,6 +65,27 @@ inline std::string Span(double a, double b) {
 void AddReference(const RunConfig& run, const CalibrationOptions& opt, const ImuData& imu,
                   const TruthSeries& reference, const std::string& reference_file,
                   BatchSmoother* smoother, CalibrationGraph* g, CalibrationResult* res);
+
+// Step 3g (calibration_gnss.cc), one GNSS epoch the front end applied: its
+// time (the node's) and model.
+struct GnssEpoch {
+  double t = 0.0;
+  factors::GnssPositionModel model;
+};
+// The GNSS reference's source as the front end gets it (before Build): its
+// measurements recorded into `epochs`, their EKF covariance loosened by
+// opt.prior_antenna_lever_arm_std while the lever arm is estimated, their
+// factors in the batch's own graph at kGnssGraphWeight.
+std::shared_ptr<frontend::MeasurementSource> RecordingGnssSource(
+    const GnssReference& gnss, const CalibrationOptions& opt, std::vector<GnssEpoch>* epochs);
+// After Build: the reference factors (factors::GnssLeverArmCost) at the
+// nodes of the recorded epochs, the antenna block (constant, or free with
+// its prior) and the front end's largest horizontal antenna error at the
+// guess (res->guess_alignment; nothing is aligned).
+void AddGnssReference(const RunConfig& run, const CalibrationOptions& opt,
+                      const GnssReference& gnss, const std::vector<GnssEpoch>& epochs,
+                      const std::string& reference_file, BatchSmoother* smoother,
+                      CalibrationGraph* g, CalibrationResult* res);
 
 }  // namespace calibration_internal
 }  // namespace smoother

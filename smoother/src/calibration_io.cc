@@ -4,6 +4,7 @@
 // calibration itself is in calibration.cc.
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -38,6 +39,56 @@ CalibrationOptions ReadCalibrationOptions(const ConfigReader& c) {
   o.gyro_nonorthogonality_deg = c.Number("gyro_nonorthogonality", o.gyro_nonorthogonality_deg,
                                          0.0, kMaxNonorthogonality);
   return o;
+}
+
+ReferenceFormat ParseReferenceFormat(const std::string& name, const std::string& flag) {
+  for (const ReferenceFormat f :
+       {ReferenceFormat::kAuto, ReferenceFormat::kTruth, ReferenceFormat::kTum, ReferenceFormat::kGnss}) {
+    if (name == ReferenceFormatName(f)) return f;
+  }
+  throw InputError(flag, "", "'" + name + "' is not a reference format (auto, truth, tum, gnss)");
+}
+
+std::string ReferenceFormatName(ReferenceFormat format) {
+  switch (format) {
+    case ReferenceFormat::kTruth:
+      return "truth";
+    case ReferenceFormat::kTum:
+      return "tum";
+    case ReferenceFormat::kGnss:
+      return "gnss";
+    case ReferenceFormat::kAuto:
+      break;
+  }
+  return "auto";
+}
+
+ReferenceFormat DetectReferenceFormat(const std::string& path) {
+  // Field counts of the formats (header of DetectReferenceFormat).
+  constexpr int kTumFields = 8;
+  constexpr int kGnssFields = 7;
+  constexpr int kGnssVelocityFields = 13;
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open the reference file");
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (number == 1 && line.rfind(kTruthMagic, 0) == 0) return ReferenceFormat::kTruth;
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    for (char& c : line) {
+      if (c == ',' || c == ';' || c == '\t' || c == '\r') c = ' ';
+    }
+    std::istringstream fields(line);
+    int count = 0;
+    for (std::string f; fields >> f;) ++count;
+    if (count == kTumFields) return ReferenceFormat::kTum;
+    if (count == kGnssFields || count == kGnssVelocityFields) return ReferenceFormat::kGnss;
+    throw InputError(path, "line " + std::to_string(number),
+                     "cannot tell the reference's format from " + std::to_string(count) +
+                         " fields: 8 is TUM (t x y z qx qy qz qw), 7 or 13 the KF-GINS GNSS file "
+                         "(t lat lon h std_n std_e std_d); or give --reference_format");
+  }
+  throw InputError(path, "", "the reference file has no data line");
 }
 
 TruthSeries ReadWheelCentreReference(const std::string& path) {
@@ -100,7 +151,20 @@ std::string CalibrationJson(const CalibrationResult& r) {
   JsonArray(os, r.std, kCalLever, 3);
   os << ",\n";
   scalar("radius_m", kCalRadius);
-  if (n > kCalTimeOffset) scalar("time_offset_s", kCalTimeOffset);
+  if (n > kCalTimeOffset && r.names[kCalTimeOffset] == "time_offset_s") {
+    scalar("time_offset_s", kCalTimeOffset);
+  }
+  if (r.reference_format == "gnss") {
+    os << "  \"antenna_lever_arm_m\": [" << r.antenna_lever_arm_v.x() << ", "
+       << r.antenna_lever_arm_v.y() << ", " << r.antenna_lever_arm_v.z() << "],\n";
+    os << "  \"antenna_lever_arm_estimated\": "
+       << (r.antenna_lever_arm_estimated ? "true" : "false") << ",\n";
+    if (r.antenna_lever_arm_estimated) {
+      os << "  \"antenna_lever_arm_m_std\": ";
+      JsonArray(os, r.std, kCalAntennaLever, 3);
+      os << ",\n";
+    }
+  }
   os << "  \"std_white\": ";
   JsonArray(os, r.std_white, 0, static_cast<int>(r.std_white.size()));
   os << ",\n  \"covariance\": \"" << r.covariance_model << "\",\n";
@@ -131,6 +195,7 @@ std::string CalibrationJson(const CalibrationResult& r) {
   os << "  \"initial_cost\": " << r.initial_cost << ",\n";
   os << "  \"final_cost\": " << r.final_cost << ",\n";
   os << "  \"with_reference\": " << (r.with_reference ? "true" : "false") << ",\n";
+  os << "  \"reference_format\": \"" << r.reference_format << "\",\n";
   os << "  \"reference_nodes\": " << r.reference_nodes << ",\n";
   os << "  \"yaw_misfit_deg\": " << r.yaw_misfit_deg << ",\n";
   const GuessAlignment& a = r.guess_alignment;
@@ -182,6 +247,20 @@ void WriteCalibratedConfig(const RunConfig& run, const CalibrationResult& r,
     if (root["truth"] && root["truth"]["path"]) root["truth"]["path"] = run.truth_path;
     if (root["odometer"] && root["odometer"]["path"]) root["odometer"]["path"] = run.odometer_path;
     if (root["output"] && root["output"]["dir"]) root["output"]["dir"] = run.output_dir;
+  }
+  // The antenna lever arm estimated against a GNSS reference, and the GNSS
+  // file's path made absolute like the others.
+  if (root["gnss"] && root["gnss"].IsMap()) {
+    YAML::Node g = root["gnss"];
+    if (r.antenna_lever_arm_estimated) g["lever_arm"] = vec(r.antenna_lever_arm_v);
+    if (g["path"]) {
+      const std::filesystem::path p = g["path"].as<std::string>();
+      if (p.is_relative()) {
+        g["path"] = (std::filesystem::absolute(run.config_path).parent_path() / p)
+                        .lexically_normal()
+                        .string();
+      }
+    }
   }
   // wheelins_run does not know the calibration's own section.
   if (root["calibration"]) root.remove("calibration");

@@ -37,6 +37,7 @@
 
 #include <string>
 
+#include "wheelins/core/geodesy.h"
 #include "wheelins/frontend/registry.h"
 
 namespace wheelins {
@@ -53,6 +54,19 @@ const frontend::MeasurementKind& GnssKind();
 
 // The registration (for a registry of one's own, e.g. a test).
 frontend::MeasurementRegistration GnssRegistration();
+
+// A GNSS file outside a config's gnss: section (wheelins_calibrate
+// --reference, docs/calibration.md): the source of its fixes with the
+// antenna at `lever_arm_v` from the wheel centre in v, the local NED origin
+// `origin` (nullptr: the first fix), the file's std, no outages, the
+// default loss. `track` (if not null): every fix's antenna position in that
+// n frame as p_wheel_n (velocity zero), e.g. for a span check or an initial
+// heading. InputError from ReadGnssFile (file, line, column), or for a file
+// without epochs.
+std::shared_ptr<frontend::MeasurementSource> OpenGnssFile(const std::string& path,
+                                                          const Vec3& lever_arm_v,
+                                                          const Geodetic* origin,
+                                                          const RunConfig& run, TruthSeries* track);
 
 }  // namespace gnss
 }  // namespace wheelins

@@ -96,6 +96,26 @@
 //     cannot guarantee it) is listed in weakly_determined. The rule uses only
 //     the reported std, never the truth; it is meaningful because the std
 //     are checked honest (docs/calibration.md "Simulated results").
+//  3g. A GNSS reference instead (calibration_gnss.cc, GnssReference): the
+//     antenna's fixes (the KF-GINS file, gnss_io.h, converted to the run's
+//     n by the caller's source, gnss/gnss_source.h) are position updates of
+//     the front end (the EKF applies them as wheelins_run does with a gnss:
+//     section), so the front end does not drift and its nodes are the
+//     starting values (no step 3b, no origin offset: the fixes are in n;
+//     no clock offset; gnss_front_end_updates false: the fixes are not
+//     applied, for comparison). While the antenna lever arm is estimated the
+//     front end's updates are loosened by prior_antenna_lever_arm_std (per
+//     axis, added in quadrature to the file's std) so that a wrong starting
+//     lever arm is not gated out. The reference factor at each epoch's node
+//     is the GNSS position model (factors/gnss_position.h, the antenna
+//     through the full vehicle frame, with the epoch's lag) as
+//     factors::GnssLeverArmCost: installation blocks free, the antenna
+//     lever arm l_ant^v a block (held constant when given; estimated with a
+//     prior of prior_antenna_lever_arm_std about its start), sigma the
+//     file's std or GnssReference::sigma. The batch's own factors of the
+//     front end's GNSS updates stay in the graph at a weight of
+//     kGnssGraphWeight (they make the nodes at the GNSS epochs; the
+//     batch's graph has no block for the antenna lever arm).
 // Errors (InputError): a reference that does not overlap the IMU span, a
 // yaw misfit, a recording where the wheel never spins (nothing observable)
 // or where every calibration parameter comes out unobservable.
@@ -103,6 +123,7 @@
 // Frames, signs, units: wheelins/core/conventions.h.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -112,6 +133,7 @@
 #include "wheelins/core/imu_checks.h"
 #include "wheelins/core/types.h"
 #include "wheelins/frontend/navigator.h"
+#include "wheelins/frontend/registry.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/hac_covariance.h"
 #include "wheelins/smoother/smoother_options.h"
@@ -130,6 +152,10 @@ struct CalibrationOptions {
   double prior_mount_std_deg = 5.0;   // [deg] per angle, about the guess
   double prior_radius_scale_std = 0.1;  // [-] about 1 (the config's radius)
   double prior_time_offset_std = 1.0;   // [s] about 0
+  double prior_antenna_lever_arm_std = 1.0;  // [m] per component, about its start (step 3g)
+  // Step 3g: the front end applies the GNSS fixes (false: their EKF std is
+  // kUnaidedGnssStd, i.e. a dead-reckoning front end, for comparison).
+  bool gnss_front_end_updates = true;
   double max_yaw_misfit_deg = 10.0;     // [deg] reference axes vs the run's n
   double yaw_fit_distance = 200.0;      // [m] of the reference's path used for the yaw check
   double unobservable_ratio = 10.0;     // [-] data / prior information (step 5)
@@ -165,6 +191,11 @@ constexpr int kCalLever = 2;  // 3 entries
 constexpr int kCalRadius = 5;
 constexpr int kCalTimeOffset = 6;  // only with estimate_time_offset
 constexpr int kCalInstallationSize = 6;
+constexpr int kCalAntennaLever = 6;  // 3 entries, only with an estimated antenna lever arm
+// Step 3g: the weight of the batch's own GNSS factors (their sigma divided by it).
+constexpr double kGnssGraphWeight = 1e-6;
+// Step 3g without the front end's GNSS updates: their std there [m].
+constexpr double kUnaidedGnssStd = 1e6;
 // Squared eigenvector component that names a parameter unobservable.
 constexpr double kUnobservableComponent = 0.3;
 
@@ -199,12 +230,46 @@ struct CalibrationResult {
   GuessAlignment guess_alignment;  // step 3b (zero without a reference)
   int reference_nodes = 0;
   bool with_reference = false;
+  std::string reference_format;  // "wheel_centre" or "gnss" (empty without a reference)
+  // Step 3g: the antenna lever arm l_ant^v [m] (the estimate, or the value
+  // given) and whether it was estimated (then in names/value/std at
+  // kCalAntennaLever).
+  Vec3 antenna_lever_arm_v = Vec3::Zero();
+  bool antenna_lever_arm_estimated = false;
   std::string covariance_model;  // "hac" or "white" (step 4)
   std::string notes;  // what the data cannot see (self-calibration)
   double solve_seconds = 0.0, covariance_seconds = 0.0;
   int iterations = 0;        // solver iterations, all passes
   std::string termination;   // Ceres' termination type of the last pass
   std::size_t nodes = 0;
+};
+
+// The reference's file format (wheelins_calibrate --reference_format).
+enum class ReferenceFormat { kAuto, kTruth, kTum, kGnss };
+// "auto", "truth", "tum", "gnss"; InputError naming `flag` otherwise.
+ReferenceFormat ParseReferenceFormat(const std::string& name, const std::string& flag);
+// kAuto resolved from the file: a first line starting "# wheelins-truth"
+// is kTruth; otherwise the first data line (not blank, not a '#' comment)
+// decides by its field count (separated by spaces, tabs, commas or ';'): 8
+// is TUM (t x y z qx qy qz qw), 7 or 13 the KF-GINS GNSS file (t lat lon h
+// and the stds, gnss_io.h); anything else an InputError naming the file and
+// the line.
+ReferenceFormat DetectReferenceFormat(const std::string& path);
+std::string ReferenceFormatName(ReferenceFormat format);
+
+// Step 3g: a GNSS reference. `source`: the antenna's fixes in the run's n
+// (gnss/gnss_source.h OpenGnssFile; the caller opens it: smoother/ does not
+// link gnss/); `track`: the same fixes as positions (the span check, and
+// the initial heading of a config without one); `lever_arm_v`: the antenna
+// from the wheel centre in v [m], given or the start of the estimate;
+// `sigma` > 0: the reference factors' std per axis [m] in place of the
+// file's (the front end keeps the file's).
+struct GnssReference {
+  std::shared_ptr<frontend::MeasurementSource> source;
+  TruthSeries track;
+  Vec3 lever_arm_v = Vec3::Zero();
+  bool estimate_lever_arm = false;
+  double sigma = 0.0;
 };
 
 // The reference trajectory of the wheel centre: the project's truth file
@@ -222,6 +287,13 @@ CalibrationResult Calibrate(const RunConfig& run, const frontend::NavigatorFacto
                             const SmootherOptions& smoother_options,
                             const CalibrationOptions& options, const ImuData& imu,
                             const TruthSeries* reference, const std::string& reference_file,
+                            const BatchProgress& progress = BatchProgress());
+
+// The same against a GNSS reference (step 3g; reference_file names it).
+CalibrationResult Calibrate(const RunConfig& run, const frontend::NavigatorFactory& navigator,
+                            const SmootherOptions& smoother_options,
+                            const CalibrationOptions& options, const ImuData& imu,
+                            const GnssReference& gnss, const std::string& reference_file,
                             const BatchProgress& progress = BatchProgress());
 
 // DIR/calibration.json (docs/calibration.md).
