@@ -13,6 +13,7 @@ and the origin), then wheelins_calibrate with each reference mode:
   gnss_est      the same, the antenna lever arm estimated from 0,0,0
   gnss_unaided  as gnss, --gnss_front_end=false (the front end dead-reckons)
   wheel_centre  the sim's truth.txt (the wheel centre's trajectory)
+  wheel_centre_unaligned  the same, --align_guess=false (issue 21's start)
   none          self-calibration
 
 One JSON line per run on stdout: the errors against the truth (mount
@@ -21,7 +22,11 @@ estimated), their std, iterations, termination, initial and final cost,
 the front end's largest error, wall time.
 
   /usr/bin/python3 scripts/calibration_gnss.py --build build --out /tmp/calgnss \\
-      --routes car-track3,robot-track1 --seeds 1,2,3 [--modes gnss,gnss_est,...]
+      --routes car-track3,robot-track1 --seeds 1,2,3 [--modes gnss,gnss_est,...] > runs.jsonl
+  /usr/bin/python3 scripts/calibration_gnss.py --table runs.jsonl
+
+An existing OUT/<route>-s<seed>/sim (e.g. a simulation with other sensor
+errors, docs/calibration.md) is used as it is.
 """
 import argparse
 import json
@@ -34,7 +39,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from calibration_experiments import ROOT, truth_installation, wrong_config  # noqa: E402
 
-MODES = ["gnss", "gnss_est", "gnss_unaided", "wheel_centre", "none"]
+MODES = ["gnss", "gnss_est", "gnss_unaided", "wheel_centre", "wheel_centre_unaligned", "none"]
 
 
 def antenna_lever_arm(cfg):
@@ -52,8 +57,10 @@ def calibrate(build, sim, wrong, mode, out):
         cmd += ["--estimate_antenna_lever_arm", "--antenna_lever_arm", "0,0,0"]
     if mode == "gnss_unaided":
         cmd += ["--gnss_front_end=false"]
-    if mode == "wheel_centre":
+    if mode.startswith("wheel_centre"):
         cmd += ["--reference", os.path.join(sim, "truth.txt")]
+    if mode == "wheel_centre_unaligned":
+        cmd += ["--align_guess=false"]
     t0 = time.time()
     p = subprocess.run(cmd, capture_output=True, text=True)
     seconds = time.time() - t0
@@ -86,14 +93,46 @@ def row(case, mode, cal, seconds, truth, antenna):
     return r
 
 
+def table(paths):
+    """The markdown table of docs/calibration.md from the JSON lines in `paths`."""
+    print("| case | reference | mount pitch / heading error [deg] | lever arm error x / y / z [mm] "
+          "| radius error [%] | antenna lever arm error [mm] (std) | front end's largest error [m] "
+          "| initial cost | iterations | wall [s] |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for path in paths:
+        for line in open(path):
+            if not line.startswith("{"):
+                continue
+            r = json.loads(line)
+            if "failed" in r:
+                print("| %s | %s | failed: %s |" % (r["case"], r["mode"], r["failed"]))
+                continue
+            e, s = r["err"], r["std"]
+            ant = "-"
+            if "antenna_mm" in e:
+                ant = "%s (%s)" % (" / ".join("%+.0f" % x for x in e["antenna_mm"]),
+                                   " / ".join("%.0f" % x for x in s["antenna_mm"]))
+            print("| %s | %s | %+.3f / %+.3f | %s | %+.4f | %s | %.2f | %.1e | %d %s | %.0f |" % (
+                r["case"], r["mode"], e["mount_pitch_deg"], e["mount_heading_deg"],
+                " / ".join("%+.2f" % x for x in e["lever_arm_mm"]), e["radius_pct"], ant,
+                r["guess_max_error_m"], r["initial_cost"], r["iterations"],
+                "" if r["termination"] == "CONVERGENCE" else r["termination"], r["seconds"]))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--build", required=True)
-    ap.add_argument("--out", required=True)
+    ap.add_argument("--table", nargs="+", help="print the markdown table of these JSON-line files and stop")
+    ap.add_argument("--build")
+    ap.add_argument("--out")
     ap.add_argument("--routes", default="car-track3,robot-track1")
     ap.add_argument("--seeds", default="1")
     ap.add_argument("--modes", default=",".join(MODES))
     args = ap.parse_args()
+    if args.table:
+        table(args.table)
+        return
+    if not args.build or not args.out:
+        ap.error("--build and --out are required")
     for route in args.routes.split(","):
         for seed in args.seeds.split(","):
             case = "%s-s%s" % (route, seed)

@@ -73,6 +73,27 @@ TEST(CalibrateApp, ProgressLinesForTheFrontEndAndEachIteration) {
 
 // Each output file in turn a symlink to /dev/full: exit 1 naming the file
 // and the system's reason.
+// A GNSS reference (the smoke route's gnss.txt): detected by its field
+// count, the antenna lever arm estimated and reported with its std, and
+// written into calibrated.yaml's gnss: section; an unknown
+// --reference_format is refused naming the flag.
+TEST(CalibrateApp, GnssReferenceDetectedAndTheAntennaLeverArmReported) {
+  const std::string out = OutputDir("gnss");
+  const std::string cmd = std::string(WHEELINS_CALIBRATE_BIN) + " --config " + kDir +
+                          "/wheel_imu_gnss.yaml --reference " + kDir + "/gnss.txt --output " +
+                          out + " --minloglevel=2 --progress off";
+  const ProgramResult r = RunProgram(cmd + " --estimate_antenna_lever_arm");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("\"reference_format\": \"gnss\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"antenna_lever_arm_m_std\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("antenna_lever_arm_m[2]"), std::string::npos) << r.output;
+  const std::string yaml = ReadAll(out + "/calibrated.yaml");
+  EXPECT_NE(yaml.find(kDir + "/gnss.txt"), std::string::npos) << yaml;  // absolute path
+  const ProgramResult bad = RunProgram(cmd + " --reference_format kml");
+  EXPECT_EQ(bad.status, kExitError);
+  EXPECT_NE(bad.output.find("--reference_format"), std::string::npos) << bad.output;
+}
+
 TEST(CalibrateApp, FullDiskFailsNamingTheFile) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   for (const char* name : {"calibration.json", "calibrated.yaml"}) {
