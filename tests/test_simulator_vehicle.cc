@@ -12,7 +12,8 @@
 //  - the same seed gives byte-identical files, and dropping wheels leaves the
 //    remaining wheel's files byte-identical;
 //  - vehicle.yaml lists the wheels and the body in the issue-20 schema, and
-//    each <wheel>/wheel_imu.yaml is an ordinary run config;
+//    each <wheel>/wheel_imu.yaml is an ordinary run config (an unsteered
+//    wheel also gets wheel_imu_gnss.yaml, antenna from its centre);
 //  - bad keys are named (file, key);
 //  - wheelins_run runs each wheel's config with an error close to the
 //    single-wheel smoke dataset's.
@@ -243,6 +244,15 @@ TEST(VehicleWriter, VehicleYamlListsTheWheelsAndEachWheelHasARunConfig) {
     EXPECT_DOUBLE_EQ(run.installation.wheel_radius, w.installation.wheel_radius) << w.name;
     EXPECT_TRUE(std::filesystem::exists(run.truth_path)) << run.truth_path;
     EXPECT_TRUE(std::filesystem::exists(dir / w.name / "sensor_truth.yaml"));
+    // An unsteered wheel's GNSS-aided config: the antenna from its centre.
+    const std::filesystem::path gnss_config = dir / w.name / "wheel_imu_gnss.yaml";
+    ASSERT_EQ(std::filesystem::exists(gnss_config), !w.steered) << w.name;
+    if (w.steered) continue;
+    const YAML::Node g = YAML::LoadFile(gnss_config.string())["gnss"];
+    EXPECT_TRUE(std::filesystem::exists(dir / w.name / g["path"].as<std::string>())) << w.name;
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(g["lever_arm"][j].as<double>(), c.gnss.lever_arm_v[j] - w.position_v[j], 1e-12) << w.name;
+    }
   }
   EXPECT_EQ(imus[c.wheel_imus.size()]["wheel"].as<std::string>(), "body");
   EXPECT_TRUE(std::filesystem::exists(dir / imus[c.wheel_imus.size()]["config"].as<std::string>()));
@@ -335,6 +345,12 @@ TEST(VehicleSingleWheelRuns, EachWheelRunsThroughTheEkfLikeTheSingleWheel) {
     EXPECT_LT(e, kEkfErrorFactor * reference) << w.name;
     EXPECT_GT(e, reference / kEkfErrorFactor) << w.name;
   }
+  // The rear right wheel's GNSS-aided config runs and the receiver helps.
+  const double aided = MaxErrorFraction((dir / "vehicle" / "rear_right" / "wheel_imu_gnss.yaml").string(),
+                                        (dir / "run_rear_right_gnss").string());
+  std::printf("rear_right with GNSS: max horizontal error %.3f %% of the distance\n", 100.0 * aided);
+  EXPECT_LT(aided, MaxErrorFraction((dir / "vehicle" / "rear_right" / "wheel_imu.yaml").string(),
+                                    (dir / "run_rear_right_again").string()));
   std::filesystem::remove_all(dir);
 }
 

@@ -152,14 +152,15 @@ TruthSeries Decimate(const TruthSeries& t, const SimulationConfig& c) {
 // The run config's gnss section (docs/config.md): the antenna's lever arm
 // from the reference point of the run (wheel centre in v, or the IMU in b
 // with lever_arm_frame imu) and the geodetic origin of the simulator's n frame.
-std::string GnssSection(const SimulationConfig& c, const Vec3& lever_arm, const char* frame_line) {
+std::string GnssSection(const SimulationConfig& c, const Vec3& lever_arm, const char* frame_line,
+                        const char* path) {
   const Geodetic& o = c.gnss.origin;
   char origin[128];
   std::snprintf(origin, sizeof(origin), "[%.15g, %.15g, %.15g]", o.lat * kRadToDeg,
                 o.lon * kRadToDeg, o.h);
   std::ostringstream y;
   y << "gnss:  # simulated receiver: " << c.gnss.class_name << " at " << Num(c.gnss.rate)
-    << " Hz\n  path: gnss.txt\n  lever_arm: " << List(lever_arm) << frame_line
+    << " Hz\n  path: " << path << "\n  lever_arm: " << List(lever_arm) << frame_line
     << "  origin: " << origin << "  # lat, lon [deg], height [m] of the n frame's origin\n"
     << "  loss: huber\n  loss_scale: 1.0\n";
   return y.str();

@@ -33,6 +33,13 @@ void WriteWheel(const SimulationConfig& c, const Dataset& d, const WheelImuSpec&
   y << NativeCommon(c, d, imu, w.errors, w.sensor, "wheel_imu.bin", "truth.txt");
   y << InstallationYaml(w.installation);
   WriteText(path("wheel_imu.yaml"), y.str(), out);
+  // The same run aided by the receiver (an unsteered wheel: its v axes are
+  // the vehicle's, so the antenna from the wheel centre is l^v - p^v).
+  if (c.gnss.enabled && !w.steered) {
+    y << GnssSection(c, c.gnss.lever_arm_v - w.position_v, "  # wheel centre -> antenna, in v [m]\n",
+                     "../gnss.txt");
+    WriteText(path("wheel_imu_gnss.yaml"), y.str(), out);
+  }
   WriteOriginalConfig(c, d, w.installation, w.errors, path("wheelins_original.yaml"), out);
   std::ostringstream truth;
   truth << Header(c, "Realised sensor errors at the first sample and true parameters");

@@ -28,8 +28,10 @@ void WriteOriginalConfig(const SimulationConfig& c, const Dataset& d, const Whee
 // A sensor_truth.yaml section: class, realised errors.
 std::string ImuTruthYaml(const char* section, const std::string& sensor, const ImuErrorSpec& spec,
                          const SimulatedImu& imu);
-// A run config's gnss section with the given lever arm and its comment line.
-std::string GnssSection(const SimulationConfig& c, const Vec3& lever_arm, const char* frame_line);
+// A run config's gnss section with the given lever arm and its comment line;
+// `path` the fixes' file relative to the config.
+std::string GnssSection(const SimulationConfig& c, const Vec3& lever_arm, const char* frame_line,
+                        const char* path = "gnss.txt");
 // odometer.bin and the body IMU's files (if enabled); their sensor_truth sections.
 void WriteBodyAndOdometer(const SimulationConfig& c, const Dataset& d, const std::string& dir,
                           std::ostringstream* truth, WrittenFiles* out);

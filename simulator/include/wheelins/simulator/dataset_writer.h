@@ -21,7 +21,8 @@
 //                        section (path, lever_arm, origin, loss, loss_scale)
 // With wheel_imus (several wheel IMUs, docs/datasets.md): per wheel a folder
 // <wheel>/ with wheel_imu.bin, truth.txt, wheel_imu.yaml (a single-wheel run
-// config), wheelins_original.yaml (if representable) and sensor_truth.yaml;
+// config), wheel_imu_gnss.yaml (an unsteered wheel, with a receiver; fixes
+// ../gnss.txt), wheelins_original.yaml (if representable) and sensor_truth.yaml;
 // at the top vehicle.yaml (the vehicle run config of issue 20: vehicle,
 // imus, truth, mechanization, updates, gnss), vehicle_truth.txt (the v
 // origin), the body IMU, odometer and GNSS files as above (lever arms from
