@@ -63,8 +63,10 @@ WrittenFiles WriteVehicleDataset(const SimulationConfig& c, const Dataset& d, co
   v << "# Several IMUs on one vehicle (docs/config.md \"Vehicle runs\")\n"
     << Header(c, "Vehicle run config: the wheel IMUs (and the body IMU) of one vehicle");
   v << "vehicle:\n  track_width: " << Num(c.track_width)
-    << "        # m, between the wheel centres of one axle\n  wheelbase: " << Num(c.wheelbase)
-    << "          # m, rear axle -> front axle\nimus:\n";
+    << "        # m, between the wheel centres of one axle\n";
+  // The schema's wheelbase is > 0 and needed only with a front wheel.
+  if (c.wheelbase > 0.0) v << "  wheelbase: " << Num(c.wheelbase) << "          # m, rear axle -> front axle\n";
+  v << "imus:\n";
   for (std::size_t i = 0; i < c.wheel_imus.size(); ++i) {
     const WheelImuSpec& w = c.wheel_imus[i];
     WriteWheel(c, d, w, d.wheels[i], (std::filesystem::path(dir) / w.name).string(), &out);
