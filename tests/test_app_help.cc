@@ -26,7 +26,9 @@ TEST(AppHelp, HelpListsTheProgramsOwnFlagsOnly) {
   const std::vector<App> apps = {
       {WHEELINS_SCORE_BIN, {"-estimate", "-truth", "-align", "-truth_point"}},
       {WHEELINS_RUN_BIN, {"-config", "-estimator", "-output"}},
-      {WHEELINS_IMPORT_WID_BIN, {"-trial", "-imu", "-radius", "-align_only", "-gnss_std", "-gnss_section"}},
+      {WHEELINS_IMPORT_WID_BIN,
+       {"-trial", "-imu", "-radius", "-align_only", "-gnss_std", "-gnss_section", "-wheels",
+        "-track_width", "-wheelbase"}},
       {WHEELINS_SIMULATE_BIN, {}},
   };
   for (const App& app : apps) {

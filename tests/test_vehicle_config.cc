@@ -181,6 +181,10 @@ TEST_F(VehicleConfigTest, EveryErrorNamesFileLineAndKey) {
       {"unknown key in an entry", "imus:\n  - name: b\n    wheel: body\n    config: " + car + "\n    offset: 1\n",
        {"line 5", "key imus[0].offset", "unknown key"}},
       {"no imus", "vehicle: {track_width: 1.6}\nimus: []\n", {"line 2", "key imus", "1 to 5 entries"}},
+      {"config key missing", "imus:\n  - name: b\n    wheel: body\n", {"line 2", "key imus[0].config", "missing"}},
+      {"track width missing, no vehicle section",
+       "imus:\n  - name: r\n    wheel: rear_right\n    config: " + r + "\n",
+       {"key vehicle.track_width", "rear_right (imus[0].wheel) has no position:"}},
   };
   for (const BadCase& c : cases) {
     const std::string message = ErrorOf(c.text);

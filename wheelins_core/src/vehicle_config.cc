@@ -90,11 +90,12 @@ const char* SideWord(AxleDirection d) { return d == AxleDirection::kRight ? "rig
 // One `imus:` entry: its own keys and its run config.
 VehicleImu ReadEntry(const ConfigReader& item, const std::vector<std::string>& module_sections) {
   VehicleImu imu;
+  for (const char* key : {"name", "wheel", "config"})
+    if (!item.Has(key)) throw ErrorAt(item, key, "missing required key");
   imu.name = item.String("name");
   static const std::regex kName("[A-Za-z0-9_]+");
   if (!std::regex_match(imu.name, kName))
     throw item.Error("name", "'" + imu.name + "' is not a name of [A-Za-z0-9_]+");
-  if (!item.Has("wheel")) throw ErrorAt(item, "wheel", "missing required key");
   imu.wheel = *ParseVehicleWheel(item.Choice("wheel", "", WheelChoices()));
   imu.config_path = item.Path("config");
   std::error_code ec;
@@ -120,9 +121,9 @@ VehicleImu ReadEntry(const ConfigReader& item, const std::vector<std::string>& m
   return imu;
 }
 
-void CheckGeometry(const ConfigReader& veh, const ConfigReader& root, const VehicleRunConfig& cfg,
+void CheckGeometry(const ConfigReader& veh, const VehicleRunConfig& cfg,
                    const std::vector<ConfigReader>& items) {
-  const ConfigReader& at = root.Has("vehicle") ? veh : root;
+  const ConfigReader& at = veh;  // an absent vehicle: section: its key path, no line
   const auto has = [&](VehicleWheel w) {
     return std::any_of(cfg.imus.begin(), cfg.imus.end(),
                        [&](const VehicleImu& i) { return i.wheel == w && !i.position_given; });
@@ -255,7 +256,7 @@ VehicleRunConfig LoadVehicleRunConfig(const ConfigReader& root,
     cfg.imus.push_back(std::move(imu));
     items[i].CheckNoUnknownKeys();
   }
-  CheckGeometry(veh, root, cfg, items);
+  CheckGeometry(veh, cfg, items);
   for (VehicleImu& imu : cfg.imus) {
     if (imu.position_given) continue;
     imu.p_v_wheel = imu.wheel == VehicleWheel::kBody
