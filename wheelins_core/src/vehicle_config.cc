@@ -289,6 +289,10 @@ RunConfig VehicleImuRun(const VehicleRunConfig& vehicle, std::size_t i) {
   run.mechanization = s.mechanization;
   run.wheel_speed_std = s.wheel_speed_std;
   run.update_interval = s.update_interval;
+  // The IMUs' update epochs on common ticks (updates.clock_anchor, default
+  // 0 here): the nodes the several-IMU estimators tie are then at most one
+  // sample apart.
+  run.update_clock_anchor = std::isnan(s.update_clock_anchor) ? 0.0 : s.update_clock_anchor;
   run.speed_window = s.speed_window;
   run.wheel_speed_gyro_compensation = s.wheel_speed_gyro_compensation;
   run.wheel_speed_in_wheel_plane = s.wheel_speed_in_wheel_plane;
