@@ -152,6 +152,40 @@ TEST(FactorsRigidAxle, RigidVehicleHasZeroResidualAndErrorsShowWhereExpected) {
   }
 }
 
+// The track-width cost equals the pair cost at track = |d| and its track
+// column is -side (y_A + y_B) / 2 whitened.
+TEST(FactorsRigidAxle, TrackWidthBlockMatchesThePairCost) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-kPi, kPi), tilt(-0.15, 0.15);
+  for (int k = 0; k < 8; ++k) {
+    const Mat3 C_n_v = Rz(angle(rng)) * Ry(tilt(rng)) * Rx(tilt(rng));
+    const Vec3 u = C_n_v * Vec3(6.0, 0.0, 0.0);
+    const double side = (k % 2) ? 1.0 : -1.0, track = 1.4;
+    Wheel a = MakeWheel(C_n_v, Vec3(1, 2, 3), u, AxleDirection::kLeft, angle(rng), &rng);
+    Wheel b = MakeWheel(C_n_v, Vec3(1, 2, 3) + C_n_v * Vec3(0, side * track + 0.03, 0), u,
+                        AxleDirection::kRight, angle(rng), &rng);
+    RigidAxleModel model;
+    model.d = side * track;
+    model.dt = 0.003;
+    std::unique_ptr<ceres::CostFunction> pair(PairModelCost<RigidAxleModel>::Create(model, a.inst, b.inst));
+    std::unique_ptr<ceres::CostFunction> with_track(
+        RigidAxleTrackCost::Create(model, side, a.inst, b.inst));
+    const std::vector<double> r_pair = Residual(*pair, a, b);
+    double t[1] = {track};
+    const double* blocks[] = {a.p, a.q, a.v, b.p, b.q, b.v, t};
+    std::vector<double> r(6), J_track(6);
+    std::vector<double*> J(7, nullptr);
+    J[6] = J_track.data();
+    ASSERT_TRUE(with_track->Evaluate(blocks, r.data(), J.data()));
+    for (int i = 0; i < 6; ++i) EXPECT_NEAR(r[i], r_pair[i], 1e-12);
+    const Vec3 y_a = -AxleSign(a.inst.axle) * (Eigen::Map<const Quat>(a.q).toRotationMatrix() * a.inst.axle_b());
+    const Vec3 y_b = -AxleSign(b.inst.axle) * (Eigen::Map<const Quat>(b.q).toRotationMatrix() * b.inst.axle_b());
+    const Vec3 expected = -side * 0.5 * (y_a + y_b) / model.sigma_p;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(J_track[i], expected(i), 1e-9);
+    for (int i = 3; i < 6; ++i) EXPECT_NEAR(J_track[i], 0.0, 1e-12);
+  }
+}
+
 }  // namespace
 }  // namespace factors
 }  // namespace wheelins

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "wheelins/core/error.h"
+#include "wheelins/factors/cost.h"
 #include "wheelins/factors/rigid_axle.h"
 #include "wheelins/smoother/solve_passes.h"
 
@@ -18,6 +19,16 @@ namespace {
 
 // Wheel centres on one line across the vehicle: x and z in v equal within this.
 constexpr double kAxleTolerance = 1e-3;  // [m]
+
+// The prior on a track width block: (w - w0) / sigma.
+struct TrackWidthPrior {
+  double w0, sigma;
+  template <typename T>
+  bool operator()(const T* w, T* r) const {
+    r[0] = (w[0] - T(w0)) / T(sigma);
+    return true;
+  }
+};
 
 }  // namespace
 
@@ -77,6 +88,7 @@ void VehicleBatch::Build(const std::vector<const ImuData*>& imu) {
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_.reset();
   chains_.clear();
+  installation_.clear();
   problem_ = std::make_unique<ceres::Problem>(po);
   for (std::size_t i = 0; i < specs_.size(); ++i) {
     auto chain = std::make_unique<BatchSmoother>(specs_[i].run, specs_[i].navigator, options_);
@@ -85,10 +97,29 @@ void VehicleBatch::Build(const std::vector<const ImuData*>& imu) {
     progress.label = progress_.label + " " + specs_[i].name;
     chain->SetProgress(progress);
     chain->ShareProblem(problem_.get());
+    std::unique_ptr<InstallationBlocks> blocks;
+    if (tie_options_.estimate_radius_ratio && i > 0) {
+      const WheelInstallation& w = specs_[i].run.installation;
+      blocks = std::make_unique<InstallationBlocks>();
+      Eigen::Map<Vec3>(blocks->lever_arm_b) = w.lever_arm_b;
+      blocks->mount[factors::kMountPitch] = w.mount_pitch;
+      blocks->mount[factors::kMountHeading] = w.mount_heading;
+      blocks->radius_scale[0] = 1.0;
+      chain->SetInstallationBlocks(blocks.get());
+    }
     chain->Build(*imu[i]);
+    if (blocks) {
+      // Only the radius scale is free (header); a chain with no wheel
+      // factor has none of the blocks.
+      for (double* b : {blocks->lever_arm_b, blocks->mount}) {
+        if (problem_->HasParameterBlock(b)) problem_->SetParameterBlockConstant(b);
+      }
+    }
+    installation_.push_back(std::move(blocks));
     chains_.push_back(std::move(chain));
   }
   tie_counts_.clear();
+  track_blocks_.clear();
   for (const auto& [a, b] : AxlePairs(specs_)) AddTies(a, b);
 }
 
@@ -104,6 +135,21 @@ void VehicleBatch::AddTies(std::size_t a, std::size_t b) {
   model.d = (specs_[b].p_v_wheel - specs_[a].p_v_wheel).y();
   model.sigma_p = tie_options_.position_std;
   model.sigma_a = tie_options_.axle_std;
+  const double side = model.d > 0.0 ? 1.0 : -1.0;
+  count.track_width = std::abs(model.d);
+  track_blocks_.push_back(std::make_unique<double>(count.track_width));
+  double* track = track_blocks_.back().get();
+  count.estimated_track = track;
+  problem_->AddParameterBlock(track, 1);
+  if (tie_options_.track_width_std > 0.0) {
+    problem_->AddResidualBlock(new ceres::AutoDiffCostFunction<TrackWidthPrior, 1, 1>(
+                                   new TrackWidthPrior{count.track_width,
+                                                       tie_options_.track_width_std}),
+                               nullptr, track);
+    problem_->SetParameterLowerBound(track, 0, 0.5 * count.track_width);
+  } else {
+    problem_->SetParameterBlockConstant(track);
+  }
   for (Node& x : na) {
     const auto it = std::lower_bound(nb.begin(), nb.end(), x.t,
                                      [](const Node& n, double t) { return n.t < t; });
@@ -118,14 +164,18 @@ void VehicleBatch::AddTies(std::size_t a, std::size_t b) {
     }
     model.dt = best->t - x.t;
     problem_->AddResidualBlock(
-        factors::PairModelCost<factors::RigidAxleModel>::Create(model, inst_a, inst_b), nullptr,
-        x.p_n, x.q_n_b, x.v_n, x.bg, x.sg, best->p_n, best->q_n_b, best->v_n, best->bg, best->sg);
+        factors::RigidAxleTrackCost::Create(model, side, inst_a, inst_b), nullptr, x.p_n,
+        x.q_n_b, x.v_n, best->p_n, best->q_n_b, best->v_n, track);
     ++count.ties;
     count.max_lag = std::max(count.max_lag, std::abs(model.dt));
   }
   VLOG(1) << "vehicle batch: " << count.ties << " rigid-axle ties " << specs_[a].name << " - "
           << specs_[b].name << ", " << count.untied << " nodes untied";
   tie_counts_.push_back(count);
+}
+
+double VehicleBatch::radius_scale(std::size_t i) const {
+  return i < installation_.size() && installation_[i] ? installation_[i]->radius_scale[0] : 1.0;
 }
 
 const SolveReport& VehicleBatch::Solve() {

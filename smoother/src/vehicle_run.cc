@@ -29,13 +29,22 @@ std::string VehicleSummary(const VehicleBatch& b, const RigidTieOptions& ties) {
     const VehicleChainSpec& s = b.spec(i);
     os << "  imu " << s.name << ": " << s.run.config_path << ", wheel centre in v ["
        << s.p_v_wheel.x() << ", " << s.p_v_wheel.y() << ", " << s.p_v_wheel.z() << "] m, "
-       << b.chain(i).counts().nodes << " nodes; outputs in " << s.name << "/\n";
+       << b.chain(i).counts().nodes << " nodes; outputs in " << s.name << "/";
+    if (ties.estimate_radius_ratio && i > 0) {
+      os << "; wheel radius scale against " << b.spec(0).name << " " << std::setprecision(7)
+         << b.radius_scale(i) << std::setprecision(6) << " (estimated)";
+    }
+    os << "\n";
   }
   for (const TieCount& t : b.ties()) {
     os << "  rigid axle " << b.spec(t.a).name << " - " << b.spec(t.b).name << ": " << t.ties
        << " ties (" << t.untied << " nodes of " << b.spec(t.a).name << " with no node of "
        << b.spec(t.b).name << " within " << ties.max_lag << " s; largest lag " << t.max_lag
-       << " s), std " << ties.position_std << " m, " << ties.axle_std * kRadToDeg << " deg\n";
+       << " s), std " << ties.position_std << " m, " << ties.axle_std * kRadToDeg
+       << " deg; track width " << t.track_width << " m configured, "
+       << std::setprecision(5) << *t.estimated_track << std::setprecision(6) << " m "
+       << (ties.track_width_std > 0.0 ? "estimated (prior std " + std::to_string(ties.track_width_std) + " m)"
+                                      : "held") << "\n";
   }
   const SolveReport& r = b.report();
   std::ostringstream cost;
@@ -53,6 +62,8 @@ RigidTieOptions ReadRigidTieOptions(const ConfigReader& ties) {
   o.position_std = ties.Number("position_std", o.position_std, 1e-6, 10.0);
   o.axle_std = ties.Number("axle_std", o.axle_std * kRadToDeg, 1e-6, 90.0) * kDegToRad;
   o.max_lag = ties.Number("max_lag", o.max_lag, 0.0, 1.0);
+  o.estimate_radius_ratio = ties.Bool("estimate_radius_ratio", o.estimate_radius_ratio);
+  o.track_width_std = ties.Number("track_width_std", o.track_width_std, 0.0, 10.0);
   return o;
 }
 

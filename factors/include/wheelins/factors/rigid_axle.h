@@ -64,11 +64,18 @@ struct RigidAxleModel {
   template <typename T>
   bool operator()(const ModelState<T>& a, const ModelInstallation<T>& ia, const ModelState<T>& b,
                   const ModelInstallation<T>& ib, T* residual) const {
+    return Residual(a, ia, b, ib, T(d), residual);
+  }
+  // The same with d given (RigidAxleTrackCost: d = side * track width, the
+  // track width a parameter block).
+  template <typename T>
+  bool Residual(const ModelState<T>& a, const ModelInstallation<T>& ia, const ModelState<T>& b,
+                const ModelInstallation<T>& ib, const T& d_ab, T* residual) const {
     const Vec3T<T> c_a = a.p_n + a.C_n_b * ia.lever_arm_b;
     const Vec3T<T> c_b = b.p_n + b.C_n_b * ib.lever_arm_b;
     const Vec3T<T> y_a = AxleRight(a, ia), y_b = AxleRight(b, ib);
     Eigen::Map<Vec3T<T>> r_p(residual), r_a(residual + 3);
-    r_p = (c_b - b.v_n * T(dt)) - c_a - T(0.5 * d) * (y_a + y_b);
+    r_p = (c_b - b.v_n * T(dt)) - c_a - T(0.5) * d_ab * (y_a + y_b);
     r_a = y_b - y_a;
     return true;
   }
@@ -120,6 +127,48 @@ class PairModelCost {
 
  private:
   Model model_;
+  WheelInstallation a_, b_;
+};
+
+// The rigid axle with the track width as a parameter block (the several-IMU
+// batch estimates it: a track width 2 cm off scales the differential
+// odometry's yaw rate by 1.4 % on a 1.4 m track). Blocks: p_n, q_n_b, v_n of
+// A, the same of B, track[1] [m] (> 0); d = side * track, side = sign of
+// (p^v_B - p^v_A).y. The installations are constants.
+class RigidAxleTrackCost {
+ public:
+  RigidAxleTrackCost(const RigidAxleModel& model, double side, const WheelInstallation& a,
+                     const WheelInstallation& b)
+      : model_(model), side_(side), a_(a), b_(b) {}
+
+  template <typename T>
+  bool operator()(const T* p_a, const T* q_a, const T* v_a, const T* p_b, const T* q_b,
+                  const T* v_b, const T* track, T* residual) const {
+    constexpr int kR = RigidAxleModel::kResidualDim;
+    const T zero[3] = {T(0), T(0), T(0)};
+    Eigen::Matrix<T, kR, 1> r;
+    if (!model_.Residual(StateFromBlocks(p_a, q_a, v_a, zero, zero),
+                         ModelInstallation<T>::FromInstallation(a_),
+                         StateFromBlocks(p_b, q_b, v_b, zero, zero),
+                         ModelInstallation<T>::FromInstallation(b_), T(side_) * track[0],
+                         r.data())) {
+      return false;
+    }
+    Eigen::Map<Eigen::Matrix<T, kR, 1>> whitened(residual);
+    whitened = model_.SqrtInformation().template cast<T>() * r;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const RigidAxleModel& model, double side,
+                                     const WheelInstallation& a, const WheelInstallation& b) {
+    return new ceres::AutoDiffCostFunction<RigidAxleTrackCost, RigidAxleModel::kResidualDim,
+                                           kSizePos, kSizeQuat, kSizeVel, kSizePos, kSizeQuat,
+                                           kSizeVel, 1>(new RigidAxleTrackCost(model, side, a, b));
+  }
+
+ private:
+  RigidAxleModel model_;
+  double side_;
   WheelInstallation a_, b_;
 };
 

@@ -65,8 +65,21 @@ struct RigidTieOptions {
   double position_std = 0.02;         // [m] per axis (rigid_axle.h sigma_p)
   double axle_std = 0.5 * kDegToRad;  // [rad] (sigma_a; the key is in deg)
   double max_lag = 0.02;              // [s] nodes further apart are not tied
+  // Each chain after the first gets a free wheel-radius scale (its
+  // wheel-speed factors over InstallationBlocks::radius_scale, lever arm and
+  // mount held): the differential odometry of the ties is then not ruled by
+  // the configured radii's mismatch (0.1 % at 10 m/s on a 1.4 m track turns
+  // the axle by 0.4 deg/s). The first chain's radius stays the configured
+  // one: the common scale is not observable without an absolute aid.
+  bool estimate_radius_ratio = true;
+  // [m] std of the prior on each axle's track width about the configured
+  // one: the track width is a parameter block of the ties (a 2 cm error
+  // scales the differential odometry's yaw rate by 1.4 % on a 1.4 m track,
+  // 14 x a MEMS gyro's scale error); 0 holds it at the configured value.
+  double track_width_std = 0.05;
 };
-// Reads `ties:` (keys position_std [m], axle_std [deg], max_lag [s]; absent:
+// Reads `ties:` (keys position_std [m], axle_std [deg], max_lag [s],
+// estimate_radius_ratio [bool], track_width_std [m]; absent:
 // the defaults above); InputError naming the file, line and key.
 RigidTieOptions ReadRigidTieOptions(const ConfigReader& ties);
 
@@ -76,6 +89,8 @@ struct TieCount {
   std::size_t ties = 0;         // node pairs tied
   std::size_t untied = 0;       // nodes of a with no node of b within max_lag
   double max_lag = 0.0;         // largest |t_b - t_a| of a tie [s]
+  double track_width = 0.0;     // configured |p^v_B - p^v_A| [m]
+  const double* estimated_track = nullptr;  // its block (the solution after Solve)
 };
 
 class VehicleBatch {
@@ -95,6 +110,9 @@ class VehicleBatch {
   BatchSmoother& mutable_chain(std::size_t i) { return *chains_[i]; }
   const VehicleChainSpec& spec(std::size_t i) const { return specs_[i]; }
   const std::vector<TieCount>& ties() const { return tie_counts_; }
+  // The radius scale of chain i at the solution (1 for the first chain, and
+  // for every chain without estimate_radius_ratio).
+  double radius_scale(std::size_t i) const;
   const SolveReport& report() const { return report_; }
 
  private:
@@ -105,10 +123,14 @@ class VehicleBatch {
   RigidTieOptions tie_options_;
   BatchProgress progress_;
   std::vector<std::unique_ptr<BatchSmoother>> chains_;
+  // Chain i's installation blocks (estimate_radius_ratio, i >= 1); must
+  // outlive problem_.
+  std::vector<std::unique_ptr<InstallationBlocks>> installation_;
   // Declared after chains_ (destroyed before them: it refers to their
   // quaternion manifolds).
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<TieCount> tie_counts_;
+  std::vector<std::unique_ptr<double>> track_blocks_;  // one per axle pair
   SolveReport report_;
 };
 
