@@ -124,22 +124,12 @@ def main():
     here = os.path.dirname(os.path.abspath(__file__))
     src = os.path.dirname(here)
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--build", default=os.environ.get("BUILD_DIR", os.path.join(src, "build")),
-                    help="build folder holding apps/ (default $BUILD_DIR or build)")
-    ap.add_argument("--wid", default=os.environ.get("WHEELINS_WID_DIR",
-                                                    os.path.join(src, "..", "shared", "data", "wid")))
-    ap.add_argument("--work", default="/tmp/wid_ds", help="scratch folder for datasets and runs")
+    add_wid_args(ap, src, "/tmp/wid_ds")
     ap.add_argument("--update-doc", action="store_true", help="write the table into docs/wid.md")
     a = ap.parse_args()
-    if not os.path.isdir(a.wid):
-        print("wid_results.py: SKIPPED: WID recordings not found at %s (see docs/wid.md "
-              "'Where to get the data'; set WHEELINS_WID_DIR)" % a.wid)
+    apps = wid_apps(a, "wid_results.py")
+    if apps is None:
         return 0
-    apps = os.path.join(a.build, "apps")
-    for p in ["wheelins_import_wid", "wheelins_run", "wheelins_score"]:
-        if not os.access(os.path.join(apps, p), os.X_OK):
-            sys.exit("wid_results.py: %s not built in %s (cmake --build %s --target %s)"
-                     % (p, apps, a.build, p))
     rows = []
     for trial in TRIALS:
         for imu in HUBS + [RADIAL]:
@@ -152,15 +142,41 @@ def main():
     with open(os.path.join(a.work, "wid_results.json"), "w") as f:
         json.dump(rows, f, indent=1)
     if a.update_doc:
-        doc = os.path.join(src, "docs", "wid.md")
-        text = open(doc).read()
-        if BEGIN not in text or END not in text:
-            sys.exit("wid_results.py: %s lacks the markers %s / %s" % (doc, BEGIN, END))
-        pre, rest = text.split(BEGIN, 1)
-        post = rest.split(END, 1)[1]
-        open(doc, "w").write(pre + BEGIN + "\n" + t + END + post)
-        print("wid_results.py: table written into %s" % doc, file=sys.stderr)
+        write_doc_block(os.path.join(src, "docs", "wid.md"), BEGIN, END, t, "wid_results.py")
     return 0
+
+
+def add_wid_args(ap, src, work):
+    """--build, --wid, --work of the WID scripts."""
+    ap.add_argument("--build", default=os.environ.get("BUILD_DIR", os.path.join(src, "build")),
+                    help="build folder holding apps/ (default $BUILD_DIR or build)")
+    ap.add_argument("--wid", default=os.environ.get("WHEELINS_WID_DIR",
+                                                    os.path.join(src, "..", "shared", "data", "wid")))
+    ap.add_argument("--work", default=work, help="scratch folder for datasets and runs")
+
+
+def wid_apps(a, tool):
+    """The apps folder of --build; None (SKIPPED printed) without the WID recordings."""
+    if not os.path.isdir(a.wid):
+        print("%s: SKIPPED: WID recordings not found at %s (see docs/wid.md "
+              "'Where to get the data'; set WHEELINS_WID_DIR)" % (tool, a.wid))
+        return None
+    apps = os.path.join(a.build, "apps")
+    for p in ["wheelins_import_wid", "wheelins_run", "wheelins_score"]:
+        if not os.access(os.path.join(apps, p), os.X_OK):
+            sys.exit("%s: %s not built in %s (cmake --build %s --target %s)" % (tool, p, apps, a.build, p))
+    return apps
+
+
+def write_doc_block(doc, begin, end, text, tool):
+    """Replaces what lies between the marker lines begin and end of doc by text."""
+    content = open(doc).read()
+    if begin not in content or end not in content:
+        sys.exit("%s: %s lacks the markers %s / %s" % (tool, doc, begin, end))
+    pre, rest = content.split(begin, 1)
+    post = rest.split(end, 1)[1]
+    open(doc, "w").write(pre + begin + "\n" + text + end + post)
+    print("%s: tables written into %s" % (tool, doc), file=sys.stderr)
 
 
 if __name__ == "__main__":
