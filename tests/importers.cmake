@@ -10,3 +10,11 @@ wheelins_test(test_importers_trial SOURCES test_importers_trial.cc DEPS importer
 wheelins_test(test_importers_wid_checks SOURCES test_importers_wid_checks.cc DEPS importers wheelins_core)
 # The import's GNSS file (gnss.txt, KF-GINS format) and gnss: section, on a synthetic trial.
 wheelins_test(test_importers_gnss SOURCES test_importers_gnss.cc DEPS importers wheelins_core)
+# scripts/wid_outages.py (docs/wid.md "GNSS-aided runs with outages"): its
+# antenna lever-arm fit, outlier rejection and outage schedule on hand-built
+# inputs (Python unittest with Debian's /usr/bin/python3; no WID file needed).
+add_test(NAME scripts_wid_outages
+         COMMAND /usr/bin/python3 -m unittest -v test_wid_outages
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+set_tests_properties(scripts_wid_outages PROPERTIES
+  ENVIRONMENT "WHEELINS_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 120)
