@@ -120,7 +120,7 @@ def intervals(sched, t0):
 def robust_fit(x, y):
     """Least squares of y = x c, refitted without the residuals beyond
     OUTLIER_MADS robust sigmas (1.4826 MAD) of the first fit: the antenna's
-    course and speed by central differences have jumps (trial04: 25-50 deg
+    course and speed by central differences have jumps (trial04: 13-27 deg
     course errors at single epochs). Returns c and the kept residuals."""
     keep = np.ones(len(y), dtype=bool)
     for _ in range(2):
@@ -317,6 +317,28 @@ def cells(p, keys, fmt="%.3f"):
     return ["failed"] * len(keys) if p is None else [fmt % p[k] for k in keys]
 
 
+def odd_runs(r):
+    """The runs of r that failed or had events, grouped by what happened."""
+    groups = {}
+    for k, v in r["runs"].items():
+        if "exit" not in v:
+            continue
+        err = v.get("error", "")
+        if "did not converge" in err:
+            why = "batch not converged in smoother.max_iterations:"
+        elif "not positive definite" in err:
+            why = "batch marginal std not positive definite:"
+        elif err:
+            why = "failed (%s):" % err
+        elif v["exit"] != 0 or any(v["events"].values()):
+            why = "exit %d, events %s:" % (v["exit"], ", ".join(
+                "%d %s" % (n, e) for e, n in v["events"].items() if n))
+        else:
+            continue
+        groups.setdefault(why, []).append(k)
+    return groups
+
+
 def tables(results, args):
     lines = ["Schedule: %g s outages every %g s, phase A from %g s after the end of the initial "
              "standstill, phase B shifted by %g s; both phases pooled per run (N outages); "
@@ -347,15 +369,14 @@ def tables(results, args):
                      "%.2f / %.3f | %+.2f | %+.3f, %+.3f |" % (
                          r["trial"], r["hub"], r["distance_m"], r["dr_protocol_final_pct"],
                          r["dr_yaw_final_pct"],
-                         "; ".join(", ".join("%.1f-%.1f" % iv for iv in p["applied"]) for p in ph),
+                         "; ".join(", ".join("%.1f-%.1f" % tuple(iv) for iv in p["applied"]) for p in ph),
                          " / ".join("%d" % p["withheld"] for p in ph), f["lx"], f["ly"], f["epochs"],
                          f["course_outliers"], f["speed_outliers"], f["rms_course_deg"],
                          f["rms_speed_m_s"], f["heading_offset_deg"], r["lever"][0], r["lever"][1]))
-    odd = ["%s %s %s: %s" % (r["trial"], r["hub"], k, v.get("error") or "exit %d, events %s" % (
-               v["exit"], ", ".join("%d %s" % (n, e) for e, n in v["events"].items() if n)))
-           for r in results for k, v in r["runs"].items()
-           if "exit" in v and (v["exit"] != 0 or any(v["events"].values()))]
-    lines += ["", "Runs with a non-zero exit or events: %s" % ("; ".join(odd) if odd else "none")]
+    lines += ["", "Runs that failed or had events (A/B: phase, est/zero: lever arm, outages/full: "
+              "with or without them):"] + ["- %s %s: %s" % (r["trial"], r["hub"], "; ".join(
+                  "%s %s" % (why, ", ".join(keys)) for why, keys in odd_runs(r).items()))
+                  for r in results if odd_runs(r)]
     return "\n".join(lines) + "\n"
 
 
