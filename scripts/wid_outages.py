@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""GNSS-aided WID trials with GNSS outages (issue 19 item 7; docs/wid.md "GNSS outages").
+"""GNSS-aided WID trials with GNSS outages (issue 19 item 7; docs/wid.md "GNSS-aided runs with outages").
 
 For each WID trial and hub IMU it imports the trial (wheelins_import_wid:
 imu.bin, truth.txt, gnss.txt and the config's `gnss:` section), then runs
@@ -17,9 +17,12 @@ Defaults L = 25 s, P = 50 s, F = 10 s.
 
 The compared point. truth.txt is the GNSS antenna; vehicle.txt is the
 wheel centre with the vehicle attitude C_n_v. WID does not document the
-antenna's lever arm, so it is estimated per trial, hub and phase from the
-epochs OUTSIDE the phase's outages, without any estimator that uses the
-GNSS (conventions.h: v = x forward, y right, z down; psi the vehicle
+antenna's lever arm, so it is fitted per trial and hub over the whole
+trial, without any estimator that uses the GNSS, and each trial is run
+with the mean of its hub's fits on the OTHER trials (leave_one_out: no
+epoch of the scored trial, withheld or not, enters its lever arm; a fit
+from only one phase's epochs outside its outages was unstable in ly)
+(conventions.h: v = x forward, y right, z down; psi the vehicle
 heading, omega = dpsi/dt the yaw rate, l = [lx, ly, 0] the antenna from
 the wheel centre in v). A rear wheel's centre moves along its plane at
 speed V (no lateral slip), so the antenna's velocity in v is
@@ -46,13 +49,21 @@ Checks on every outage run (a failure stops the script naming the run):
 the truth epochs inside the applied outages (gnss_outages.txt) equal the
 fixes the run withheld (its summary's "N withheld in K outages"), i.e. the
 scores inside an outage use only withheld epochs, and the outages are on
-the truth's clock. Runs that exit 3 (the EKF diverged and recovered) and
-the events of every run are recorded in the JSON.
+the truth's clock. Runs that exit 3 (the EKF diverged and recovered), a
+batch that exits 1 (not converged, or its marginal std failed) and the
+events of every run are recorded in the JSON and listed under the tables.
+Every GNSS-aided run has updates.interval = --interval (0.2 s): the
+batch's nodes sit at the measurement epochs, and 0.5 s apart inside an
+outage its solve did not converge on trial02.
 
 Usage (from the source tree; the WID recordings and all outputs stay in --work):
   /usr/bin/python3 scripts/wid_outages.py [--build build/<you>] [--wid ../shared/data/wid]
       [--work /tmp/wid_outages] [--hubs IMU2,IMU4] [--length 25 --period 50 --first 10]
-      [--update-doc]
+      [--interval 0.2] [--lever_min_speed 2] [--update-doc]
+  /usr/bin/python3 scripts/wid_outages.py --from_json W1/wid_outages.json,W2/wid_outages.json
+The outputs: --work/<trial>_<hub>/ (the import, dr/ the dead reckoning,
+<phase>_<est|zero>_<outages|full>.yaml and _<estimator>/ the runs,
+score_*.json), --work/wid_outages.json (everything the tables use).
 --update-doc writes the tables into docs/wid.md between the markers
 "<!-- wid_outages.py: begin/end -->". Exits 0 with SKIPPED when the WID
 folder is absent.
