@@ -231,7 +231,8 @@ def main():
                 ds = os.path.join(args.out, "wid", name)
                 os.makedirs(ds, exist_ok=True)
                 run([os.path.join(apps, "wheelins_import_wid"), "--trial", os.path.join(args.wid, trial),
-                     "--imu", hub, "--output", ds], os.path.join(ds, "import.log"))
+                     "--imu", hub, "--output", ds, "--gnss_section=false"],  # dead reckoning
+                    os.path.join(ds, "import.log"))
                 rows += dataset(apps, name, os.path.join(ds, "config.yaml"), args.out, gaps, 2.0, old)
     else:
         print("WID recordings not found at %s: WID rows SKIPPED" % args.wid)

@@ -28,8 +28,9 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
 import sys
+
+from gap_experiments import run  # the subprocess helper of the WID scripts
 
 TRIALS = ["trial02", "trial04", "trial08"]
 HUBS = ["IMU1", "IMU2", "IMU3", "IMU4"]
@@ -42,11 +43,6 @@ BEGIN = "<!-- wid_results.py: begin -->"
 END = "<!-- wid_results.py: end -->"
 
 
-def run(cmd, log):
-    with open(log, "w") as f:
-        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
-    if r.returncode != 0:
-        sys.exit("failed (%d): %s\n  see %s" % (r.returncode, " ".join(cmd), log))
 
 
 def score(apps, ds, alignment, increment):
@@ -63,13 +59,21 @@ def one(apps, wid, work, trial, imu, odometer=None):
     name = "%s_%s" % (trial, imu)
     ds = os.path.join(work, name)
     cmd = [os.path.join(apps, "wheelins_import_wid"), "--trial", os.path.join(wid, trial),
-           "--imu", imu, "--output", ds]
+           "--imu", imu, "--output", ds,
+           # Dead reckoning: no `gnss:` section (the import writes one by default,
+           # and a config with it is a GNSS-aided run: docs/gnss.md).
+           "--gnss_section=false"]
     if odometer:
         cmd += ["--odometer_imu", odometer]
     os.makedirs(ds, exist_ok=True)
     run(cmd, os.path.join(ds, "import.log"))
-    run([os.path.join(apps, "wheelins_run"), "--config", os.path.join(ds, "config.yaml"),
-         "--estimator", "ekf", "--output", os.path.join(ds, "ekf")], os.path.join(ds, "run.log"))
+    # Exit 3: the EKF diverged and recovered, every output written (docs/ekf.md):
+    # a finished run, scored, and said.
+    if run([os.path.join(apps, "wheelins_run"), "--config", os.path.join(ds, "config.yaml"),
+            "--estimator", "ekf", "--output", os.path.join(ds, "ekf")], os.path.join(ds, "run.log"),
+           ok=(0, 3)) == 3:
+        print("%s: the EKF diverged and recovered (exit 3): %s" % (name, os.path.join(ds, "ekf", "events.csv")),
+              file=sys.stderr)
     row = {"trial": trial, "imu": imu}
     for label, mode in ALIGNMENTS:
         for inc in INCREMENTS:
