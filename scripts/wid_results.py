@@ -28,8 +28,9 @@ import argparse
 import json
 import os
 import statistics
-import subprocess
 import sys
+
+from gap_experiments import run  # the subprocess helper of the WID scripts
 
 TRIALS = ["trial02", "trial04", "trial08"]
 HUBS = ["IMU1", "IMU2", "IMU3", "IMU4"]
@@ -42,11 +43,6 @@ BEGIN = "<!-- wid_results.py: begin -->"
 END = "<!-- wid_results.py: end -->"
 
 
-def run(cmd, log):
-    with open(log, "w") as f:
-        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
-    if r.returncode != 0:
-        sys.exit("failed (%d): %s\n  see %s" % (r.returncode, " ".join(cmd), log))
 
 
 def score(apps, ds, alignment, increment):
@@ -63,13 +59,21 @@ def one(apps, wid, work, trial, imu, odometer=None):
     name = "%s_%s" % (trial, imu)
     ds = os.path.join(work, name)
     cmd = [os.path.join(apps, "wheelins_import_wid"), "--trial", os.path.join(wid, trial),
-           "--imu", imu, "--output", ds]
+           "--imu", imu, "--output", ds,
+           # Dead reckoning: no `gnss:` section (the import writes one by default,
+           # and a config with it is a GNSS-aided run: docs/gnss.md).
+           "--gnss_section=false"]
     if odometer:
         cmd += ["--odometer_imu", odometer]
     os.makedirs(ds, exist_ok=True)
     run(cmd, os.path.join(ds, "import.log"))
-    run([os.path.join(apps, "wheelins_run"), "--config", os.path.join(ds, "config.yaml"),
-         "--estimator", "ekf", "--output", os.path.join(ds, "ekf")], os.path.join(ds, "run.log"))
+    # Exit 3: the EKF diverged and recovered, every output written (docs/ekf.md):
+    # a finished run, scored, and said.
+    if run([os.path.join(apps, "wheelins_run"), "--config", os.path.join(ds, "config.yaml"),
+            "--estimator", "ekf", "--output", os.path.join(ds, "ekf")], os.path.join(ds, "run.log"),
+           ok=(0, 3)) == 3:
+        print("%s: the EKF diverged and recovered (exit 3): %s" % (name, os.path.join(ds, "ekf", "events.csv")),
+              file=sys.stderr)
     row = {"trial": trial, "imu": imu}
     for label, mode in ALIGNMENTS:
         for inc in INCREMENTS:
@@ -124,22 +128,12 @@ def main():
     here = os.path.dirname(os.path.abspath(__file__))
     src = os.path.dirname(here)
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--build", default=os.environ.get("BUILD_DIR", os.path.join(src, "build")),
-                    help="build folder holding apps/ (default $BUILD_DIR or build)")
-    ap.add_argument("--wid", default=os.environ.get("WHEELINS_WID_DIR",
-                                                    os.path.join(src, "..", "shared", "data", "wid")))
-    ap.add_argument("--work", default="/tmp/wid_ds", help="scratch folder for datasets and runs")
+    add_wid_args(ap, src, "/tmp/wid_ds")
     ap.add_argument("--update-doc", action="store_true", help="write the table into docs/wid.md")
     a = ap.parse_args()
-    if not os.path.isdir(a.wid):
-        print("wid_results.py: SKIPPED: WID recordings not found at %s (see docs/wid.md "
-              "'Where to get the data'; set WHEELINS_WID_DIR)" % a.wid)
+    apps = wid_apps(a, "wid_results.py")
+    if apps is None:
         return 0
-    apps = os.path.join(a.build, "apps")
-    for p in ["wheelins_import_wid", "wheelins_run", "wheelins_score"]:
-        if not os.access(os.path.join(apps, p), os.X_OK):
-            sys.exit("wid_results.py: %s not built in %s (cmake --build %s --target %s)"
-                     % (p, apps, a.build, p))
     rows = []
     for trial in TRIALS:
         for imu in HUBS + [RADIAL]:
@@ -152,15 +146,41 @@ def main():
     with open(os.path.join(a.work, "wid_results.json"), "w") as f:
         json.dump(rows, f, indent=1)
     if a.update_doc:
-        doc = os.path.join(src, "docs", "wid.md")
-        text = open(doc).read()
-        if BEGIN not in text or END not in text:
-            sys.exit("wid_results.py: %s lacks the markers %s / %s" % (doc, BEGIN, END))
-        pre, rest = text.split(BEGIN, 1)
-        post = rest.split(END, 1)[1]
-        open(doc, "w").write(pre + BEGIN + "\n" + t + END + post)
-        print("wid_results.py: table written into %s" % doc, file=sys.stderr)
+        write_doc_block(os.path.join(src, "docs", "wid.md"), BEGIN, END, t, "wid_results.py")
     return 0
+
+
+def add_wid_args(ap, src, work):
+    """--build, --wid, --work of the WID scripts."""
+    ap.add_argument("--build", default=os.environ.get("BUILD_DIR", os.path.join(src, "build")),
+                    help="build folder holding apps/ (default $BUILD_DIR or build)")
+    ap.add_argument("--wid", default=os.environ.get("WHEELINS_WID_DIR",
+                                                    os.path.join(src, "..", "shared", "data", "wid")))
+    ap.add_argument("--work", default=work, help="scratch folder for datasets and runs")
+
+
+def wid_apps(a, tool):
+    """The apps folder of --build; None (SKIPPED printed) without the WID recordings."""
+    if not os.path.isdir(a.wid):
+        print("%s: SKIPPED: WID recordings not found at %s (see docs/wid.md "
+              "'Where to get the data'; set WHEELINS_WID_DIR)" % (tool, a.wid))
+        return None
+    apps = os.path.join(a.build, "apps")
+    for p in ["wheelins_import_wid", "wheelins_run", "wheelins_score"]:
+        if not os.access(os.path.join(apps, p), os.X_OK):
+            sys.exit("%s: %s not built in %s (cmake --build %s --target %s)" % (tool, p, apps, a.build, p))
+    return apps
+
+
+def write_doc_block(doc, begin, end, text, tool):
+    """Replaces what lies between the marker lines begin and end of doc by text."""
+    content = open(doc).read()
+    if begin not in content or end not in content:
+        sys.exit("%s: %s lacks the markers %s / %s" % (tool, doc, begin, end))
+    pre, rest = content.split(begin, 1)
+    post = rest.split(end, 1)[1]
+    open(doc, "w").write(pre + begin + "\n" + text + end + post)
+    print("%s: tables written into %s" % (tool, doc), file=sys.stderr)
 
 
 if __name__ == "__main__":
