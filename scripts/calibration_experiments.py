@@ -370,7 +370,8 @@ def run_wid(args):
         for imu in WID_IMUS:
             d = os.path.join(args.out, "wid", "%s_%s" % (trial, imu))
             subprocess.run([os.path.join(args.build, "apps", "wheelins_import_wid"), "--trial",
-                            os.path.join(args.wid_dir, trial), "--imu", imu, "--output", d],
+                            os.path.join(args.wid_dir, trial), "--imu", imu, "--output", d,
+                            "--gnss_section=false"],  # self-calibration: no GNSS in the run config
                            check=True, capture_output=True)
             imp = wid_importer_estimates(os.path.join(d, "import_summary.txt"))
             t0 = time.time()
