@@ -5,13 +5,18 @@
 //      angles, lever arms, spinning wheels, a node lag dt);
 //  (b) two wheels of one rigid vehicle, built here from the conventions'
 //      chain C_n_b = C_n_v C_v_w Rx(alpha) C_w_b, give a zero residual,
-//      and a heading or track-width error shows in the rows it should.
+//      and a heading or track-width error shows in the rows it should;
+//  (c) the EKF's H of a pair model (LinearizePair, error_state.h: autodiff
+//      over both error states at once) against central differences of the
+//      model under the error-state perturbation x (+) dx of each IMU, for
+//      the full layout and the axle-coupling one.
 #include <gtest/gtest.h>
 
 #include <random>
 #include <vector>
 
 #include "wheelins/core/rotation.h"
+#include "wheelins/factors/error_state.h"
 #include "wheelins/factors/rigid_axle.h"
 
 namespace wheelins {
@@ -62,21 +67,34 @@ std::vector<double> Residual(const ceres::CostFunction& cost, Wheel& a, Wheel& b
   return r;
 }
 
+// Two wheels of a random vehicle (scenario k): A and B with the axle
+// directions of k, B's centre `track` along the vehicle's y from A's plus
+// `b_error_n` (in n), both moving with one velocity.
+struct WheelPair {
+  Wheel a, b;
+};
+WheelPair RandomPair(int k, double track, const Vec3& b_error_n, std::mt19937* rng) {
+  std::uniform_real_distribution<double> angle(-kPi, kPi), tilt(-0.15, 0.15), speed(-5, 15);
+  const Mat3 C_n_v = Rz(angle(*rng)) * Ry(tilt(*rng)) * Rx(tilt(*rng));
+  const Vec3 u = C_n_v * Vec3(speed(*rng), 0.0, 0.0);
+  // A left, B right, or mirrored; either axle direction on either side.
+  const AxleDirection ax_a = (k % 2) ? AxleDirection::kLeft : AxleDirection::kRight;
+  const AxleDirection ax_b = (k % 3) ? AxleDirection::kRight : AxleDirection::kLeft;
+  const Vec3 c_a(10.0 * tilt(*rng), 5.0, -1.0);
+  WheelPair w;
+  w.a = MakeWheel(C_n_v, c_a, u, ax_a, angle(*rng), rng);
+  w.b = MakeWheel(C_n_v, c_a + C_n_v * Vec3(0, track, 0) + b_error_n, u, ax_b, angle(*rng), rng);
+  return w;
+}
+
 TEST(FactorsRigidAxle, CeresJacobiansAgainstCentralDifferences) {
   std::mt19937 rng(20261222);
-  std::uniform_real_distribution<double> angle(-kPi, kPi), tilt(-0.15, 0.15), speed(-5, 15);
   double worst = 0.0;
   for (int k = 0; k < 24; ++k) {
-    const Mat3 C_n_v = Rz(angle(rng)) * Ry(tilt(rng)) * Rx(tilt(rng));
-    const Vec3 u = C_n_v * Vec3(speed(rng), 0.0, 0.0);
     const double track = 1.6;
-    // A left, B right, or mirrored; either axle direction on either side.
-    const AxleDirection ax_a = (k % 2) ? AxleDirection::kLeft : AxleDirection::kRight;
-    const AxleDirection ax_b = (k % 3) ? AxleDirection::kRight : AxleDirection::kLeft;
-    const Vec3 c_a(10.0 * tilt(rng), 5.0, -1.0);
-    Wheel a = MakeWheel(C_n_v, c_a, u, ax_a, angle(rng), &rng);
-    Wheel b = MakeWheel(C_n_v, c_a + C_n_v * Vec3(0, track, 0) + Vec3(0.01, -0.02, 0.005), u, ax_b,
-                        angle(rng), &rng);
+    WheelPair w = RandomPair(k, track, Vec3(0.01, -0.02, 0.005), &rng);
+    Wheel& a = w.a;
+    Wheel& b = w.b;
     RigidAxleModel model;
     model.d = track;
     model.dt = 0.004 * ((k % 5) - 2);
@@ -150,6 +168,86 @@ TEST(FactorsRigidAxle, RigidVehicleHasZeroResidualAndErrorsShowWhereExpected) {
     EXPECT_NEAR(Eigen::Map<const Vec3>(r3.data() + 3).norm() * model.sigma_a,
                 2.0 * std::sin(0.5 * kDegToRad) * y_tilt, 1e-9);
   }
+}
+
+NavState NavOf(const Wheel& w) {
+  NavState x;
+  x.p_n = Eigen::Map<const Vec3>(w.p);
+  x.v_n = Eigen::Map<const Vec3>(w.v);
+  x.q_n_b = Quat(Eigen::Map<const Eigen::Vector4d>(w.q)).normalized();
+  return x;
+}
+
+ImuErrors ErrorsOf(const Wheel& w) {
+  ImuErrors e;
+  e.bg = Eigen::Map<const Vec3>(w.bg);
+  e.sg = Eigen::Map<const Vec3>(w.sg);
+  return e;
+}
+
+// Central differences of the pair model in dx_a (side 0) or dx_b (side 1),
+// each perturbed by PerturbState (x_hat (+) dx).
+Eigen::MatrixXd NumericPairJacobian(const RigidAxleModel& model, const PairSide& a,
+                                    const PairSide& b, int side) {
+  constexpr int kR = RigidAxleModel::kResidualDim;
+  const ErrorStateLayout& layout = side == 0 ? a.layout : b.layout;
+  const double h = 1e-6;
+  Eigen::MatrixXd J(kR, layout.dim);
+  for (int i = 0; i < layout.dim; ++i) {
+    Eigen::Matrix<double, kR, 1> r[2];
+    for (int k = 0; k < 2; ++k) {
+      Eigen::VectorXd da = Eigen::VectorXd::Zero(a.layout.dim);
+      Eigen::VectorXd db = Eigen::VectorXd::Zero(b.layout.dim);
+      (side == 0 ? da : db)(i) = k == 0 ? h : -h;
+      EXPECT_TRUE(model(PerturbState(a.nav, a.errors, da.data(), a.layout),
+                        ModelInstallation<double>::FromInstallation(a.installation),
+                        PerturbState(b.nav, b.errors, db.data(), b.layout),
+                        ModelInstallation<double>::FromInstallation(b.installation), r[k].data()));
+    }
+    J.col(i) = (r[0] - r[1]) / (2.0 * h);
+  }
+  return J;
+}
+
+TEST(FactorsRigidAxle, LinearizePairAgainstCentralDifferencesOfTheErrorState) {
+  std::mt19937 rng(20261223);
+  double worst = 0.0;
+  for (int k = 0; k < 16; ++k) {
+    const double track = (k % 4 == 0) ? -0.33 : 1.6;
+    const WheelPair w = RandomPair(k, track, Vec3(0.02, 0.03, -0.01), &rng);
+    const Wheel& wa = w.a;
+    const Wheel& wb = w.b;
+    RigidAxleModel model;
+    model.d = track;
+    model.dt = 0.004 * ((k % 5) - 2);
+    const NavState xa = NavOf(wa), xb = NavOf(wb);
+    const ImuErrors ea = ErrorsOf(wa), eb = ErrorsOf(wb);
+    const ErrorStateLayout la = ErrorStateLayout::Full();
+    const ErrorStateLayout lb =
+        (k % 2) ? ErrorStateLayout::WithAxleCoupling(wb.inst.C_w0_b.transpose() * Vec3::UnitX())
+                : ErrorStateLayout::NoScale();
+    const PairSide a{xa, ea, wa.inst, la}, b{xb, eb, wb.inst, lb};
+    ResidualVector<RigidAxleModel> r;
+    StateJacobian<RigidAxleModel> H_a, H_b;
+    ASSERT_TRUE(LinearizePair(model, a, b, &r, &H_a, &H_b));
+    ASSERT_EQ(H_a.cols(), la.dim);
+    ASSERT_EQ(H_b.cols(), lb.dim);
+    ResidualVector<RigidAxleModel> r_direct;
+    model(ModelState<double>::FromNav(xa, ea), ModelInstallation<double>::FromInstallation(wa.inst),
+          ModelState<double>::FromNav(xb, eb), ModelInstallation<double>::FromInstallation(wb.inst),
+          r_direct.data());
+    EXPECT_LT((r - r_direct).cwiseAbs().maxCoeff(), 1e-12) << "scenario " << k;
+    const Eigen::MatrixXd N_a = NumericPairJacobian(model, a, b, 0);
+    const Eigen::MatrixXd N_b = NumericPairJacobian(model, a, b, 1);
+    const double err = std::max((H_a - N_a).cwiseAbs().maxCoeff(), (H_b - N_b).cwiseAbs().maxCoeff());
+    const double scale = std::max({1.0, N_a.cwiseAbs().maxCoeff(), N_b.cwiseAbs().maxCoeff()});
+    worst = std::max(worst, err / scale);
+    EXPECT_LT(err / scale, kNumericRelTol) << "scenario " << k;
+    // The position rows see each wheel's position with +-I.
+    EXPECT_NEAR((H_a.block<3, 3>(0, kPos).trace()), -3.0, 1e-12);
+    EXPECT_NEAR((H_b.block<3, 3>(0, kPos).trace()), 3.0, 1e-12);
+  }
+  std::printf("LinearizePair: worst error relative to max(1, |H|) %.2e\n", worst);
 }
 
 }  // namespace

@@ -54,6 +54,7 @@ void ErrorStateEkf::Initialize(const NavState& nav, const ImuErrors& errors,
   mech_.Reset();
   corrected_ = ImuSample();
   corrected_.t = nav.t;
+  if (link_ != nullptr) link_->Decorrelated(*this, 0, kStateMax);
 }
 
 void ErrorStateEkf::ZeroOutsideLayout() {
@@ -73,6 +74,7 @@ void ErrorStateEkf::Predict(const ImuSample& raw, bool after_gap) {
   // Mid-interval attitude (header): a wheel turns 0.08-0.2 rad per sample.
   const Mat3 C_n_b_mid = 0.5 * (C_n_b_prev + nav_.C_n_b());
   PropagateCovariance(C_n_b_mid, corrected_.accel, corrected_.gyro, dt);
+  if (link_ != nullptr) link_->Propagated(*this);
 }
 
 Mat3 ErrorStateEkf::GyroCorrectionInverse() const {
@@ -80,6 +82,61 @@ Mat3 ErrorStateEkf::GyroCorrectionInverse() const {
   Mat3 M = errors_.ng;
   M.diagonal() += Vec3::Ones() + errors_.sg;
   return M.inverse();
+}
+
+namespace {
+// The Gauss-Markov states (bg, ba, sg, sa) are contiguous, so each decay is
+// one block of rows and one of columns: [first, end).
+struct GmRange {
+  int first = 0, end = 0;
+  bool any = false;
+};
+GmRange GmBlocks(const factors::ErrorStateLayout& layout) {
+  static_assert(kBa == kBg + kBlock && kSg == kBa + kBlock && kSa == kSg + kBlock,
+                "the Gauss-Markov blocks are contiguous (factors/error_state.h)");
+  GmRange r;
+  r.first = layout.has_bias ? kBg : kSg;
+  r.end = layout.has_scale ? kSa + kBlock : kBa + kBlock;
+  r.any = layout.has_bias || layout.has_scale;
+  return r;
+}
+}  // namespace
+
+void ErrorStateEkf::TransitionRows(const Transition& t, int cols, Covariance* X) const {
+  // Each new row block uses only old rows below it, so the order pos, vel,
+  // att, then the GM rows is safe in place.
+  const bool bias = layout_.has_bias;
+  const bool scale = layout_.has_scale;
+  const bool coupling = layout_.has_axle_coupling;
+  const double dt = t.dt;
+  auto rows = [X, cols](int index) { return X->block(index, 0, kBlock, cols); };
+  rows(kPos) += dt * rows(kVel);
+  {
+    Eigen::Matrix<double, kBlock, Eigen::Dynamic, 0, kBlock, kStateMax> d = t.F_va * rows(kAtt);
+    if (bias) d.noalias() += t.F_vba * rows(kBa);
+    if (scale) d.noalias() += t.F_vsa * rows(kSa);
+    rows(kVel) += dt * d;
+  }
+  if (bias) {
+    Eigen::Matrix<double, kBlock, Eigen::Dynamic, 0, kBlock, kStateMax> d = t.F_abg * rows(kBg);
+    if (scale) d.noalias() += t.F_asg * rows(kSg);
+    if (coupling) d.noalias() += t.F_ang * X->block(kNg, 0, kNgDim, cols);
+    rows(kAtt) += dt * d;
+  }
+  const GmRange gm = GmBlocks(layout_);
+  if (gm.any) X->block(gm.first, 0, gm.end - gm.first, cols) *= t.gm_decay;
+}
+
+void ErrorStateEkf::ApplyTransition(Covariance* X) const { TransitionRows(transition_, kStateMax, X); }
+
+void ErrorStateEkf::Correct(const StateVector& dx) {
+  const Eigen::VectorXd dx_layout = dx.head(layout_.dim);
+  factors::ApplyCorrection(dx_layout, layout_, &nav_, &errors_);
+}
+
+void ErrorStateEkf::SetCovariance(const Covariance& P) {
+  P_ = 0.5 * (P + P.transpose());
+  ZeroOutsideLayout();
 }
 
 void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, const Vec3& w_b,
@@ -99,64 +156,44 @@ void ErrorStateEkf::PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, cons
   // -corrected/(1+s) (ImuErrors::Correct), dropped by the paper (s ~ 1e-3).
   const Mat3 Dg = GyroCorrectionInverse();
   const Vec3 inv_sa = (Vec3::Ones() + errors_.sa).cwiseInverse();
-  const Mat3 F_va = -Skew<double>(C_n_b * f_b);
-  const Mat3 F_vba = -C_n_b * inv_sa.asDiagonal();
-  const Mat3 F_vsa = -C_n_b * f_b.cwiseProduct(inv_sa).asDiagonal();
-  const Mat3 F_abg = -C_n_b * Dg;
-  const Mat3 F_asg = F_abg * w_b.asDiagonal();
-  Eigen::Matrix<double, kBlock, kNgDim> F_ang = Eigen::Matrix<double, kBlock, kNgDim>::Zero();
+  Transition& t = transition_;
+  t.dt = dt;
+  t.F_va = -Skew<double>(C_n_b * f_b);
+  t.F_vba = -C_n_b * inv_sa.asDiagonal();
+  t.F_vsa = -C_n_b * f_b.cwiseProduct(inv_sa).asDiagonal();
+  t.F_abg = -C_n_b * Dg;
+  t.F_asg = t.F_abg * w_b.asDiagonal();
+  t.F_ang.setZero();
   if (coupling) {
     const factors::AxleCoupling& c = layout_.coupling;
     const double spin = c.axle_b.dot(w_b);
-    for (int k = 0; k < kNgDim; ++k) F_ang.col(k) = F_abg * c.across_b[k] * spin;
+    for (int k = 0; k < kNgDim; ++k) t.F_ang.col(k) = t.F_abg * c.across_b[k] * spin;
   }
   const double T = noise_.corr_time;
-  const double gm_decay = std::exp(-dt / T);  // exact Phi of each GM block
+  t.gm_decay = std::exp(-dt / T);  // exact Phi of each GM block
   const int n = layout_.dim;
-  // The Gauss-Markov states (bg, ba, sg, sa) are contiguous, so each decay
-  // is one block of rows and one of columns: [gm_first, gm_end).
-  static_assert(kBa == kBg + kBlock && kSg == kBa + kBlock && kSa == kSg + kBlock,
-                "the Gauss-Markov blocks are contiguous (factors/error_state.h)");
-  const int gm_first = bias ? kBg : kSg;
-  const int gm_end = scale ? kSa + kBlock : kBa + kBlock;
-  const bool gm = bias || scale;
-
-  // Row operations: P <- Phi P. Each new row block uses only old rows below
-  // it, so the order pos, vel, att, then the GM rows is safe in place.
-  auto rows = [this, n](int index) { return P_.block(index, 0, kBlock, n); };
-  rows(kPos) += dt * rows(kVel);
-  {
-    Eigen::Matrix<double, kBlock, Eigen::Dynamic, 0, kBlock, kStateMax> d = F_va * rows(kAtt);
-    if (bias) d.noalias() += F_vba * rows(kBa);
-    if (scale) d.noalias() += F_vsa * rows(kSa);
-    rows(kVel) += dt * d;
-  }
-  if (bias) {
-    Eigen::Matrix<double, kBlock, Eigen::Dynamic, 0, kBlock, kStateMax> d = F_abg * rows(kBg);
-    if (scale) d.noalias() += F_asg * rows(kSg);
-    if (coupling) d.noalias() += F_ang * P_.block(kNg, 0, kNgDim, n);
-    rows(kAtt) += dt * d;
-  }
-  if (gm) P_.block(gm_first, 0, gm_end - gm_first, n) *= gm_decay;
+  // Row operations: P <- Phi P.
+  TransitionRows(t, n, &P_);
 
   // Column operations: P <- P Phi^T (the transposed blocks).
   auto cols = [this, n](int index) { return P_.block(0, index, n, kBlock); };
   cols(kPos) += dt * cols(kVel);
   {
     Eigen::Matrix<double, Eigen::Dynamic, kBlock, 0, kStateMax, kBlock> d =
-        cols(kAtt) * F_va.transpose();
-    if (bias) d.noalias() += cols(kBa) * F_vba.transpose();
-    if (scale) d.noalias() += cols(kSa) * F_vsa.transpose();
+        cols(kAtt) * t.F_va.transpose();
+    if (bias) d.noalias() += cols(kBa) * t.F_vba.transpose();
+    if (scale) d.noalias() += cols(kSa) * t.F_vsa.transpose();
     cols(kVel) += dt * d;
   }
   if (bias) {
     Eigen::Matrix<double, Eigen::Dynamic, kBlock, 0, kStateMax, kBlock> d =
-        cols(kBg) * F_abg.transpose();
-    if (scale) d.noalias() += cols(kSg) * F_asg.transpose();
-    if (coupling) d.noalias() += P_.block(0, kNg, n, kNgDim) * F_ang.transpose();
+        cols(kBg) * t.F_abg.transpose();
+    if (scale) d.noalias() += cols(kSg) * t.F_asg.transpose();
+    if (coupling) d.noalias() += P_.block(0, kNg, n, kNgDim) * t.F_ang.transpose();
     cols(kAtt) += dt * d;
   }
-  if (gm) P_.block(0, gm_first, n, gm_end - gm_first) *= gm_decay;
+  const GmRange gm = GmBlocks(layout_);
+  if (gm.any) P_.block(0, gm.first, n, gm.end - gm.first) *= t.gm_decay;
 
   // Q_d = G q G^T dt (diagonal blocks only, see the header).
   const double q_vel = noise_.vrw * noise_.vrw * dt;
@@ -186,6 +223,7 @@ void ErrorStateEkf::ResetNavigation(const NavState& nav, const Mat3& P_pp, const
   P_.block<kBlock, kBlock>(kPos, kPos) = 0.5 * (P_pp + P_pp.transpose());
   P_.block<kBlock, kBlock>(kVel, kVel) = 0.5 * (P_vv + P_vv.transpose());
   P_.block<kBlock, kBlock>(kAtt, kAtt) = 0.5 * (P_att + P_att.transpose());
+  if (link_ != nullptr) link_->Decorrelated(*this, kPos, kAtt + kBlock - kPos);
 }
 
 void ErrorStateEkf::ResetImuErrors(const ImuErrors& errors, const InitialStd& std) {
@@ -202,6 +240,7 @@ void ErrorStateEkf::ResetImuErrors(const ImuErrors& errors, const InitialStd& st
   set(kSa, std.accel_scale);
   for (int k = 0; k < kNgDim; ++k) P_(kNg + k, kNg + k) = std.gyro_axle_coupling * std.gyro_axle_coupling;
   ZeroOutsideLayout();
+  if (link_ != nullptr) link_->Decorrelated(*this, first, kStateMax - first);
 }
 
 void ErrorStateEkf::TransportAfterCorrection(const Vec3& dp_n, const Vec3& dv_n) {
@@ -246,8 +285,7 @@ UpdateResult ErrorStateEkf::Update(const MeasVector& r, const MeasJacobian& H_in
   if (gate > 0.0 && !(result.nis <= gate)) return result;
 
   // K = P H^T S^-1 (S symmetric: K^T = S^-1 H P).
-  const Eigen::Matrix<double, kStateMax, Eigen::Dynamic, 0, kStateMax, kMaxMeasurementDim> K =
-      llt.solve(PHt.transpose()).transpose();
+  const MeasGain K = llt.solve(PHt.transpose()).transpose();
   const StateVector dx = -K * r;
   Covariance IKH = Covariance::Identity();
   IKH.noalias() -= K * H;
@@ -269,6 +307,7 @@ UpdateResult ErrorStateEkf::Update(const MeasVector& r, const MeasJacobian& H_in
   if (first_estimate_jacobians_) {
     TransportAfterCorrection(dx.segment<kBlock>(kPos), dx.segment<kBlock>(kVel));
   }
+  if (link_ != nullptr) link_->Updated(*this, r, H, S, K);
   result.accepted = true;
   return result;
 }

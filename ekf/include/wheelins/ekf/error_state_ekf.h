@@ -85,6 +85,21 @@
 // right-invariant error [dr + p x phi; dv + v x phi; phi] at x_k|k-1 to the
 // error at x_k|k). It is applied to P right after the update:
 // P <- T_k P T_k^T (the state correction itself is unchanged).
+// Cross-covariance link (the stacked several-IMU EKF, vehicle_ekf.h): an
+// observer told of every change this filter makes to its P, so that the
+// cross-covariances P_ij between its error state x_i and other filters'
+// x_j follow the joint filter over [x_i; x_j]:
+//   Predict:  P_ij <- Phi_i P_ij              (ApplyTransition)
+//   Update of a measurement of x_i alone (H = [H_i 0], S, K_i as above):
+//             K_j = P_ji H_i^T S^-1,  x_j <- x_j (+) (-K_j r),
+//             P_ij <- (I - K_i H_i) P_ij,  P_jk <- P_jk - K_j S K_k^T
+//             (the joint Joseph form with the optimal gain; P_ii is the
+//             single filter's, unchanged)
+//   ScaleCovariance(lambda): P_ij <- sqrt(lambda) P_ij (x_i scaled)
+//   Initialize / ResetNavigation / ResetImuErrors: the re-initialised rows
+//             of P_ij become zero (uncorrelated).
+// Without a link (the default) nothing else is computed: the single-IMU
+// filter's results are unchanged.
 // States outside the layout (15: no scale factors; 9: no IMU errors) are
 // kept at zero variance and zero driving noise, which is algebraically the
 // same as leaving them out: their rows of P, K and dx stay exactly zero.
@@ -111,6 +126,8 @@ using Covariance = Eigen::Matrix<double, kStateMax, kStateMax>;
 using frontend::MeasCovariance;
 using frontend::MeasJacobian;
 using frontend::MeasVector;
+// A gain: kStateMax x m, m <= kMaxMeasurementDim.
+using MeasGain = Eigen::Matrix<double, kStateMax, Eigen::Dynamic, 0, kStateMax, kMaxMeasurementDim>;
 
 // Initial standard deviations of the error state (SI).
 struct InitialStd {
@@ -128,6 +145,34 @@ struct UpdateResult {
   bool accepted = false;
   double nis = 0.0;        // normalised innovation squared r^T S^-1 r
   double threshold = 0.0;  // gate used (<= 0: no gate)
+};
+
+class ErrorStateEkf;
+
+// The observer of the header comment ("Cross-covariance link").
+class CovarianceLink {
+ public:
+  virtual ~CovarianceLink() = default;
+  // After Predict's propagation of P (ekf.ApplyTransition gives Phi_i).
+  virtual void Propagated(const ErrorStateEkf& ekf) = 0;
+  // After an accepted Update (P_ii and x_i already updated): the
+  // measurement's r, H (m x kStateMax, zero outside the layout), S and
+  // this filter's gain K_i.
+  virtual void Updated(const ErrorStateEkf& ekf, const MeasVector& r, const MeasJacobian& H,
+                       const MeasCovariance& S, const MeasGain& K) = 0;
+  // P_ii <- factor P_ii.
+  virtual void Scaled(const ErrorStateEkf& ekf, double factor) = 0;
+  // The rows [first, first + count) of x_i became uncorrelated with the rest.
+  virtual void Decorrelated(const ErrorStateEkf& ekf, int first, int count) = 0;
+};
+
+// Phi of one IMU interval (the non-zero blocks of F, header comment).
+struct Transition {
+  double dt = 0.0;
+  double gm_decay = 1.0;  // exp(-dt / T)
+  Mat3 F_va = Mat3::Zero(), F_vba = Mat3::Zero(), F_vsa = Mat3::Zero();
+  Mat3 F_abg = Mat3::Zero(), F_asg = Mat3::Zero();
+  Eigen::Matrix<double, 3, factors::kNgDim> F_ang = Eigen::Matrix<double, 3, factors::kNgDim>::Zero();
 };
 
 class ErrorStateEkf {
@@ -166,7 +211,21 @@ class ErrorStateEkf {
   void AddVariance(int index, const Vec3& variance);
   // P <- factor P (factor >= 1: covariance inflation, wheel_ins_filter.h
   // "consistency inflation").
-  void ScaleCovariance(double factor) { P_ *= factor; }
+  void ScaleCovariance(double factor) {
+    P_ *= factor;
+    if (link_ != nullptr) link_->Scaled(*this, factor);
+  }
+  // The link of the header comment (null: none, the default; not owned).
+  void set_covariance_link(CovarianceLink* link) { link_ = link; }
+  // X <- Phi X with Phi of the last Predict's interval (X has this filter's
+  // layout in its rows; any columns): the cross-covariance propagation.
+  void ApplyTransition(Covariance* X) const;
+  // A correction of the state from outside (the joint update of several
+  // filters, vehicle_ekf.h): x <- x (+) dx; P is not changed.
+  void Correct(const StateVector& dx);
+  // Replaces P (symmetrised; entries outside the layout zeroed). The link is
+  // not told (its owner sets P).
+  void SetCovariance(const Covariance& P);
   // The first-estimate transition of the header comment (default false).
   void set_first_estimate_jacobians(bool on) { first_estimate_jacobians_ = on; }
   // P <- T P T^T with T of the header comment for the corrections dp^n, dv^n
@@ -190,6 +249,8 @@ class ErrorStateEkf {
 
  private:
   void PropagateCovariance(const Mat3& C_n_b, const Vec3& f_b, const Vec3& w_b, double dt);
+  // X <- Phi X over the first `cols` columns (row operations of Phi).
+  void TransitionRows(const Transition& t, int cols, Covariance* X) const;
   // M^-1 of the header (d true gyro / d measured).
   Mat3 GyroCorrectionInverse() const;
   void ZeroOutsideLayout();
@@ -203,6 +264,8 @@ class ErrorStateEkf {
   ImuSample corrected_;
   std::int64_t covariance_repairs_ = 0;
   bool first_estimate_jacobians_ = false;
+  Transition transition_;  // of the last propagated interval
+  CovarianceLink* link_ = nullptr;
 };
 
 }  // namespace ekf

@@ -149,6 +149,9 @@ class WheelInsFilter : public frontend::Estimate {
 
   bool initialized() const { return initialized_; }
   const ErrorStateEkf& ekf() const { return *ekf_; }
+  // The core, for the stacked several-IMU filter (vehicle_ekf.h: its
+  // covariance link, corrections and covariance from the joint updates).
+  ErrorStateEkf& mutable_ekf() { return *ekf_; }
   const FilterStats& stats() const { return stats_; }
   const RunConfig& config() const { return config_; }
   const EkfOptions& options() const { return options_; }

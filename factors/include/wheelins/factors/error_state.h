@@ -344,6 +344,42 @@ bool Linearize(const Model& model, const NavState& x_hat, const ImuErrors& e_hat
   return true;
 }
 
+// The same for a pair model (a model over two IMUs' states, e.g.
+// rigid_axle.h: operator()(a, ia, b, ib, residual)): residual and
+// H_a = d r / d dx_a (kResidualDim x layout_a.dim), H_b = d r / d dx_b
+// (kResidualDim x layout_b.dim) at dx_a = dx_b = 0, each state seeded by
+// SeededState on its own lanes (A's [0, kMaxDim), B's [kMaxDim, 2 kMaxDim))
+// of one forward-mode pass; the installations are held constant. Returns
+// false (outputs untouched) when the model reports a degenerate geometry.
+struct PairSide {
+  const NavState& nav;
+  const ImuErrors& errors;
+  const WheelInstallation& installation;
+  const ErrorStateLayout& layout;
+};
+template <class Model>
+bool LinearizePair(const Model& model, const PairSide& a, const PairSide& b,
+                   ResidualVector<Model>* residual, StateJacobian<Model>* H_a,
+                   StateJacobian<Model>* H_b) {
+  constexpr int kR = Model::kResidualDim;
+  using J = ceres::Jet<double, 2 * kMaxDim>;
+  const ModelState<J> xa = SeededState<J>(a.nav, a.errors, a.layout, 0);
+  const ModelState<J> xb = SeededState<J>(b.nav, b.errors, b.layout, kMaxDim);
+  J r[kR];
+  if (!model(xa, ModelInstallation<J>::FromInstallation(a.installation), xb,
+             ModelInstallation<J>::FromInstallation(b.installation), r)) {
+    return false;
+  }
+  H_a->resize(kR, a.layout.dim);
+  H_b->resize(kR, b.layout.dim);
+  for (int k = 0; k < kR; ++k) {
+    (*residual)(k) = r[k].a;
+    H_a->row(k) = r[k].v.head(a.layout.dim).transpose();
+    H_b->row(k) = r[k].v.segment(kMaxDim, b.layout.dim).transpose();
+  }
+  return true;
+}
+
 // Convenience form: returns H (kResidualDim x layout.dim) and fills
 // `residual` (may be null). Throws std::runtime_error if the model reports a
 // degenerate geometry; use Linearize() to handle that case without throwing.

@@ -80,6 +80,15 @@ struct RigidAxleModel {
   }
 };
 
+// The noise and the pairing of the rigid-axle ties of a several-IMU run
+// (the EKF's, ekf/vehicle_ekf.h; the batch's RigidTieOptions,
+// smoother/vehicle_batch.h, holds the same members and can alias this).
+struct RigidTieOptions {
+  double position_std = 0.02;         // [m] per axis (sigma_p)
+  double axle_std = 0.5 * kDegToRad;  // [rad] (sigma_a)
+  double max_lag = 0.02;              // [s] epochs further apart are not tied
+};
+
 // Cost of a pair model over the navigation blocks of two nodes, A's then
 // B's (each p_n, q_n_b, v_n, bg, sg as in ModelCost), both installations
 // held constant. A pair model has
