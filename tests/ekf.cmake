@@ -10,3 +10,4 @@ wheelins_test(test_ekf_stationary SOURCES test_ekf_stationary.cc DEPS ekf)
 wheelins_test(test_ekf_coupling SOURCES test_ekf_coupling.cc DEPS ekf simulator)
 # The first-estimate transition (EkfOptions::first_estimate_jacobians).
 wheelins_test(test_ekf_first_estimate SOURCES test_ekf_first_estimate.cc DEPS ekf simulator wheelins_testsupport)
+wheelins_test(test_ekf_vehicle SOURCES test_ekf_vehicle.cc DEPS ekf simulator evaluation)

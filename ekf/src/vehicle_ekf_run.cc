@@ -3,13 +3,12 @@
 // outputs in its own folder.
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <memory>
 #include <sstream>
 
-#include "wheelins/core/error.h"
 #include "wheelins/core/imu_stream.h"
+#include "wheelins/core/output_file.h"
 #include "wheelins/ekf/vehicle_ekf.h"
 #include "wheelins/estimation/outputs.h"
 #include "wheelins/estimation/summary.h"
@@ -119,8 +118,9 @@ VehicleEkfResult RunVehicleEkf(const std::vector<VehicleEkfChain>& chains,
     const WheelInsFilter& f = vehicle.filter(i);
     out.summary = ChainSummary(vehicle.spec(i), f, outputs[i]->epochs());
     out.events = f.stats().events;
+    out.stats = f.stats();
     out.diverged = f.stats().Diverged();
-    std::ofstream(out.out_dir + "/summary.txt") << out.summary;
+    WriteTextFile(out.out_dir + "/summary.txt", out.summary);
     const Vec3& p = vehicle.spec(i).p_v_wheel;
     summary << "  imu " << out.name << ": " << vehicle.spec(i).run.config_path
             << ", wheel centre in v [" << p.x() << ", " << p.y() << ", " << p.z() << "] m, "
@@ -129,9 +129,7 @@ VehicleEkfResult RunVehicleEkf(const std::vector<VehicleEkfChain>& chains,
   summary << TieSummary(vehicle, ties);
   result.ties = vehicle.ties();
   result.summary = summary.str();
-  std::ofstream file(out_dir + "/summary.txt");
-  file << result.summary;
-  if (!file) throw InputError(out_dir + "/summary.txt", "", "cannot be written");
+  WriteTextFile(out_dir + "/summary.txt", result.summary);
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return result;

@@ -158,6 +158,7 @@ struct VehicleEkfChainOutput {
   std::string summary;  // its update counts
   Trajectory vehicle;   // its wheel centre, C_n_v (VehiclePoint), at every output epoch
   RunEvents events;     // its gaps, divergences, re-acquisitions
+  FilterStats stats;    // its update counts (wheel_ins_filter.h)
   bool diverged = false;
 };
 struct VehicleEkfResult {

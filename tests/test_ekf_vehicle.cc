@@ -1,0 +1,148 @@
+// The stacked several-IMU EKF (ekf/vehicle_ekf.h) end to end on a short
+// simulated two-wheel run: the smoke route driven by a vehicle with a MEMS
+// wheel IMU in each rear wheel (tests/data/vehicle_two_rear_wheels.yaml,
+// simulated here with the simulator library and written as the dataset
+// writer does). Each wheel's vehicle trajectory is scored against its own
+// truth (evaluation::Score, drift at 20 m increments: the route is 68 m).
+//  - the stacked EKF's drift MEAN and vehicle heading RMS of each wheel are
+//    below the mean of the two single-wheel EKFs' (WheelInsFilter on each
+//    wheel's own config);
+//  - the rigid-axle ties are applied at (nearly) every wheel-update epoch
+//    and few fail the gate;
+//  - each chain's outputs are written into <out>/<name>/;
+//  - a vehicle of one IMU, or of two wheels on no common axle, is refused
+//    with an InputError naming the key.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "support/test_temp_path.h"
+#include "wheelins/core/config.h"
+#include "wheelins/core/error.h"
+#include "wheelins/core/io.h"
+#include "wheelins/ekf/vehicle_ekf.h"
+#include "wheelins/evaluation/score.h"
+#include "wheelins/simulator/dataset_writer.h"
+#include "wheelins/simulator/simulation.h"
+
+namespace wheelins::ekf {
+namespace {
+
+const std::string kTwoRearWheels =
+    std::string(WHEELINS_TEST_DATA_DIR) + "/vehicle_two_rear_wheels.yaml";
+constexpr double kDriftIncrement = 20.0;  // [m] (a 68 m route)
+// Ties: at most this fraction of the wheel epochs untied or rejected.
+constexpr double kMaxUntiedFraction = 0.05;
+
+struct TwoWheels {
+  simulator::SimulationConfig config;
+  simulator::Dataset dataset;
+  std::string dir;
+  static const TwoWheels& Get() {
+    static const TwoWheels instance;
+    return instance;
+  }
+
+ private:
+  TwoWheels()
+      : config(simulator::LoadSimulationConfig(kTwoRearWheels)),
+        dataset(simulator::Simulate(config)),
+        dir(test::TestTempPath("ekf_vehicle")) {
+    simulator::WriteDataset(config, dataset, dir);
+  }
+};
+
+std::vector<VehicleEkfChain> Chains(const TwoWheels& x) {
+  std::vector<VehicleEkfChain> chains;
+  for (const simulator::WheelImuSpec& w : x.config.wheel_imus) {
+    VehicleEkfChain c;
+    c.name = w.name;
+    c.run = LoadRunConfig(x.dir + "/" + w.name + "/wheel_imu.yaml");
+    c.p_v_wheel = w.position_v;
+    c.steered = w.steered;
+    chains.push_back(c);
+  }
+  return chains;
+}
+
+evaluation::Scores ScoreOf(const Trajectory& vehicle, const TruthSeries& truth) {
+  evaluation::ScoreOptions options;
+  options.drift_increment = kDriftIncrement;
+  return evaluation::Score(vehicle, truth, options);
+}
+
+// The single-wheel EKF on one chain's own config.
+evaluation::Scores SingleWheel(const VehicleEkfChain& chain, const TruthSeries& truth) {
+  WheelInsFilter filter(chain.run, chain.options);
+  Trajectory vehicle;
+  filter.SetEpochCallback([&vehicle](const WheelInsFilter& f) { vehicle.push_back(f.Vehicle()); });
+  const ImuData imu = ReadImu(chain.run.imu);
+  for (std::size_t i = 0; i < imu.samples.size(); ++i) filter.AddImu(imu.samples[i], imu.AfterGap(i));
+  filter.Finish();
+  return ScoreOf(vehicle, truth);
+}
+
+TEST(VehicleEkf, StackedTwoRearWheelsBeatTheMeanOfTheSingleWheels) {
+  const TwoWheels& x = TwoWheels::Get();
+  const std::vector<VehicleEkfChain> chains = Chains(x);
+  ASSERT_EQ(chains.size(), 2u);
+  ASSERT_EQ(x.dataset.wheels.size(), 2u);
+  const std::string out = x.dir + "/out";
+  const VehicleEkfResult result = RunVehicleEkf(chains, VehicleTieOptions(), out);
+  ASSERT_EQ(result.chains.size(), 2u);
+  double single_drift = 0.0, single_heading = 0.0;
+  std::vector<evaluation::Scores> stacked;
+  for (std::size_t i = 0; i < chains.size(); ++i) {
+    const TruthSeries& truth = x.dataset.wheels[i].truth;
+    const evaluation::Scores single = SingleWheel(chains[i], truth);
+    single_drift += 0.5 * single.drift.mean;
+    single_heading += 0.5 * single.heading.rms;
+    stacked.push_back(ScoreOf(result.chains[i].vehicle, truth));
+    std::printf("%s: single drift MEAN %.3f %%, heading RMS %.3f deg; stacked %.3f %%, %.3f deg\n",
+                chains[i].name.c_str(), 100.0 * single.drift.mean, single.heading.rms * kRadToDeg,
+                100.0 * stacked.back().drift.mean, stacked.back().heading.rms * kRadToDeg);
+    EXPECT_FALSE(result.chains[i].diverged) << chains[i].name;
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + chains[i].name + "/vehicle.txt"));
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + chains[i].name + "/summary.txt"));
+  }
+  for (std::size_t i = 0; i < chains.size(); ++i) {
+    EXPECT_LT(stacked[i].drift.mean, single_drift) << chains[i].name;
+    EXPECT_LT(stacked[i].heading.rms, single_heading) << chains[i].name;
+  }
+  ASSERT_EQ(result.ties.size(), 1u);
+  const VehicleTieCount& t = result.ties.front();
+  // A tie at (nearly) every wheel-update epoch of the two chains.
+  const double epochs = static_cast<double>(std::min(result.chains[0].stats.wheel.attempted,
+                                                     result.chains[1].stats.wheel.attempted));
+  std::printf("ties: %lld accepted, %lld rejected, of %.0f wheel epochs\n",
+              static_cast<long long>(t.accepted), static_cast<long long>(t.rejected), epochs);
+  EXPECT_GT(epochs, 0.0);
+  EXPECT_GE(static_cast<double>(t.accepted + t.rejected), (1.0 - kMaxUntiedFraction) * epochs);
+  EXPECT_LE(static_cast<double>(t.rejected), kMaxUntiedFraction * static_cast<double>(t.accepted));
+  EXPECT_LE(t.max_lag, VehicleTieOptions().max_lag);
+  EXPECT_TRUE(std::filesystem::exists(out + "/summary.txt"));
+}
+
+TEST(VehicleEkf, RefusesOneImuAndWheelsOnNoCommonAxle) {
+  const TwoWheels& x = TwoWheels::Get();
+  std::vector<VehicleEkfChain> chains = Chains(x);
+  const std::vector<VehicleEkfChain> one(chains.begin(), chains.begin() + 1);
+  try {
+    VehicleEkf v(one, VehicleTieOptions());
+    ADD_FAILURE() << "one IMU accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("imus"), std::string::npos) << e.what();
+  }
+  chains[1].p_v_wheel.x() += 0.8;  // the right wheel moved to another axle
+  try {
+    VehicleEkf v(chains, VehicleTieOptions());
+    ADD_FAILURE() << "wheels on no common axle accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tied to no other IMU"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace wheelins::ekf
