@@ -10,6 +10,9 @@
 //  - the rigid-axle ties are applied at (nearly) every wheel-update epoch
 //    and few fail the gate;
 //  - each chain's outputs are written into <out>/<name>/;
+//  - the joint covariance [P_ii P_ij; P_ji P_jj] that the chains and the
+//    cross-covariances make stays symmetric positive semi-definite, and
+//    the ties correlate the chains (P_ij not zero);
 //  - a vehicle of one IMU, or of two wheels on no common axle, is refused
 //    with an InputError naming the key.
 #include <gtest/gtest.h>
@@ -17,6 +20,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+
+#include <Eigen/Eigenvalues>
 
 #include "support/test_temp_path.h"
 #include "wheelins/core/config.h"
@@ -123,6 +128,40 @@ TEST(VehicleEkf, StackedTwoRearWheelsBeatTheMeanOfTheSingleWheels) {
   EXPECT_LE(static_cast<double>(t.rejected), kMaxUntiedFraction * static_cast<double>(t.accepted));
   EXPECT_LE(t.max_lag, VehicleTieOptions().max_lag);
   EXPECT_TRUE(std::filesystem::exists(out + "/summary.txt"));
+}
+
+TEST(VehicleEkf, JointCovarianceStaysPositiveSemiDefiniteAndTheTiesCorrelate) {
+  const TwoWheels& x = TwoWheels::Get();
+  VehicleEkf v(Chains(x), VehicleTieOptions());
+  std::vector<ImuData> imu;
+  for (std::size_t i = 0; i < v.size(); ++i) imu.push_back(ReadImu(v.spec(i).run.imu));
+  std::vector<std::size_t> next(v.size(), 0);
+  double worst = 0.0;  // most negative eigenvalue / largest one, at every 1000th sample
+  for (std::size_t fed = 0;; ++fed) {
+    std::size_t c = v.size();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (next[i] < imu[i].samples.size() &&
+          (c == v.size() || imu[i].samples[next[i]].t < imu[c].samples[next[c]].t)) {
+        c = i;
+      }
+    }
+    if (c == v.size()) break;
+    v.AddImu(c, imu[c].samples[next[c]], imu[c].AfterGap(next[c]));
+    ++next[c];
+    if (fed % 1000 != 0 || !v.filter(0).initialized() || !v.filter(1).initialized()) continue;
+    Eigen::MatrixXd P(2 * kStateMax, 2 * kStateMax);
+    P << v.filter(0).ekf().P(), v.Cross(0, 1), v.Cross(1, 0), v.filter(1).ekf().P();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (P + P.transpose()));
+    worst = std::min(worst, eig.eigenvalues().minCoeff() / eig.eigenvalues().maxCoeff());
+    EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-9 * P.cwiseAbs().maxCoeff());
+  }
+  v.Finish();
+  std::printf("joint P: most negative eigenvalue / largest %.2e\n", worst);
+  EXPECT_GT(worst, -1e-9);
+  EXPECT_GT(v.ties().front().accepted, 0);
+  const Covariance P_01 = v.Cross(0, 1);
+  const Mat3 P_pos = P_01.block<3, 3>(factors::kPos, factors::kPos);
+  EXPECT_GT(P_pos.cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(VehicleEkf, RefusesOneImuAndWheelsOnNoCommonAxle) {
