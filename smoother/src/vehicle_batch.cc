@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "wheelins/core/error.h"
+#include "wheelins/estimation/vehicle_geometry.h"
 #include "wheelins/factors/cost.h"
 #include "wheelins/factors/rigid_axle.h"
 #include "wheelins/smoother/solve_passes.h"
@@ -16,9 +17,6 @@
 namespace wheelins {
 namespace smoother {
 namespace {
-
-// Wheel centres on one line across the vehicle: x and z in v equal within this.
-constexpr double kAxleTolerance = 1e-3;  // [m]
 
 // The prior on a track width block: (w - w0) / sigma.
 struct TrackWidthPrior {
@@ -34,17 +32,13 @@ struct TrackWidthPrior {
 
 std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(
     const std::vector<VehicleChainSpec>& chains) {
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  for (std::size_t a = 0; a < chains.size(); ++a) {
-    for (std::size_t b = a + 1; b < chains.size(); ++b) {
-      const Vec3 d = chains[b].p_v_wheel - chains[a].p_v_wheel;
-      if (chains[a].steered || chains[b].steered) continue;
-      if (std::abs(d.x()) > kAxleTolerance || std::abs(d.z()) > kAxleTolerance) continue;
-      if (std::abs(d.y()) < kAxleTolerance) continue;  // one wheel twice: not an axle
-      pairs.emplace_back(a, b);
-    }
+  std::vector<Vec3> p_v_wheel;
+  std::vector<bool> steered;
+  for (const VehicleChainSpec& c : chains) {
+    p_v_wheel.push_back(c.p_v_wheel);
+    steered.push_back(c.steered);
   }
-  return pairs;
+  return estimation::AxlePairs(p_v_wheel, steered);
 }
 
 VehicleBatch::VehicleBatch(std::vector<VehicleChainSpec> chains, const SmootherOptions& options,

@@ -38,6 +38,7 @@
 
 #include "wheelins/core/config.h"
 #include "wheelins/core/imu_checks.h"
+#include "wheelins/factors/rigid_axle.h"
 #include "wheelins/frontend/navigator.h"
 #include "wheelins/frontend/registry.h"
 #include "wheelins/smoother/batch_smoother.h"
@@ -61,10 +62,10 @@ struct VehicleChainSpec {
 };
 
 // The `ties:` section of a vehicle config (docs/config.md "Vehicle runs").
-struct RigidTieOptions {
-  double position_std = 0.02;         // [m] per axis (rigid_axle.h sigma_p)
-  double axle_std = 0.5 * kDegToRad;  // [rad] (sigma_a; the key is in deg)
-  double max_lag = 0.02;              // [s] nodes further apart are not tied
+// The tie's noise and node pairing are the estimators' common ones
+// (factors::RigidTieOptions: position_std, axle_std, max_lag); the batch
+// estimates two more things:
+struct RigidTieOptions : factors::RigidTieOptions {
   // Each chain after the first gets a free wheel-radius scale (its
   // wheel-speed factors over InstallationBlocks::radius_scale, lever arm and
   // mount held): the differential odometry of the ties is then not ruled by
@@ -162,8 +163,8 @@ VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
                                  const std::string& out_dir,
                                  const BatchProgress& progress = BatchProgress());
 
-// The chains' pairs that a rigid axle ties: both wheels not steered, their
-// centres on one line across the vehicle (same x and z in v within 1 mm).
+// The chains' pairs that a rigid axle ties (estimation::AxlePairs of their
+// wheel centres and steering).
 std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(
     const std::vector<VehicleChainSpec>& chains);
 
