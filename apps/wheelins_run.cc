@@ -52,6 +52,8 @@
 #include "wheelins/smoother/sliding_window.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/vehicle_batch.h"
+#include "wheelins/ekf/vehicle_ekf.h"
+#include "wheelins/estimation/vehicle_geometry.h"
 #include "wheelins/core/vehicle_config.h"
 
 DEFINE_string(config, "", "run configuration (native or original Wheel-INS YAML)");
@@ -306,29 +308,29 @@ int RunSmoother() {
 }
 
 // A vehicle config (several IMUs, wheelins/core/vehicle_config.h;
-// docs/vehicle.md) with --estimator batch: the wheel IMUs' chains in one
-// graph (smoother/vehicle_batch.h). Each chain's outputs, summary.txt and
-// scores.json (against its own wheel's truth) in DIR/<name>/; in DIR the
-// vehicle's summary, vehicle.txt (the v origin: rear axle centre) and,
-// with the vehicle's truth, its scores.json.
+// docs/vehicle.md): the wheel IMUs fused, --estimator batch in one graph
+// (smoother/vehicle_batch.h), ekf in the stacked EKF (ekf/vehicle_ekf.h).
+// Each wheel's outputs, summary.txt and scores.json (against its own
+// wheel's truth) in DIR/<name>/; in DIR the vehicle's summary, vehicle.txt
+// (the v origin: rear axle centre) and, with the vehicle's truth, its
+// scores.json.
 int RunVehicle() {
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
   const VehicleRunConfig vehicle = LoadVehicleRunConfig(root, ModuleSections());
-  if (FLAGS_estimator != "batch") {
+  if (FLAGS_estimator != "batch" && FLAGS_estimator != "ekf") {
     throw InputError(vehicle.config_path, "--estimator " + FLAGS_estimator,
-                     "a vehicle config (several IMUs) runs with --estimator batch; the stacked "
-                     "EKF and the several-IMU window are not available yet (docs/vehicle.md)");
+                     "a vehicle config (several IMUs) runs with --estimator batch or ekf; the "
+                     "several-IMU sliding window is not available yet (docs/vehicle.md)");
   }
   const ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
   const smoother::SmootherOptions smoother_options =
       smoother::ReadSmootherOptions(root.Child("smoother"));
   const smoother::RigidTieOptions ties = smoother::ReadRigidTieOptions(root.Child("ties"));
   std::string notes;
-  if (root.Has("gnss")) {
-    notes += "  gnss: not used by the vehicle batch yet (docs/vehicle.md)\n";
-  }
+  if (root.Has("gnss")) notes += "  gnss: not used by the vehicle runs yet (docs/vehicle.md)\n";
   root.CheckNoUnknownKeys();
   std::vector<smoother::VehicleChainSpec> chains;
+  std::vector<ekf::VehicleEkfChain> ekf_chains;
   for (std::size_t i = 0; i < vehicle.imus.size(); ++i) {
     const VehicleImu& imu = vehicle.imus[i];
     if (imu.wheel == VehicleWheel::kBody || IsFrontWheel(imu.wheel)) {
@@ -339,12 +341,13 @@ int RunVehicle() {
     }
     smoother::VehicleChainSpec c;
     c.name = imu.name;
-    c.run = VehicleImuRun(vehicle, i);
+    c.run = VehicleImuRun(vehicle, i);  // in the vehicle clock
     ekf::EkfOptions resolved = options;
     resolved.mode = ekf::ResolveMode(options, c.run);
     resolved.mode_auto = false;
     c.navigator = frontend::NavigatorFactory(resolved);
     c.p_v_wheel = imu.p_v_wheel;
+    ekf_chains.push_back({c.name, c.run, resolved, c.p_v_wheel, false, 0.0});
     chains.push_back(std::move(c));
   }
   const std::string out_dir = !FLAGS_output.empty() ? FLAGS_output : vehicle.shared.output_dir;
@@ -352,32 +355,59 @@ int RunVehicle() {
     throw InputError(vehicle.config_path, "key output.dir", "no output folder: give --output DIR");
   }
   const OutputFolderLock lock(out_dir);
-  const ProgressReporter::Style style = ProgressReporter::ParseStyle(FLAGS_progress);
-  smoother::BatchProgress progress;
-  progress.solve_lines = style == ProgressReporter::Style::kOff ? nullptr : &std::cerr;
-  progress.label = "wheelins_run vehicle batch";
-  const std::vector<smoother::VehicleChainSpec> specs = chains;
-  const smoother::VehicleRunResult r =
-      smoother::RunVehicleBatch(std::move(chains), smoother_options, ties, out_dir, progress);
-  std::string summary = r.summary + notes;
-  for (std::size_t i = 0; i < r.chains.size(); ++i) {
-    const smoother::VehicleChainOutput& c = r.chains[i];
-    TruthScoring truth(specs[i].run, {});
-    std::string chain_summary = c.summary + EventsText(c.events, c.out_dir);
-    if (truth.enabled())
-      chain_summary += ScoresText(truth, ScoreTrajectory(truth, c.vehicle), c.label,
-                                  estimation::Mode::kWheelImu, c.out_dir, c.events);
-    WriteTextFile(c.out_dir + "/summary.txt", chain_summary);
-    summary += chain_summary;
+  struct Wheel {
+    std::string name, out_dir, summary, label;
+    const Trajectory* vehicle = nullptr;
+    RunEvents events;
+  };
+  std::vector<Wheel> wheels;
+  std::string summary, timing;
+  smoother::VehicleRunResult batch;
+  ekf::VehicleEkfResult filter;
+  if (FLAGS_estimator == "batch") {
+    const ProgressReporter::Style style = ProgressReporter::ParseStyle(FLAGS_progress);
+    smoother::BatchProgress progress;
+    progress.solve_lines = style == ProgressReporter::Style::kOff ? nullptr : &std::cerr;
+    progress.label = "wheelins_run vehicle batch";
+    batch = smoother::RunVehicleBatch(chains, smoother_options, ties, out_dir, progress);
+    summary = batch.summary;
+    timing = batch.timing;
+    for (const smoother::VehicleChainOutput& c : batch.chains)
+      wheels.push_back({c.name, c.out_dir, c.summary, c.label, &c.vehicle, c.events});
+  } else {
+    notes += "  ties: the stacked EKF holds the wheel radii and the track width (estimate_radius_ratio "
+             "and track_width_std are the batch's)\n";
+    filter = ekf::RunVehicleEkf(ekf_chains, ties, out_dir);
+    summary = filter.summary;
+    timing = "run time: " + std::to_string(filter.seconds) + " s\n";
+    for (const ekf::VehicleEkfChainOutput& c : filter.chains)
+      wheels.push_back({c.name, c.out_dir, c.summary, "ekf wheel_imu " + c.name, &c.vehicle, c.events});
   }
-  WriteTrajectory(out_dir + "/vehicle.txt", r.origin, TrajectoryFormat::kWheelInsTraj);
+  summary += notes;
+  std::vector<const Trajectory*> tracks;
+  std::vector<Vec3> p_v;
+  for (std::size_t i = 0; i < wheels.size(); ++i) {
+    const Wheel& w = wheels[i];
+    TruthScoring truth(chains[i].run, {});
+    std::string wheel_summary = w.summary + EventsText(w.events, w.out_dir);
+    if (truth.enabled())
+      wheel_summary += ScoresText(truth, ScoreTrajectory(truth, *w.vehicle), w.label,
+                                  estimation::Mode::kWheelImu, w.out_dir, w.events);
+    WriteTextFile(w.out_dir + "/summary.txt", wheel_summary);
+    summary += wheel_summary;
+    tracks.push_back(w.vehicle);
+    p_v.push_back(chains[i].p_v_wheel);
+  }
+  const Trajectory origin = estimation::VehicleOrigin(tracks, p_v);
+  WriteTrajectory(out_dir + "/vehicle.txt", origin, TrajectoryFormat::kWheelInsTraj);
   if (!vehicle.shared.truth_path.empty()) {
     TruthScoring truth(vehicle.shared, {});
-    const evaluation::Scores scores = ScoreTrajectory(truth, r.origin);
-    summary += evaluation::FormatTable(scores, "batch vehicle (v origin)");
-    WriteTextFile(out_dir + "/scores.json", evaluation::ToJson(scores, "batch vehicle", nullptr) + "\n");
+    const evaluation::Scores scores = ScoreTrajectory(truth, origin);
+    const std::string label = FLAGS_estimator + " vehicle (v origin)";
+    summary += evaluation::FormatTable(scores, label);
+    WriteTextFile(out_dir + "/scores.json", evaluation::ToJson(scores, label, nullptr) + "\n");
   }
-  WriteSummary(out_dir, summary, r.timing);
+  WriteSummary(out_dir, summary, timing);
   return 0;
 }
 

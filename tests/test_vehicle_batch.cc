@@ -109,5 +109,32 @@ TEST(VehicleBatch, TwoRearWheelsFusedBeatTheSingleWheelRuns) {
   std::filesystem::remove_all(dir);
 }
 
+// --estimator ekf on the same config runs the stacked EKF (ekf/vehicle_ekf.h)
+// with the same outputs; the sliding window is refused naming the flag.
+TEST(VehicleBatch, TheAppRunsTheStackedEkfAndRefusesTheWindow) {
+  const std::filesystem::path dir = test::TestTempPath("vehicle_ekf");
+  std::filesystem::remove_all(dir);
+  const simulator::SimulationConfig c = simulator::LoadSimulationConfig(kFourWheels);
+  const std::string data = (dir / "data").string();
+  simulator::WriteDataset(c, simulator::Simulate(c), data);
+  const std::string out = (dir / "ekf").string();
+  const test::ProgramResult r =
+      test::RunProgram(std::string(WHEELINS_RUN_BIN) + " --config " + data +
+                       "/vehicle.yaml --estimator ekf --output " + out + " --progress=off --minloglevel=1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const std::string f : {"/vehicle.txt", "/scores.json", "/summary.txt", "/rear_left/vehicle.txt",
+                              "/rear_left/scores.json", "/rear_right/scores.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(out + f)) << f;
+  }
+  EXPECT_NE(r.output.find("Score of ekf wheel_imu rear_left"), std::string::npos) << r.output;
+  const test::ProgramResult w =
+      test::RunProgram(std::string(WHEELINS_RUN_BIN) + " --config " + data +
+                       "/vehicle.yaml --estimator smoother --output " + (dir / "w").string() +
+                       " --progress=off --minloglevel=1");
+  EXPECT_NE(w.status, 0);
+  EXPECT_NE(w.output.find("--estimator smoother"), std::string::npos) << w.output;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace wheelins

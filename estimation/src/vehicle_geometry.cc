@@ -21,5 +21,32 @@ std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(const std::vector<Vec
   return pairs;
 }
 
+Trajectory VehicleOrigin(const std::vector<const Trajectory*>& wheels,
+                         const std::vector<Vec3>& p_v_wheel) {
+  constexpr double kSameEpoch = 1e-6;  // [s]
+  const auto origin = [](const TrajectoryPoint& w, const Vec3& p_v) {
+    return Vec3(w.p_n - w.q_n_x.toRotationMatrix() * p_v);
+  };
+  Trajectory out;
+  std::vector<std::size_t> cursor(wheels.size(), 0);
+  for (const TrajectoryPoint& p : *wheels.front()) {
+    Vec3 sum = origin(p, p_v_wheel.front());
+    int n = 1;
+    for (std::size_t i = 1; i < wheels.size(); ++i) {
+      const Trajectory& other = *wheels[i];
+      std::size_t& k = cursor[i];
+      while (k < other.size() && other[k].t < p.t - kSameEpoch) ++k;
+      if (k < other.size() && std::abs(other[k].t - p.t) <= kSameEpoch) {
+        sum += origin(other[k], p_v_wheel[i]);
+        ++n;
+      }
+    }
+    TrajectoryPoint o = p;
+    o.p_n = sum / n;
+    out.push_back(o);
+  }
+  return out;
+}
+
 }  // namespace estimation
 }  // namespace wheelins

@@ -8,19 +8,12 @@
 #include "wheelins/core/io.h"
 #include "wheelins/estimation/outputs.h"
 #include "wheelins/estimation/summary.h"
+#include "wheelins/estimation/vehicle_geometry.h"
 #include "wheelins/smoother/vehicle_batch.h"
 
 namespace wheelins {
 namespace smoother {
 namespace {
-
-// Epochs of two chains at the same time (the same IMU sample times).
-constexpr double kSameEpoch = 1e-6;  // [s]
-
-// The v origin from chain i's wheel centre and vehicle attitude.
-Vec3 Origin(const TrajectoryPoint& wheel, const Vec3& p_v_wheel) {
-  return wheel.p_n - wheel.q_n_x.toRotationMatrix() * p_v_wheel;
-}
 
 std::string VehicleSummary(const VehicleBatch& b, const RigidTieOptions& ties) {
   std::ostringstream os;
@@ -102,23 +95,13 @@ VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
     result.chains.push_back(std::move(out));
   }
   // The v origin at the first chain's epochs (header).
-  std::vector<std::size_t> cursor(batch.size(), 0);
-  for (const TrajectoryPoint& p : result.chains.front().vehicle) {
-    Vec3 sum = Origin(p, batch.spec(0).p_v_wheel);
-    int n = 1;
-    for (std::size_t i = 1; i < batch.size(); ++i) {
-      const Trajectory& other = result.chains[i].vehicle;
-      std::size_t& k = cursor[i];
-      while (k < other.size() && other[k].t < p.t - kSameEpoch) ++k;
-      if (k < other.size() && std::abs(other[k].t - p.t) <= kSameEpoch) {
-        sum += Origin(other[k], batch.spec(i).p_v_wheel);
-        ++n;
-      }
-    }
-    TrajectoryPoint o = p;
-    o.p_n = sum / n;
-    result.origin.push_back(o);
+  std::vector<const Trajectory*> wheels;
+  std::vector<Vec3> p_v;
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    wheels.push_back(&result.chains[i].vehicle);
+    p_v.push_back(batch.spec(i).p_v_wheel);
   }
+  result.origin = estimation::VehicleOrigin(wheels, p_v);
   result.summary = VehicleSummary(batch, ties);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

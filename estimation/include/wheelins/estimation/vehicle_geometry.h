@@ -23,5 +23,13 @@ constexpr double kAxleTolerance = 1e-3;  // [m]
 std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(const std::vector<Vec3>& p_v_wheel,
                                                            const std::vector<bool>& steered);
 
+// The trajectory of the v origin from the wheels' vehicle points (each a
+// wheel centre with the vehicle attitude C_n_v, estimation::VehiclePoint):
+// at each epoch of the first wheel, the mean over the wheels with an epoch
+// at the same time (1 us) of p_wheel - C_n_v p^v_wheel; velocity and
+// attitude are the first wheel's. wheels.size() == p_v_wheel.size() >= 1.
+Trajectory VehicleOrigin(const std::vector<const Trajectory*>& wheels,
+                         const std::vector<Vec3>& p_v_wheel);
+
 }  // namespace estimation
 }  // namespace wheelins
