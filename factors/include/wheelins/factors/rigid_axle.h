@@ -91,8 +91,8 @@ struct RigidAxleModel {
 // (the EKF's, ekf/vehicle_ekf.h; the batch's RigidTieOptions,
 // smoother/vehicle_batch.h, holds the same members and can alias this).
 struct RigidTieOptions {
-  double position_std = 0.02;         // [m] per axis (sigma_p)
-  double axle_std = 0.5 * kDegToRad;  // [rad] (sigma_a)
+  double position_std = 0.1;          // [m] per axis (sigma_p)
+  double axle_std = 2.0 * kDegToRad;  // [rad] (sigma_a)
   double max_lag = 0.02;              // [s] epochs further apart are not tied
 };
 
