@@ -86,6 +86,15 @@ std::vector<std::string> ModuleSections() {
   return sections;
 }
 
+// `ties:` belongs to a vehicle config (docs/vehicle.md): in a single-IMU
+// config nothing would read it.
+void RejectVehicleSections(const ConfigReader& root) {
+  if (root.Has("ties")) {
+    throw root.Error("ties", "the rigid ties of a vehicle config (several IMUs, docs/vehicle.md); "
+                             "a single-IMU run has none");
+  }
+}
+
 // Exit status of a run in which the divergence monitor fired (the outputs
 // are written; the summary lists the times).
 constexpr int kExitDiverged = 3;
@@ -272,6 +281,7 @@ class StreamingScore {
 // the causal vehicle.txt, scores_smoothed.json the smoothed one.
 int RunSmoother() {
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
+  RejectVehicleSections(root);
   const RunConfig run = LoadRunConfig(root, ModuleSections());
   const std::string out_dir = !FLAGS_output.empty() ? FLAGS_output : run.output_dir;
   if (out_dir.empty()) {
@@ -425,6 +435,7 @@ int Run() {
   }
   const auto t_start = std::chrono::steady_clock::now();
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
+  RejectVehicleSections(root);
   const RunConfig run = LoadRunConfig(root, ModuleSections());
   const ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
   // Read (and so checked) for either estimator.
