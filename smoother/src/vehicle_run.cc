@@ -8,7 +8,6 @@
 #include "wheelins/core/io.h"
 #include "wheelins/estimation/outputs.h"
 #include "wheelins/estimation/summary.h"
-#include "wheelins/estimation/vehicle_geometry.h"
 #include "wheelins/smoother/vehicle_batch.h"
 
 namespace wheelins {
@@ -94,14 +93,6 @@ VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
     out.events = chain.events();
     result.chains.push_back(std::move(out));
   }
-  // The v origin at the first chain's epochs (header).
-  std::vector<const Trajectory*> wheels;
-  std::vector<Vec3> p_v;
-  for (std::size_t i = 0; i < batch.size(); ++i) {
-    wheels.push_back(&result.chains[i].vehicle);
-    p_v.push_back(batch.spec(i).p_v_wheel);
-  }
-  result.origin = estimation::VehicleOrigin(wheels, p_v);
   result.summary = VehicleSummary(batch, ties);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

@@ -24,9 +24,12 @@
 // constant (NewCostWithInstallation frees it for the calibration).
 // A model over the states of two IMUs (the several-wheel runs) is a "pair"
 // model of factors/ (factors/rigid_axle.h: operator() over two
-// ModelStates and their installations) with its one Ceres adapter,
-// factors::PairModelCost over both nodes' navigation blocks; the several-IMU
-// batch (smoother/vehicle_batch.h) adds it between the chains' nodes. It
+// ModelStates and their installations) with its Ceres adapter,
+// factors::PairModelCost over both nodes' navigation blocks (the rigid
+// axle's RigidAxleTrackCost adds its track-width block), and its EKF
+// linearisation factors::LinearizePair; the several-IMU batch
+// (smoother/vehicle_batch.h) and the stacked EKF (ekf/vehicle_ekf.h) add it
+// between the chains. It
 // does not come through this class (one node) nor the registry yet: a
 // pair kind would name the two IMUs it joins and the EKF would linearise it
 // over both chains' error states of its stacked state.

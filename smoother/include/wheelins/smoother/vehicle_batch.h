@@ -5,10 +5,11 @@
 // (batch_smoother.h: its front end, nodes, IMU and IMU-error factors, its
 // wheel-speed/NHC, ZUPT and ZIHR factors, its prior, its registered
 // sources), every chain in ONE Ceres problem (BatchSmoother::ShareProblem).
-// The chains are tied at their node epochs by pair models of factors/ (a
-// model over two IMUs' states, PairModelCost): two non-steered wheels on
-// one axle by the rigid axle (factors/rigid_axle.h: the centres a track
-// width apart along the common axle, the axles parallel). A node of chain
+// The chains are tied at their node epochs by a pair model of factors/ (a
+// model over two IMUs' states): two non-steered wheels on one axle by the
+// rigid axle (factors/rigid_axle.h: the centres a track width apart along
+// the common axle, the axles parallel), through RigidAxleTrackCost, whose
+// track width is a parameter block of the axle. A node of chain
 // A is tied to the node of chain B nearest in time when they are at most
 // RigidTieOptions::max_lag apart (the update clocks of the chains share an
 // anchor: updates.clock_anchor, so that the nodes of two IMUs sampled alike
@@ -140,10 +141,8 @@ class VehicleBatch {
 // batch and writes each chain's outputs (estimation/outputs.h) into
 // out_dir/<name>/ with its summary.txt; returns the vehicle's summary (the
 // chains, the ties, the solve), each chain's summary and wheel-centre
-// trajectory (for scoring against its own truth), and the trajectory of
-// the v origin: at each epoch of the first chain, the mean over the chains
-// with an epoch at the same time (1 us) of their wheel centre moved by
-// -C_n_v p^v_wheel (C_n_v the chain's vehicle attitude).
+// trajectory (for scoring against its own truth; the v origin from them:
+// estimation::VehicleOrigin).
 struct VehicleChainOutput {
   std::string name;
   std::string out_dir;
@@ -156,7 +155,6 @@ struct VehicleRunResult {
   std::string summary;
   std::string timing;
   std::vector<VehicleChainOutput> chains;
-  Trajectory origin;
 };
 VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
                                  const SmootherOptions& options, const RigidTieOptions& ties,
