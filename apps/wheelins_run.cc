@@ -408,7 +408,11 @@ int RunVehicle() {
     tracks.push_back(w.vehicle);
     p_v.push_back(chains[i].p_v_wheel);
   }
-  const Trajectory origin = estimation::VehicleOrigin(tracks, p_v);
+  // The outputs' largest regular spacing: a longer one is a gap of that
+  // wheel, where the v origin goes on with the others.
+  double max_spacing = options.output_interval;
+  for (const smoother::VehicleChainSpec& c : chains) max_spacing = std::max(max_spacing, c.run.imu.max_gap);
+  const Trajectory origin = estimation::VehicleOrigin(tracks, p_v, max_spacing);
   WriteTrajectory(out_dir + "/vehicle.txt", origin, TrajectoryFormat::kWheelInsTraj);
   if (!vehicle.shared.truth_path.empty()) {
     TruthScoring truth(vehicle.shared, {});

@@ -19,3 +19,8 @@ wheelins_test(test_smoother_decisions SOURCES test_smoother_decisions.cc DEPS sm
 wheelins_test(test_vehicle_batch SOURCES test_vehicle_batch.cc DEPS simulator wheelins_core)
 target_compile_definitions(test_vehicle_batch PRIVATE WHEELINS_RUN_BIN="$<TARGET_FILE:wheelins_run>")
 add_dependencies(test_vehicle_batch wheelins_run)
+# Gaps and faults of a several-IMU run (issue 20 item 6): a gap in one hub
+# bridged by the other, a hub ending early; both estimators through wheelins_run.
+wheelins_test(test_vehicle_gaps SOURCES test_vehicle_gaps.cc DEPS simulator estimation wheelins_core)
+target_compile_definitions(test_vehicle_gaps PRIVATE WHEELINS_RUN_BIN="$<TARGET_FILE:wheelins_run>")
+add_dependencies(test_vehicle_gaps wheelins_run)

@@ -88,6 +88,8 @@ VehicleEkf::VehicleEkf(std::vector<VehicleEkfChain> chains, const VehicleTieOpti
   cross_.assign(n * n, Covariance::Zero());
   wheel_epoch_.assign(n, EpochMark());
   tied_epochs_.assign(pairs_.size(), {-1, -1});
+  reacquisitions_.assign(n, 0);
+  holding_.assign(n, false);
   for (const auto& [a, b] : pairs_) {
     VehicleTieCount c;
     c.a = a;
@@ -112,7 +114,7 @@ void VehicleEkf::SetEpochCallback(EpochCallback cb) {
   callback_ = std::move(cb);
   for (std::size_t i = 0; i < chains_.size(); ++i) {
     chains_[i]->SetEpochCallback([this, i](const WheelInsFilter& f) {
-      if (callback_) callback_(i, f);
+      if (callback_ && !holding_[i]) callback_(i, f);
     });
   }
 }
@@ -202,22 +204,35 @@ void VehicleEkf::WheelEpoch(std::size_t i) {
 }
 
 void VehicleEkf::AddImu(std::size_t chain, const ImuSample& raw, bool after_gap) {
-  chains_.at(chain)->AddImu(raw, after_gap);
+  WheelInsFilter& f = *chains_.at(chain);
+  f.AddImu(raw, after_gap);
   std::vector<std::size_t> due;
   due.swap(due_);
   for (std::size_t p : due) Tie(p);
+  if (f.stats().reacquisitions > reacquisitions_[chain]) {
+    // Re-acquired (header, "Gaps and faults"): the bridge ties, now, with
+    // the other chains at their last sample.
+    reacquisitions_[chain] = f.stats().reacquisitions;
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const auto [a, b] = pairs_[p];
+      if (a != chain && b != chain) continue;
+      const double lag = chains_[b]->ekf().nav().t - chains_[a]->ekf().nav().t;
+      if (std::abs(lag) <= tie_options_.max_lag && Tie(p)) ++ties_[p].bridges;
+    }
+  }
+  holding_[chain] = f.reacquiring();
 }
 
 void VehicleEkf::Finish() {
   for (auto& c : chains_) c->Finish();
 }
 
-void VehicleEkf::Tie(std::size_t p) {
+bool VehicleEkf::Tie(std::size_t p) {
   const auto [a, b] = pairs_[p];
   VehicleTieCount& count = ties_[p];
   WheelInsFilter& fa = *chains_[a];
   WheelInsFilter& fb = *chains_[b];
-  if (!fa.initialized() || !fb.initialized()) return;
+  if (!fa.initialized() || !fb.initialized() || fa.reacquiring() || fb.reacquiring()) return false;
   const ErrorStateEkf& ea = fa.ekf();
   const ErrorStateEkf& eb = fb.ekf();
   factors::RigidAxleModel model;
@@ -232,7 +247,7 @@ void VehicleEkf::Tie(std::size_t p) {
                               {eb.nav(), eb.errors(), specs_[b].run.installation, eb.layout()}, &r,
                               &H_a, &H_b)) {
     ++count.degenerate;
-    return;
+    return false;
   }
   // The dense joint over the initialised chains (kStateMax columns each).
   std::vector<std::size_t> live;
@@ -264,7 +279,7 @@ void VehicleEkf::Tie(std::size_t p) {
     ++count.rejected;
     VLOG(1) << "vehicle EKF: rigid-axle tie " << specs_[a].name << " - " << specs_[b].name
             << " at t = " << ea.nav().t << " s rejected (NIS " << nis << ")";
-    return;
+    return false;
   }
   const Eigen::MatrixXd K = llt.solve(PHt.transpose()).transpose();
   const Eigen::VectorXd dx = -K * r;
@@ -287,6 +302,7 @@ void VehicleEkf::Tie(std::size_t p) {
   ++count.accepted;
   count.nis_sum += nis;
   count.max_lag = std::max(count.max_lag, std::abs(model.dt));
+  return true;
 }
 
 }  // namespace ekf

@@ -12,6 +12,7 @@
 #include "wheelins/ekf/vehicle_ekf.h"
 #include "wheelins/estimation/outputs.h"
 #include "wheelins/estimation/summary.h"
+#include "wheelins/estimation/vehicle_geometry.h"
 
 namespace wheelins {
 namespace ekf {
@@ -63,6 +64,7 @@ std::string TieSummary(const VehicleEkf& v, const VehicleTieOptions& o) {
     os << "  rigid axle " << v.spec(t.a).name << " - " << v.spec(t.b).name << ": " << t.accepted
        << " ties accepted, " << t.rejected << " rejected by the gate";
     if (t.degenerate > 0) os << ", " << t.degenerate << " degenerate";
+    if (t.bridges > 0) os << ", " << t.bridges << " of them at a re-acquisition (bridge ties)";
     if (t.accepted > 0) os << ", mean NIS " << t.nis_sum / static_cast<double>(t.accepted);
     os << ", largest lag " << t.max_lag << " s (max " << o.max_lag << " s), std "
        << o.position_std << " m, " << o.axle_std * kRadToDeg << " deg\n";
@@ -126,6 +128,12 @@ VehicleEkfResult RunVehicleEkf(const std::vector<VehicleEkfChain>& chains,
             << ", wheel centre in v [" << p.x() << ", " << p.y() << ", " << p.z() << "] m, "
             << Counts("wheel", f.stats().wheel) << "; outputs in " << out.name << "/\n";
   }
+  std::vector<estimation::ChainSpan> spans;
+  for (std::size_t i = 0; i < n; ++i) {
+    const FilterStats& s = vehicle.filter(i).stats();
+    if (s.imu_samples > 0) spans.push_back({vehicle.spec(i).name, s.first_time, s.last_time});
+  }
+  summary << estimation::SpanNotes(spans);
   summary << TieSummary(vehicle, ties);
   result.ties = vehicle.ties();
   result.summary = summary.str();

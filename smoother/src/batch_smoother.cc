@@ -5,6 +5,7 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -368,10 +369,12 @@ void BatchSmoother::AddFactors() {
 }
 
 void BatchSmoother::AddPrior(Node* n, const NavState& nav, const ImuErrors& errors,
-                             const frontend::ErrorCovariance& P, int dim, const char* what) {
+                             const frontend::ErrorCovariance& P, int dim, const char* what,
+                             const std::array<bool, factors::kFull>* keep) {
   FactorInfo f;
   f.id = problem_->AddResidualBlock(
-      NewNodePrior(nav, errors, P, dim, run_.config_path, GraphTimeString(n->t), what), nullptr,
+      NewNodePrior(nav, errors, P, dim, run_.config_path, GraphTimeString(n->t), what, keep),
+      nullptr,
       n->p_n, n->q_n_b, n->v_n, n->bg, n->ba, n->sg, n->sa);
   f.kind = FactorKind::kPrior;
   f.t = n->t;
@@ -383,14 +386,25 @@ void BatchSmoother::AddSplitPrior(const Split& split) {
   Node& n = nodes_[split.node];
   frontend::ErrorCovariance P = frontend::ErrorCovariance::Zero();
   P.topLeftCorner<kNavDim, kNavDim>() = split.P_nav;
+  // SetSplitPriorTiltOnly: the vertical velocity and the tilt (phi north
+  // and east) kept, the rest free.
+  constexpr int kNorth = 0, kEast = 1, kDown = 2;  // axes of n (NED, conventions.h)
+  std::array<bool, factors::kFull> tilt{};
+  tilt[factors::kVel + kDown] = true;
+  tilt[factors::kAtt + kNorth] = true;
+  tilt[factors::kAtt + kEast] = true;
   AddPrior(&n, n.Nav(), n.Errors(), P, kNavDim,
-           "split after an IMU gap: the navigator's covariance is not positive definite");
+           "split after an IMU gap: the navigator's covariance is not positive definite",
+           split_prior_tilt_only_ ? &tilt : nullptr);
   ++counts_.splits;
   std::ostringstream detail;
   detail << "IMU gap of " << std::fixed << std::setprecision(3) << split.gap
          << " s, longer than smoother.max_bridged_gap = " << options_.max_bridged_gap
          << " s: the graph is split, the navigation after it starts from the state and "
-            "covariance of the front end (" << navigator_description_ << ")";
+            "covariance of the front end (" << navigator_description_ << ")"
+         << (split_prior_tilt_only_ ? ", on its vertical velocity and tilt only (the ties to "
+                                      "the other IMUs place the rest)"
+                                    : "");
   AddEvent(n.t, RunEventKind::kSplit, detail.str());
   LOG(WARNING) << "batch: " << GraphTimeString(n.t) << ": " << detail.str();
 }
@@ -472,6 +486,18 @@ std::vector<ceres::ResidualBlockId> BatchSmoother::OwnResidualBlocks() const {
 
 void BatchSmoother::FinishSharedSolve(const SolveReport& report) {
   report_ = report;
+  if (options_.covariance && split_prior_tilt_only_) {
+    // The std is that of the chain alone (vehicle_batch.h): after a split,
+    // with the front end's full prior, as a single run has it (added after
+    // the solve: the solution is the one with the tilt-only prior).
+    for (const Split& split : splits_) {
+      frontend::ErrorCovariance P = frontend::ErrorCovariance::Zero();
+      P.topLeftCorner<kNavDim, kNavDim>() = split.P_nav;
+      Node& n = nodes_[split.node];
+      AddPrior(&n, split.nav, split.errors, P, kNavDim,
+               "split after an IMU gap: the navigator's covariance is not positive definite");
+    }
+  }
   if (options_.covariance) ComputeStd();
   CountRobust();
 }

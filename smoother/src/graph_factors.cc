@@ -69,11 +69,14 @@ int NodeBlockIndex(const Node& n, const double* block) {
 ceres::CostFunction* NewNodePrior(const NavState& nav, const ImuErrors& errors,
                                   const frontend::ErrorCovariance& P, int dim,
                                   const std::string& file, const std::string& where,
-                                  const std::string& what) {
+                                  const std::string& what,
+                                  const std::array<bool, factors::kFull>* keep) {
   frontend::ErrorCovariance Ps = 0.5 * (P + P.transpose());
   for (int k = 0; k < dim; ++k) Ps(k, k) = std::max(Ps(k, k), kPriorVarianceFloor);
   NodePrior::SqrtInfo S;
-  if (!NodePrior::SqrtInformationFromCovariance(Ps, dim, &S)) throw InputError(file, where, what);
+  const bool ok = keep != nullptr ? NodePrior::SqrtInformationOfMarginal(Ps, dim, *keep, &S)
+                                  : NodePrior::SqrtInformationFromCovariance(Ps, dim, &S);
+  if (!ok) throw InputError(file, where, what);
   return NodePrior::Create(nav, errors, S);
 }
 

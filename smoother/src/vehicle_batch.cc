@@ -91,6 +91,7 @@ void VehicleBatch::Build(const std::vector<const ImuData*>& imu) {
     progress.label = progress_.label + " " + specs_[i].name;
     chain->SetProgress(progress);
     chain->ShareProblem(problem_.get());
+    chain->SetSplitPriorTiltOnly(true);  // the ties bridge its gaps (header)
     std::unique_ptr<InstallationBlocks> blocks;
     if (tie_options_.estimate_radius_ratio && i > 0) {
       const WheelInstallation& w = specs_[i].run.installation;

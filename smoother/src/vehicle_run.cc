@@ -8,15 +8,23 @@
 #include "wheelins/core/io.h"
 #include "wheelins/estimation/outputs.h"
 #include "wheelins/estimation/summary.h"
+#include "wheelins/estimation/vehicle_geometry.h"
 #include "wheelins/smoother/vehicle_batch.h"
 
 namespace wheelins {
 namespace smoother {
 namespace {
 
-std::string VehicleSummary(const VehicleBatch& b, const RigidTieOptions& ties) {
+std::string VehicleSummary(const VehicleBatch& b, const RigidTieOptions& ties,
+                           const std::vector<ImuData>& imu) {
   std::ostringstream os;
   os << "vehicle batch: " << b.size() << " IMUs in one graph (docs/vehicle.md)\n";
+  std::vector<estimation::ChainSpan> spans;
+  for (std::size_t i = 0; i < b.size() && i < imu.size(); ++i) {
+    if (imu[i].samples.empty()) continue;
+    spans.push_back({b.spec(i).name, imu[i].samples.front().t, imu[i].samples.back().t});
+  }
+  os << estimation::SpanNotes(spans);
   for (std::size_t i = 0; i < b.size(); ++i) {
     const VehicleChainSpec& s = b.spec(i);
     os << "  imu " << s.name << ": " << s.run.config_path << ", wheel centre in v ["
@@ -93,7 +101,7 @@ VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
     out.events = chain.events();
     result.chains.push_back(std::move(out));
   }
-  result.summary = VehicleSummary(batch, ties);
+  result.summary = VehicleSummary(batch, ties, imu);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::ostringstream timing;

@@ -39,6 +39,19 @@
 //   K = P H^T S^-1, X <- X (+) (-K r) (every chain), and
 //   P <- (I - K H) P (I - K H)^T + K R K^T (Joseph form, dense over the
 //   initialised chains), each block written back.
+// Gaps and faults (docs/vehicle.md "Gaps and faults"): a chain re-acquiring
+// after a gap in its file (or a divergence) has its navigation states
+// re-initialised from its own data (WheelInsFilter, wheel_reacquisition.h:
+// the position dead-reckoned across the gap, P opened) and uncorrelated
+// with the other chains. When its re-acquisition is done (its window
+// replayed: the chain is at the current sample again, within one IMU
+// sample of the others) its ties are applied at once ("bridge ties": the
+// pair model as above, not waiting for the next common wheel epoch), so
+// that the other wheel places it; the chain's epochs from the gap to that
+// tie (the replayed window, dead-reckoned) are not emitted, so its outputs
+// go on from before the gap to where the other wheel says it is. A chain
+// whose data end early simply stops: the others go on (no tie of it
+// completes any more).
 // Each chain's outputs are its own (its wheel centre, as a single-IMU run).
 //
 // Not (yet): first-estimate Jacobians (ekf.first_estimate_jacobians:
@@ -85,6 +98,7 @@ struct VehicleTieCount {
   std::int64_t accepted = 0;     // joint updates applied
   std::int64_t rejected = 0;     // by the gate (or S not positive definite)
   std::int64_t degenerate = 0;   // the pair model reported a degenerate geometry
+  std::int64_t bridges = 0;      // of the accepted: at a chain's re-acquisition (header)
   double nis_sum = 0.0;          // over the accepted ones
   double max_lag = 0.0;          // largest |t_b - t_a| of a tie [s]
 };
@@ -127,7 +141,8 @@ class VehicleEkf {
   void Decorrelated(std::size_t i, int first, int count);
   // A wheel-speed/NHC epoch of chain i: the ties it completes are due.
   void WheelEpoch(std::size_t i);
-  void Tie(std::size_t pair);
+  // Returns true when the tie was applied (accepted by the gate).
+  bool Tie(std::size_t pair);
 
   std::vector<VehicleEkfChain> specs_;
   VehicleTieOptions tie_options_;
@@ -144,6 +159,8 @@ class VehicleEkf {
   std::vector<EpochMark> wheel_epoch_;  // per chain
   std::vector<std::pair<std::int64_t, std::int64_t>> tied_epochs_;  // per pair: last tied
   std::vector<std::size_t> due_;        // pairs to tie after the current sample
+  std::vector<std::int64_t> reacquisitions_;  // per chain: its re-acquisitions seen
+  std::vector<bool> holding_;  // per chain: re-acquiring, its epochs not emitted
   EpochCallback callback_;
 };
 

@@ -148,6 +148,9 @@ class WheelInsFilter : public frontend::Estimate {
   void Finish();
 
   bool initialized() const { return initialized_; }
+  // Buffering the window of a re-acquisition (after a gap or a divergence):
+  // no epochs until it is done (stats().reacquisitions counts them).
+  bool reacquiring() const { return reacq_.active; }
   const ErrorStateEkf& ekf() const { return *ekf_; }
   // The core, for the stacked several-IMU filter (vehicle_ekf.h: its
   // covariance link, corrections and covariance from the joint updates).

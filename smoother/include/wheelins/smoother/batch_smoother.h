@@ -49,6 +49,7 @@
 // Frames, signs, units: wheelins/core/conventions.h.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <ostream>
@@ -233,6 +234,14 @@ class BatchSmoother {
   // the problem (SolvePasses, solve_passes.h, with CheckFactors and
   // reintegrations of every chain) and calls FinishSharedSolve on each.
   void ShareProblem(ceres::Problem* problem) { shared_problem_ = problem; }
+  // A chain tied to others (vehicle_batch.h, docs/vehicle.md "Gaps and
+  // faults"): set before Build. The prior of a split after an IMU gap is
+  // then on the front end's vertical velocity and tilt only (the marginal
+  // of its covariance): the position, the horizontal velocity and the
+  // heading are left to the ties, which place the chain where the other
+  // wheels say it is (the front end of this chain alone has dead-reckoned
+  // them, with its own single-wheel heading).
+  void SetSplitPriorTiltOnly(bool tilt_only) { split_prior_tilt_only_ = tilt_only; }
   // The checks of every factor and node state (`when`: "after the solve");
   // throws InputError naming the factor.
   void CheckFactors(const char* when) const;
@@ -266,7 +275,8 @@ class BatchSmoother {
   // dim states (NewNodePrior, graph_factors.h; `what`: the message if P is
   // not positive definite).
   void AddPrior(Node* n, const NavState& nav, const ImuErrors& errors,
-                const frontend::ErrorCovariance& P, int dim, const char* what);
+                const frontend::ErrorCovariance& P, int dim, const char* what,
+                const std::array<bool, factors::kFull>* keep = nullptr);
   void AddSplitPrior(const Split& split);
   void SolveGraph();
   void CountRobust();
@@ -317,6 +327,7 @@ class BatchSmoother {
   std::unique_ptr<ceres::Problem> own_problem_;
   ceres::Problem* problem_ = nullptr;         // own_problem_, or the shared one
   ceres::Problem* shared_problem_ = nullptr;  // ShareProblem
+  bool split_prior_tilt_only_ = false;        // SetSplitPriorTiltOnly
   Eigen::Matrix<double, factors::kFull, factors::kFull> P0_;
   NavState nav0_;
   ImuErrors errors0_;

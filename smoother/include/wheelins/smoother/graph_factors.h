@@ -70,10 +70,13 @@ std::string GraphTimeString(double t);
 // variances floored at 1e-18: a configured std of 0 would give an infinite
 // information). Throws InputError(file, where, what) if that block is not
 // positive definite.
+// With `keep`, only on the states k < dim with keep[k] (the marginal of P
+// over them, NodePrior::SqrtInformationOfMarginal): the others are free.
 ceres::CostFunction* NewNodePrior(const NavState& nav, const ImuErrors& errors,
                                   const frontend::ErrorCovariance& P, int dim,
                                   const std::string& file, const std::string& where,
-                                  const std::string& what);
+                                  const std::string& what,
+                                  const std::array<bool, factors::kFull>* keep = nullptr);
 
 // The coning memory of `mech` (wheelins/core/mechanization.h) for an output
 // propagation from a node at `nav` with IMU errors `errors`: the node's raw

@@ -9,6 +9,9 @@
 // perturbation: wheelins/factors/error_state.h.
 #pragma once
 
+#include <array>
+#include <vector>
+
 #include <ceres/autodiff_cost_function.h>
 
 #include <Eigen/Core>
@@ -84,6 +87,35 @@ class NodePrior {
         llt.matrixL().solve(Eigen::MatrixXd::Identity(dim, dim));
     if (!Linv.allFinite()) return false;
     S->topLeftCorner(dim, dim) = Linv;
+    return true;
+  }
+
+  // As SqrtInformationFromCovariance, for the marginal of P0 over the
+  // states k < dim with keep[k]: S^T S = the inverse of that marginal on
+  // them, zero rows and columns for the others (free: the prior says
+  // nothing of them). Returns false when the marginal is not positive
+  // definite.
+  static bool SqrtInformationOfMarginal(
+      const Eigen::Matrix<double, factors::kFull, factors::kFull>& P0, int dim,
+      const std::array<bool, factors::kFull>& keep, SqrtInfo* S) {
+    S->setZero();
+    std::vector<int> kept;
+    for (int k = 0; k < dim; ++k) {
+      if (keep[k]) kept.push_back(k);
+    }
+    const int n = static_cast<int>(kept.size());
+    if (n == 0) return true;
+    Eigen::MatrixXd P(n, n);
+    for (int r = 0; r < n; ++r) {
+      for (int c = 0; c < n; ++c) P(r, c) = P0(kept[r], kept[c]);
+    }
+    Eigen::LLT<Eigen::MatrixXd> llt(P);
+    if (llt.info() != Eigen::Success) return false;
+    const Eigen::MatrixXd Linv = llt.matrixL().solve(Eigen::MatrixXd::Identity(n, n));
+    if (!Linv.allFinite()) return false;
+    for (int r = 0; r < n; ++r) {
+      for (int c = 0; c < n; ++c) (*S)(r, kept[c]) = Linv(r, c);
+    }
     return true;
   }
 

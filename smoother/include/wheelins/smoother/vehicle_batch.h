@@ -15,6 +15,16 @@
 // anchor: updates.clock_anchor, so that the nodes of two IMUs sampled alike
 // coincide).
 //
+// Gaps and faults (docs/vehicle.md "Gaps and faults"): a gap in a chain's
+// IMU file splits that chain (smoother.max_bridged_gap, batch_smoother.h);
+// the prior after the split is on its front end's vertical velocity and
+// tilt only (BatchSmoother::SetSplitPriorTiltOnly), so that the ties to
+// the other chains, which go on through the gap, place it (position,
+// horizontal velocity, heading) and its own single-wheel dead reckoning
+// across the gap does not pull it away. A chain whose data end early (or
+// start late) has no nodes there: the other chains go on untied, the
+// summary says so (estimation::SpanNotes).
+//
 // Solve: one solve of the whole problem (SolvePasses, solve_passes.h: the
 // re-integration passes over every chain's IMU factors), then each chain's
 // marginal std from its own factors (BatchSmoother::FinishSharedSolve:
