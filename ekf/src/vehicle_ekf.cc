@@ -224,6 +224,9 @@ void VehicleEkf::AddImu(std::size_t chain, const ImuSample& raw, bool after_gap)
 }
 
 void VehicleEkf::Finish() {
+  // A re-acquisition still buffering ends here, with no other chain to
+  // bridge it: its epochs are written.
+  std::fill(holding_.begin(), holding_.end(), false);
   for (auto& c : chains_) c->Finish();
 }
 

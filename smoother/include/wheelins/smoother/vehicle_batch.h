@@ -28,7 +28,8 @@
 // Solve: one solve of the whole problem (SolvePasses, solve_passes.h: the
 // re-integration passes over every chain's IMU factors), then each chain's
 // marginal std from its own factors (BatchSmoother::FinishSharedSolve:
-// the ties left out, so the std is that of the chain alone: conservative).
+// the ties left out, so the std is that of the chain alone: conservative;
+// after a split, with the front end's full prior, added after the solve).
 // Each chain writes its own outputs (its wheel centre, as a single-IMU run);
 // the vehicle's point is the v origin from the tied wheels.
 //
