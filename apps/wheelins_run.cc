@@ -99,20 +99,13 @@ void RejectVehicleSections(const ConfigReader& root) {
 // are written; the summary lists the times).
 constexpr int kExitDiverged = 3;
 
-// The estimated gyro axle coupling (ekf/error_state_ekf.h, kNg), e.g.
-// "N(y,x) = -0.1493 deg (std 0.0051), N(z,x) = ...": d_k = u_k^T N a, the
-// element N(i, j) itself for an axle along IMU axis j.
+// The estimated gyro axle coupling (ekf/error_state_ekf.h, kNg) with its std.
 std::string AxleCouplingText(const ekf::ErrorStateEkf& e) {
-  const factors::AxleCoupling& c = e.layout().coupling;
-  static const char* const kAxis = "xyz";
-  std::ostringstream os;
+  double sd[factors::kNgDim];
   for (int k = 0; k < factors::kNgDim; ++k) {
-    const double d = c.across_b[k].dot(e.errors().ng * c.axle_b);
-    const double sd = std::sqrt(std::max(0.0, e.P()(factors::kNg + k, factors::kNg + k)));
-    os << (k > 0 ? ", " : "") << "N(" << kAxis[c.across_axis[k]] << "," << kAxis[c.axle_axis]
-       << ") = " << d * kRadToDeg << " deg (std " << sd * kRadToDeg << ")";
+    sd[k] = std::sqrt(std::max(0.0, e.P()(factors::kNg + k, factors::kNg + k)));
   }
-  return os.str();
+  return estimation::AxleCouplingText(e.layout().coupling, e.errors().ng, sd);
 }
 
 std::string Summary(const RunConfig& run, estimation::Mode mode, const ekf::ErrorStateEkf& ekf,
@@ -332,11 +325,21 @@ int RunVehicle() {
                      "a vehicle config (several IMUs) runs with --estimator batch or ekf; the "
                      "several-IMU sliding window is not available yet (docs/vehicle.md)");
   }
-  const ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
+  ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
   const smoother::SmootherOptions smoother_options =
       smoother::ReadSmootherOptions(root.Child("smoother"));
   const smoother::RigidTieOptions ties = smoother::ReadRigidTieOptions(root.Child("ties"));
   std::string notes;
+  // A vehicle run estimates every wheel gyro's axle coupling unless the
+  // config says otherwise: the ties compare the wheels' attitudes, which the
+  // spin-axis column of each gyro's non-orthogonality biases differently
+  // (docs/vehicle.md "Measured").
+  if (!root.Child("ekf").Has("estimate_gyro_axle_coupling") &&
+      options.state_dim == factors::kFull) {
+    options.estimate_gyro_axle_coupling = true;
+    notes += "  gyro axle coupling: estimated in every wheel chain (the vehicle runs' default; "
+             "ekf.estimate_gyro_axle_coupling: false holds it at zero)\n";
+  }
   if (root.Has("gnss")) notes += "  gnss: not used by the vehicle runs yet (docs/vehicle.md)\n";
   root.CheckNoUnknownKeys();
   std::vector<smoother::VehicleChainSpec> chains;

@@ -3,6 +3,8 @@ wheelins_test(test_smoother_preintegration SOURCES test_smoother_preintegration.
   DEPS smoother ekf simulator wheelins_testsupport)
 # Issue 8 part B: the full-batch smoother (node factors, end to end, bad input).
 wheelins_test(test_smoother_batch SOURCES test_smoother_batch.cc DEPS smoother ekf simulator evaluation)
+# The front end's gyro axle coupling held by the batch (issue 20).
+wheelins_test(test_smoother_coupling SOURCES test_smoother_coupling.cc DEPS smoother ekf simulator)
 # The noise-free robot-track1 batch (1968 nodes) takes longer than a unit
 # test: DISABLED_ in the discovered list, run here with the label long.
 add_test(NAME test_smoother_batch_long COMMAND test_smoother_batch

@@ -106,13 +106,24 @@ std::shared_ptr<Preintegration> Preintegrate(const PreintegrationParams& params,
 // ---------------------------------------------------------------------------
 // Bias-correction Jacobians of the deltas over a spinning interval.
 // ---------------------------------------------------------------------------
+// A gyro non-orthogonality of 0.1-0.2 deg (off-diagonal; the preintegration
+// holds it: preintegration.h).
+Mat3 TestNonOrthogonality() {
+  Mat3 N;
+  N << 0.0, 2e-3, -1.5e-3, -3e-3, 0.0, 1e-3, 2.5e-3, -2e-3, 0.0;
+  return N;
+}
+
+// Without and with a held non-orthogonality N (then d / d bg = -M^-1 dt,
+// M = I + diag(sg) + N: not diagonal).
 TEST(Preintegration, ErrorJacobiansMatchNumericDifferentiation) {
-  for (double spin : {15.0, 25.0}) {
+  for (double spin : {15.0, 25.0, -20.0}) {
     WheelCase c;
-    c.spin = spin;
+    c.spin = std::abs(spin);
     const auto wheel = MakeWheel(c);
     const PreintegrationParams params = Params(false);
-    const ImuErrors truth_err = TestErrors();
+    ImuErrors truth_err = TestErrors();
+    if (spin < 0.0) truth_err.ng = TestNonOrthogonality();  // the third case: a held N
     ImuSeries samples = test::SynthesizeImu(*wheel, 0.0, 2.0, c.rate, params.mechanization);
     for (ImuSample& s : samples) s = Distort(s, truth_err);
     const std::size_t first = 20, last = first + static_cast<std::size_t>(c.rate);  // 1 s
@@ -145,8 +156,8 @@ TEST(Preintegration, ErrorJacobiansMatchNumericDifferentiation) {
           continue;
         }
         const double err = RelErr(a, n);
-        std::printf("spin %.0f rad/s: d delta[%d] / d err[%d]: |J| %.3e, relative error %.2e\n",
-                    spin, row, col, n.norm(), err);
+        std::printf("spin %.0f rad/s%s: d delta[%d] / d err[%d]: |J| %.3e, relative error %.2e\n",
+                    c.spin, spin < 0.0 ? " (held N)" : "", row, col, n.norm(), err);
         EXPECT_LT(err, kJacobianRelTol) << "row " << row << " col " << col;
       }
     }
@@ -411,41 +422,91 @@ TEST(Preintegration, CovarianceMatchesMonteCarloScatter) {
 // ---------------------------------------------------------------------------
 // Re-integration: automatic in the factor past the threshold; what the
 // first-order correction alone costs on a spinning wheel.
+// The factor's parameter blocks at two states, with zero IMU errors.
+struct FactorBlocks {
+  double p_i[3], q_i[4], v_i[3], bg[3] = {0, 0, 0}, ba[3] = {0, 0, 0}, sg[3] = {0, 0, 0},
+      sa[3] = {0, 0, 0}, p_j[3], q_j[4], v_j[3];
+  const double* blocks[kImuNumBlocks] = {p_i, q_i, v_i, bg, ba, sg, sa, p_j, q_j, v_j};
+  FactorBlocks(const NavState& xi, const NavState& xj) {
+    Eigen::Map<Vec3>{p_i} = xi.p_n;
+    Eigen::Map<Vec3>{v_i} = xi.v_n;
+    Eigen::Map<Quat>{q_i} = xi.q_n_b;
+    Eigen::Map<Vec3>{p_j} = xj.p_n;
+    Eigen::Map<Vec3>{v_j} = xj.v_n;
+    Eigen::Map<Quat>{q_j} = xj.q_n_b;
+  }
+  FactorBlocks(const FactorBlocks&) = delete;
+  FactorBlocks& operator=(const FactorBlocks&) = delete;
+};
+
+// A factor over 1 s of a spinning wheel, linearised at `lin`, and its blocks
+// at the true states (zero IMU errors).
+struct ReintegrationCase {
+  PreintegrationParams params = Params(false);
+  ImuSeries samples;
+  std::shared_ptr<Preintegration> pre;
+  std::unique_ptr<ImuFactor> factor;
+  std::unique_ptr<FactorBlocks> fb;
+  explicit ReintegrationCase(const ImuErrors& lin) {
+    WheelCase c;
+    const auto wheel = MakeWheel(c);
+    samples = test::SynthesizeImu(*wheel, 0.0, 1.0, c.rate, params.mechanization);
+    pre = Preintegrate(params, samples, 2, 150, lin);
+    factor.reset(static_cast<ImuFactor*>(ImuFactor::Create(pre)));
+    fb = std::make_unique<FactorBlocks>(test::TruthState(*wheel, samples[2].t),
+                                        test::TruthState(*wheel, samples[150].t));
+  }
+};
+ImuErrors HeldN() {
+  ImuErrors e;
+  e.ng = TestNonOrthogonality();
+  return e;
+}
+
 // ---------------------------------------------------------------------------
 TEST(ImuFactor, ReintegratesPastTheThreshold) {
-  WheelCase c;
-  const auto wheel = MakeWheel(c);
-  const PreintegrationParams params = Params(false);
-  const ImuSeries samples = test::SynthesizeImu(*wheel, 0.0, 1.0, c.rate, params.mechanization);
-  auto pre = Preintegrate(params, samples, 2, 150, ImuErrors());
-  std::unique_ptr<ImuFactor> factor(static_cast<ImuFactor*>(ImuFactor::Create(pre)));
-  const NavState xi = test::TruthState(*wheel, samples[2].t), xj = test::TruthState(*wheel, samples[150].t);
-  double p_i[3], q_i[4], v_i[3], bg[3] = {0, 0, 0}, ba[3] = {0, 0, 0}, sg[3] = {0, 0, 0},
-         sa[3] = {0, 0, 0}, p_j[3], q_j[4], v_j[3];
-  Eigen::Map<Vec3>{p_i} = xi.p_n;
-  Eigen::Map<Vec3>{v_i} = xi.v_n;
-  Eigen::Map<Quat>{q_i} = xi.q_n_b;
-  Eigen::Map<Vec3>{p_j} = xj.p_n;
-  Eigen::Map<Vec3>{v_j} = xj.v_n;
-  Eigen::Map<Quat>{q_j} = xj.q_n_b;
-  const double* blocks[kImuNumBlocks] = {p_i, q_i, v_i, bg, ba, sg, sa, p_j, q_j, v_j};
+  const ReintegrationCase rc{ImuErrors()};
+  double* bg = rc.fb->bg;
+  double* ba = rc.fb->ba;
   double r[kPreintDim];
-  bg[0] = 0.5 * params.reintegrate_threshold_bg;
-  ASSERT_TRUE(factor->Evaluate(blocks, r, nullptr));
-  EXPECT_EQ(factor->num_reintegrations(), 0);
-  bg[0] = 1.5 * params.reintegrate_threshold_bg;
-  ba[2] = 0.1 * params.reintegrate_threshold_ba;
-  ASSERT_TRUE(factor->Evaluate(blocks, r, nullptr));
-  EXPECT_EQ(factor->num_reintegrations(), 1);
+  bg[0] = 0.5 * rc.params.reintegrate_threshold_bg;
+  ASSERT_TRUE(rc.factor->Evaluate(rc.fb->blocks, r, nullptr));
+  EXPECT_EQ(rc.factor->num_reintegrations(), 0);
+  bg[0] = 1.5 * rc.params.reintegrate_threshold_bg;
+  ba[2] = 0.1 * rc.params.reintegrate_threshold_ba;
+  ASSERT_TRUE(rc.factor->Evaluate(rc.fb->blocks, r, nullptr));
+  EXPECT_EQ(rc.factor->num_reintegrations(), 1);
   // Equal to a factor built at these errors from the start.
   ImuErrors e;
   e.bg = Eigen::Map<Vec3>(bg);
   e.ba = Eigen::Map<Vec3>(ba);
-  std::unique_ptr<ceres::CostFunction> fresh(ImuFactor::Create(Preintegrate(params, samples, 2, 150, e)));
+  std::unique_ptr<ceres::CostFunction> fresh(
+      ImuFactor::Create(Preintegrate(rc.params, rc.samples, 2, 150, e)));
   double r_fresh[kPreintDim];
-  ASSERT_TRUE(fresh->Evaluate(blocks, r_fresh, nullptr));
+  ASSERT_TRUE(fresh->Evaluate(rc.fb->blocks, r_fresh, nullptr));
   for (int i = 0; i < kPreintDim; ++i) EXPECT_NEAR(r[i], r_fresh[i], 1e-9 * (1.0 + std::abs(r_fresh[i])));
-  EXPECT_EQ(pre->lin().bg.x(), bg[0]);
+  EXPECT_EQ(rc.pre->lin().bg.x(), bg[0]);
+}
+
+// A held gyro non-orthogonality (ImuErrors::ng, not a parameter block)
+// survives the factor's re-integration: the deltas after it equal those of
+// a preintegration built at the new errors with the same N.
+TEST(ImuFactor, ReintegrationKeepsTheHeldNonOrthogonality) {
+  const ReintegrationCase rc{HeldN()};
+  rc.fb->bg[1] = 2.0 * rc.params.reintegrate_threshold_bg;
+  double r[kPreintDim];
+  ASSERT_TRUE(rc.factor->Evaluate(rc.fb->blocks, r, nullptr));
+  ASSERT_EQ(rc.factor->num_reintegrations(), 1);
+  EXPECT_EQ(rc.pre->lin().ng, HeldN().ng);
+  ImuErrors e = HeldN();
+  e.bg = Eigen::Map<const Vec3>(rc.fb->bg);
+  const auto fresh = Preintegrate(rc.params, rc.samples, 2, 150, e);
+  EXPECT_LT((rc.pre->delta_p() - fresh->delta_p()).norm(), 1e-12);
+  EXPECT_LT(LogSO3(rc.pre->delta_R().transpose() * fresh->delta_R()).norm(), 1e-12);
+  // And N is not a no-op: without it the rotation differs by about |N| x the
+  // turned angle.
+  const auto without = Preintegrate(rc.params, rc.samples, 2, 150, ImuErrors());
+  EXPECT_GT(LogSO3(rc.pre->delta_R().transpose() * without->delta_R()).norm(), 1e-4);
 }
 
 // The end-state error of the first-order correction alone (no

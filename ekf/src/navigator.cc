@@ -47,9 +47,9 @@ class FilterNavigator final : public frontend::Navigator {
     front.mode = ResolveMode(options, run);
     front.mode_auto = false;
     front.output_interval = 0.0;  // an epoch callback after every sample
-    // The smoother's IMU factors have no gyro non-orthogonality: its front
-    // end runs without the EKF's axle-coupling states (docs/config.md).
-    front.estimate_gyro_axle_coupling = false;
+    // With ekf.estimate_gyro_axle_coupling the front end estimates the
+    // spin-axis column of N, which the smoothers hold (Node::ng; its error
+    // states stay the 21 of layout(): N is not a parameter block).
     return front;
   }
 

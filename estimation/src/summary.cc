@@ -31,5 +31,17 @@ void SummaryWriter::Initialisation(const AlignmentResult& alignment) {
        alignment.attitude_from_config ? "configured attitude" : "static alignment");
 }
 
+std::string AxleCouplingText(const factors::AxleCoupling& c, const Mat3& ng, const double* std_rad) {
+  static const char* const kAxis = "xyz";
+  std::ostringstream os;
+  for (int k = 0; k < factors::kNgDim; ++k) {
+    const double d = c.across_b[k].dot(ng * c.axle_b);
+    os << (k > 0 ? ", " : "") << "N(" << kAxis[c.across_axis[k]] << "," << kAxis[c.axle_axis]
+       << ") = " << d * kRadToDeg << " deg";
+    if (std_rad != nullptr) os << " (std " << std_rad[k] * kRadToDeg << ")";
+  }
+  return os.str();
+}
+
 }  // namespace estimation
 }  // namespace wheelins

@@ -175,6 +175,13 @@ std::string BatchSummary(const BatchSmoother& s, const SmootherOptions& o, std::
   w.Span(st.imu_samples, st.first_time, st.last_time);
   w.Initialisation(st.alignment);
   line("nodes", std::to_string(c.nodes));
+  if (!s.held_ng().isZero(0.0)) {
+    line("gyro axle coupling",
+         "held at the front end's final estimate (not a parameter block): " +
+             estimation::AxleCouplingText(
+                 factors::AxleCoupling::ForAxle(s.run().installation.C_w0_b.transpose() * Vec3::UnitX()),
+                 s.held_ng()));
+  }
   std::ostringstream f;
   f << c.imu << " IMU, " << c.imu_error << " IMU-error process, " << c.wheel
     << (s.mode() == estimation::Mode::kWheelImu ? " wheel-speed/NHC, " : " odometer/NHC, ") << c.zupt

@@ -78,6 +78,7 @@ ImuErrors Node::Errors() const {
   e.ba = Eigen::Map<const Vec3>(ba);
   e.sg = Eigen::Map<const Vec3>(sg);
   e.sa = Eigen::Map<const Vec3>(sa);
+  e.ng = ng;
   return e;
 }
 
@@ -91,6 +92,7 @@ void Node::Set(const NavState& nav, const ImuErrors& e) {
   put(e.ba, ba);
   put(e.sg, sg);
   put(e.sa, sa);
+  ng = e.ng;
 }
 
 BatchSmoother::BatchSmoother(const RunConfig& run, const frontend::NavigatorFactory& navigator,
@@ -224,7 +226,13 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
   if (progress_.front_end != nullptr) progress_.front_end->Finish();
   filter.Finish();
   navigation_stats_ = filter.navigation_stats();
-  for (Node& n : nodes_) n.sample = SampleAt(n.t);
+  // The gyro non-orthogonality is held (Node::ng): at the front end's final
+  // estimate, the best it has (zero unless it estimates the axle coupling).
+  held_ng_ = filter.errors().ng;
+  for (Node& n : nodes_) {
+    n.sample = SampleAt(n.t);
+    n.ng = held_ng_;
+  }
 }
 
 void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {

@@ -22,8 +22,11 @@ std::string IntervalWhere(const Preintegration& p) {
   return s.str();
 }
 
-ImuErrors ErrorsFromBlocks(double const* const* parameters) {
+// Node i's errors from the blocks; the gyro non-orthogonality is not a block
+// (preintegration.h): the linearisation point's, held.
+ImuErrors ErrorsFromBlocks(double const* const* parameters, const Preintegration& p) {
   ImuErrors e;
+  e.ng = p.lin().ng;
   e.bg = Eigen::Map<const Vec3>(parameters[kImuBlockBg]);
   e.ba = Eigen::Map<const Vec3>(parameters[kImuBlockBa]);
   e.sg = Eigen::Map<const Vec3>(parameters[kImuBlockSg]);
@@ -122,7 +125,7 @@ void ImuFactor::UpdateSqrtInformation() const {
 }
 
 void ImuFactor::MaybeReintegrate(double const* const* parameters) const {
-  const ImuErrors current = ErrorsFromBlocks(parameters);
+  const ImuErrors current = ErrorsFromBlocks(parameters, *preint_);
   if (!current.bg.allFinite() || !current.ba.allFinite() || !current.sg.allFinite() ||
       !current.sa.allFinite()) {
     return;  // Evaluate reports the non-finite residual

@@ -60,6 +60,25 @@ void IncrementDerivatives(const Vec3& corrected_increment, const Vec3& scale, do
   *d_d_scale = -corrected_increment.cwiseProduct(inv);
 }
 
+// The gyro columns (kErrBg, kErrSg) of d dtheta / d e for a corrected
+// increment dtheta = M^-1 (raw - bg) dt, M = I + diag(sg) + ng (ng held,
+// preintegration.h): d / d bg = -M^-1 dt, d / d sg_j = -M^-1 e_j dtheta_j;
+// with ng = 0 the diagonal IncrementDerivatives.
+void GyroIncrementDerivatives(const ImuErrors& lin, const Vec3& dtheta, double dt, Mat3x12* d) {
+  if (lin.ng.isZero(0.0)) {
+    Vec3 d_bias, d_scale;
+    IncrementDerivatives(dtheta, lin.sg, dt, &d_bias, &d_scale);
+    d->middleCols<3>(kErrBg) = d_bias.asDiagonal();
+    d->middleCols<3>(kErrSg) = d_scale.asDiagonal();
+    return;
+  }
+  Mat3 M = lin.ng;
+  M.diagonal() += Vec3::Ones() + lin.sg;
+  const Mat3 M_inv = M.inverse();
+  d->middleCols<3>(kErrBg) = -dt * M_inv;
+  d->middleCols<3>(kErrSg) = -M_inv * dtheta.asDiagonal();
+}
+
 }  // namespace
 
 void ImuHistory::Push(const ImuSample& raw) {
@@ -97,14 +116,11 @@ void Preintegration::Reset() {
     if (h == nullptr || !(h->dt > 0.0) || !h->gyro.allFinite()) continue;
     const ImuSample c = lin_.Correct(*h);
     const Vec3 dtheta = c.gyro * h->dt;
-    Vec3 d_bias, d_scale;
-    IncrementDerivatives(dtheta, lin_.sg, h->dt, &d_bias, &d_scale);
     prev2_dtheta_ = prev_dtheta_;
     d_prev2_dtheta_ = d_prev_dtheta_;
     prev_dtheta_ = dtheta;
     d_prev_dtheta_.setZero();
-    d_prev_dtheta_.middleCols<3>(kErrBg) = d_bias.asDiagonal();
-    d_prev_dtheta_.middleCols<3>(kErrSg) = d_scale.asDiagonal();
+    GyroIncrementDerivatives(lin_, dtheta, h->dt, &d_prev_dtheta_);
     have_prev_ = std::min(have_prev_ + 1, 2);
   }
 }
@@ -134,12 +150,10 @@ void Preintegration::Integrate(const ImuSample& raw) {
   const Vec3 dvel = c.accel * dt;
 
   // Derivatives of the corrected increments with respect to the errors.
-  Vec3 dth_d_bg, dth_d_sg, dvel_d_ba, dvel_d_sa;
-  IncrementDerivatives(dtheta, lin_.sg, dt, &dth_d_bg, &dth_d_sg);
+  Vec3 dvel_d_ba, dvel_d_sa;
   IncrementDerivatives(dvel, lin_.sa, dt, &dvel_d_ba, &dvel_d_sa);
   Mat3x12 d_dtheta = Mat3x12::Zero();
-  d_dtheta.middleCols<3>(kErrBg) = dth_d_bg.asDiagonal();
-  d_dtheta.middleCols<3>(kErrSg) = dth_d_sg.asDiagonal();
+  GyroIncrementDerivatives(lin_, dtheta, dt, &d_dtheta);
   Mat3x12 d_dvel = Mat3x12::Zero();
   d_dvel.middleCols<3>(kErrBa) = dvel_d_ba.asDiagonal();
   d_dvel.middleCols<3>(kErrSa) = dvel_d_sa.asDiagonal();

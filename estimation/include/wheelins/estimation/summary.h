@@ -11,6 +11,7 @@
 
 #include "wheelins/core/config.h"
 #include "wheelins/estimation/initialization.h"
+#include "wheelins/factors/error_state.h"
 
 namespace wheelins {
 namespace estimation {
@@ -38,6 +39,13 @@ class SummaryWriter {
  private:
   std::ostringstream os_;
 };
+
+// The spin-axis column of a gyro non-orthogonality N (factors/error_state.h,
+// AxleCoupling: d_k = u_k^T N a, the element N(i, j) itself for an axle
+// along IMU axis j), e.g. "N(y,x) = -0.1493 deg (std 0.0051), N(z,x) = ...";
+// std_rad: the two stds [rad], or nullptr (then none is printed).
+std::string AxleCouplingText(const factors::AxleCoupling& c, const Mat3& ng,
+                             const double* std_rad = nullptr);
 
 }  // namespace estimation
 }  // namespace wheelins

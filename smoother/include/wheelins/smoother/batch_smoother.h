@@ -89,6 +89,12 @@ struct Node {
   double ba[3] = {0, 0, 0};
   double sg[3] = {0, 0, 0};
   double sa[3] = {0, 0, 0};
+  // The gyro non-orthogonality N (ImuErrors::ng) HELD at this node: not a
+  // parameter block. Zero unless the front end estimates its spin-axis
+  // column (ekf.estimate_gyro_axle_coupling; docs/smoother.md "Gyro axle
+  // coupling"): the batch holds the front end's final estimate at every
+  // node, the window the front end's estimate at the node's epoch.
+  Mat3 ng = Mat3::Zero();
   std::array<double, factors::kFull> std{};  // marginal std (error-state order, SI)
 
   NavState Nav() const;
@@ -209,6 +215,8 @@ class BatchSmoother {
   // The navigator's counts after Build.
   const frontend::NavigationStats& navigation_stats() const { return navigation_stats_; }
   const std::string& navigator_description() const { return navigator_description_; }
+  // The gyro non-orthogonality held at every node after Build (Node::ng).
+  const Mat3& held_ng() const { return held_ng_; }
   // The run's events (wheelins/core/run_events.h) in time order: the
   // navigator's gaps, divergences and re-acquisitions and the graph's own
   // (AddEvent: a split where a gap cannot be bridged).
@@ -323,6 +331,7 @@ class BatchSmoother {
   GraphCounts counts_;
   SolveReport report_;
   frontend::NavigationStats navigation_stats_;
+  Mat3 held_ng_ = Mat3::Zero();  // the gyro non-orthogonality held at every node (Node::ng)
   RunEvents events_;  // the graph's own (AddEvent)
   InstallationBlocks* installation_blocks_ = nullptr;
   BatchProgress progress_;

@@ -14,8 +14,12 @@
 // Deltas (in the i-body frame, i.e. the IMU axes at t_i = t_start)
 // ---------------------------------------------------------------------------
 // Samples k = 1..N with t_0 = t_i, dt_k = t_k - t_{k-1}, tau_k = t_k - t_i,
-// corrected with the LINEARISATION errors e0 = (bg0, ba0, sg0, sa0)
-// (ImuErrors::Correct): dtheta_k = omega_k dt_k, dvel_k = f_k dt_k. Exactly as
+// corrected with the LINEARISATION errors e0 = (bg0, ba0, sg0, sa0) and the
+// HELD gyro non-orthogonality N = e0.ng (ImuErrors::Correct: omega =
+// (I + diag(sg0) + N)^-1 (raw - bg0); N is zero unless the front end
+// estimates its spin-axis column, ekf.estimate_gyro_axle_coupling: it is no
+// column of the Jacobians below, Reintegrate takes it from its argument and
+// ImuFactor passes the held one): dtheta_k = omega_k dt_k, dvel_k = f_k dt_k. Exactly as
 // Mechanization::Propagate:
 //   phi_k  = dtheta_k + ConingCorrection3(dtheta_{k-2}, dtheta_{k-1}, dtheta_k)
 //            (ConingCorrection with one previous sample, nothing with none;
@@ -88,7 +92,8 @@
 // with J (9 x 12, rows kPreintPos/Vel/Att) propagated per sample as xi above,
 // driven by the exact derivatives of phi_k and u_k with respect to the errors
 // (d dtheta_j / d bg = -dt_j / (1 + sg), d dtheta_j / d sg = -dt_j omega_j /
-// (1 + sg) per axis, likewise for dvel, ba, sa; d Jr^-1(x) f / dx in closed
+// (1 + sg) per axis; with a held N, -M^-1 dt_j and -M^-1 e_a dtheta_j,a,
+// M = I + diag(sg) + N; likewise for dvel, ba, sa; d Jr^-1(x) f / dx in closed
 // form), the coning and sculling terms included through their dependence on
 // dtheta_{k-2..k} (they matter at the 1e-5 level on a turning wheel) by a
 // forward difference in the six gyro-error directions (step 1e-8 rad on the
