@@ -7,13 +7,16 @@
 # smoother; scored against truth. Writes out/compare/ (results.csv/.json/.md,
 # comparison.csv, plots/*.png, index.html; docs/workflow.md) and prints the
 # table. A failed estimator run is listed by name with its log; the others
-# finish and the report is written all the same (exit status 1 then).
+# finish and the report is written all the same (exit status 1 then). The
+# last line is the job's wall time: all of it, and its install + build and
+# comparison parts (the README's "How long it takes").
 #
 # Environment: BUILD_DIR (default build/release), WHEELINS_JOBS (cores,
 # default all), WHEELINS_MANIFEST (default config/compare.yaml),
 # WHEELINS_OUT (default out/compare).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+job_start=$(date +%s)
 scripts/install_deps.sh
 BUILD_DIR=${BUILD_DIR:-build/release}
 JOBS=${WHEELINS_JOBS:-$(nproc)}
@@ -31,5 +34,8 @@ if [[ -f "$OUT/results.md" ]]; then
   cat "$OUT/results.md"
   echo
 fi
-echo "Comparison in $(( $(date +%s) - start )) s: $OUT/index.html (table: $OUT/results.csv)"
+end=$(date +%s)
+echo "Report: $OUT/index.html (table: $OUT/results.csv)"
+echo "Main job in $(( end - job_start )) s wall: install and build $(( start - job_start )) s," \
+  "comparison $(( end - start )) s ($(nproc) cores)"
 exit $rc

@@ -7,17 +7,20 @@ Checks: the report is complete (tables, every <img> of index.html a PNG that
 exists); the failing job is reported by name with its log while the others
 finish; the rows agree with the runs' own scores; the diverged run is
 scored, its events counted by kind in results.csv and marked in results.md
-and index.html with their times; re-running plans nothing, and a changed
+and index.html with their times; every row carries its provenance (the
+commit, the derived config's SHA-256, the core count); re-running plans nothing, and a changed
 override redoes only its job."""
 import csv
+import hashlib
 import json
 import os
 import re
 import shutil
+import subprocess
 import tempfile
 import unittest
 
-from workflow_test_support import job_counts, snakemake
+from workflow_test_support import ROOT, job_counts, snakemake
 import manifest
 
 MANIFEST = """
@@ -86,6 +89,18 @@ class EndToEnd(unittest.TestCase):
             self.assertGreater(float(r["wall_s"]), 0.0)
             self.assertGreater(float(r["samples_per_s"]), 0.0)
             self.assertEqual(r["drift_mean_pct"] == "", scores["drift_mean_pct"] is None)
+
+    def test_every_row_carries_the_commit_the_configs_hash_and_the_core_count(self):
+        head = subprocess.run(["git", "-C", ROOT, "rev-parse", "HEAD"], stdout=subprocess.PIPE, text=True)
+        for r in self.rows():
+            job = {k: r[k] for k in ("dataset", "estimator", "variant", "seed")}
+            with open(os.path.join(manifest.job_dir(self.out, job), "config.yaml"), "rb") as f:
+                self.assertEqual(r["config_sha256"], hashlib.sha256(f.read()).hexdigest(), job)
+            self.assertEqual(r["cores"], str(os.cpu_count()))
+            self.assertEqual(r["threads"], "1")
+            if head.returncode == 0:  # a git checkout (else "unknown")
+                self.assertRegex(r["commit"], "^%s(-dirty)?$" % head.stdout.strip())
+        self.assertEqual(len({r["config_sha256"] for r in self.rows()}), len(self.rows()))  # four configs
 
     def test_diverged_run_is_scored_and_marked_with_its_events(self):
         rows = {(r["estimator"], r["variant"]): r for r in self.rows()}

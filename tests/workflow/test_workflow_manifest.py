@@ -69,6 +69,22 @@ estimators: {ekf: {input: wheel}, odo_ins: {run: ekf, input: body}}
         self.assertEqual(manifest.skipped(m), [("trial", "odo_ins")])
         self.assertEqual(manifest.base_config(m, "out", "trial", "ekf", manifest.NO_SEED), cfg)
 
+    def test_a_runs_threads_are_the_smoothers_threads_and_one_for_the_ekf(self):
+        path = write(self.dir, "t.yaml", """
+datasets: {smoke: {bundled: smoke}}
+estimators:
+  ekf: {overrides: {smoother: {threads: 4}}}     # the EKF reads no smoother.threads
+  batch:
+    overrides: {smoother: {threads: 3}}
+    variants: {default: {}, two: {smoother: {threads: 2}}}
+  smoother: {}
+""")
+        m = manifest.load(path, ROOT)
+        self.assertEqual(manifest.threads(m, "ekf", "default"), 1)
+        self.assertEqual(manifest.threads(m, "batch", "default"), 3)
+        self.assertEqual(manifest.threads(m, "batch", "two"), 2)
+        self.assertEqual(manifest.threads(m, "smoother", "default"), 1)
+
     def test_errors_name_the_file_and_the_key(self):
         cases = {
             "datasets: {smoke: {bundled: smoke, seed: [1]}}\nestimators: {ekf: {}}\n": "datasets.smoke.seed",
@@ -86,6 +102,8 @@ estimators: {ekf: {input: wheel}, odo_ins: {run: ekf, input: body}}
                 "pooled.metrics",
             "datasets: {smoke: {bundled: smoke}}\nestimators: {ekf: {}}\npooled: {reference: ekf}\n":
                 "pooled.metrics",
+            "datasets: {smoke: {bundled: smoke}}\nestimators: {batch: {variants: {t: {smoother: {threads: 0}}}}}\n":
+                "estimators.batch.variants.t.smoother.threads",
         }
         for text, key in cases.items():
             path = write(self.dir, "bad.yaml", text)

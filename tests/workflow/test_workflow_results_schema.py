@@ -1,9 +1,11 @@
 """Schema of results.csv / results.json / results.md (workflow/scripts/collect.py),
 from hand-built job folders (status.json as run_job.py writes them)."""
 import csv
+import hashlib
 import json
 import math
 import os
+import subprocess
 import tempfile
 import unittest
 
@@ -36,7 +38,13 @@ def status(job, ok, k):
     events = EVENTS if k == 1 else []
     s.update(run_job.event_fields(events if ok else None))
     s["events_file"] = "/runs/%s/out/events.csv" % job
+    s.update(provenance(k))
     return s
+
+
+def provenance(k):
+    """run_job.py's provenance fields of job k (a failed run has them too)."""
+    return {"commit": "%040x" % (k + 1), "config_sha256": "%064x" % (k + 100), "cores": 2 + k, "threads": 1 + k % 2}
 
 
 EVENTS = [{"t_s": 1016.505, "kind": "gap", "detail": "IMU gap of 0.505000 s (1016.000000 .. 1016.505000 s)"},
@@ -83,6 +91,10 @@ class ResultsSchema(unittest.TestCase):
             self.assertEqual((bad[0]["dataset"], bad[0]["estimator"]), ("robot-track1", "smoother"))
             self.assertTrue(all(bad[0][c] == "" for c in NUMERIC))
             self.assertEqual(bad[0]["log"], "/logs/robot-track1/smoother/default/seed_3/run.log")
+            # Provenance of every row, the failed one's too.
+            self.assertEqual(header[-len(manifest.PROVENANCE_COLUMNS):], manifest.PROVENANCE_COLUMNS)
+            self.assertEqual([{c: r[c] for c in manifest.PROVENANCE_COLUMNS} for r in rows],
+                             [{c: str(v) for c, v in provenance(k).items()} for k in range(len(jobs))])
 
             # The run with events: counted by kind, marked, listed with its times.
             self.assertEqual([r["events"] for r in rows],
@@ -114,6 +126,44 @@ class ResultsSchema(unittest.TestCase):
                 comp = list(csv.DictReader(f))
             self.assertEqual({(c["dataset"], c["estimator"]) for c in comp},
                              {("smoke", "smoother"), ("robot-track1", "smoother")})
+
+
+class RunJobProvenance(unittest.TestCase):
+    """run_job.py's provenance: the commit, the config's hash, the granted threads."""
+
+    def git(self, d, *args):
+        subprocess.run(["git", "-C", d, "-c", "user.name=t", "-c", "user.email=t@t"] + list(args), check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def test_commit_is_head_and_marked_dirty_with_a_changed_tracked_file(self):
+        with tempfile.TemporaryDirectory(prefix="wheelins_commit_") as d:
+            self.assertEqual(run_job.project_commit(d), "unknown")  # not a git checkout
+            self.git(d, "init", "-q")
+            with open(os.path.join(d, "a.txt"), "w") as f:
+                f.write("a\n")
+            self.git(d, "add", "a.txt")
+            self.git(d, "commit", "-q", "-m", "a")
+            head = subprocess.run(["git", "-C", d, "rev-parse", "HEAD"], stdout=subprocess.PIPE,
+                                  text=True).stdout.strip()
+            with open(os.path.join(d, "untracked.txt"), "w") as f:
+                f.write("not part of the commit\n")
+            self.assertEqual(run_job.project_commit(d), head)
+            with open(os.path.join(d, "a.txt"), "w") as f:
+                f.write("b\n")
+            self.assertEqual(run_job.project_commit(d), head + "-dirty")
+
+    def test_config_hash_and_granted_threads(self):
+        with tempfile.TemporaryDirectory(prefix="wheelins_hash_") as d:
+            path = os.path.join(d, "config.yaml")
+            with open(path, "w") as f:
+                f.write("smoother: {threads: 2}\n")
+            self.assertEqual(run_job.file_sha256(path), hashlib.sha256(b"smoother: {threads: 2}\n").hexdigest())
+        over = {"smoother": {"threads": 4, "window": 5}, "ekf": {"state_dim": 15}}
+        self.assertEqual(run_job.capped_threads(over, 2),
+                         {"smoother": {"threads": 2, "window": 5}, "ekf": {"state_dim": 15}})
+        self.assertEqual(run_job.capped_threads(over, 8), over)
+        self.assertEqual(over["smoother"]["threads"], 4)  # not modified in place
+        self.assertEqual(run_job.capped_threads({"ekf": {}}, 1), {"ekf": {}})
 
 
 class RunJobEvents(unittest.TestCase):

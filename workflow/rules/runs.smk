@@ -39,14 +39,16 @@ rule run:
         JOB_DIR + "/run.log",
     params:
         p=run_params,
-    threads: 1
+    # The estimator's threads (manifest.threads: smoother.threads of the smoothers, 1 for the
+    # EKF): Snakemake runs as many jobs at once as --cores allow, Slurm gets --cpus-per-task.
+    threads: lambda wc: mf.threads(M, wc.estimator, wc.variant)
     shell:
         "{PY} {SCRIPTS}/run_job.py --job {wildcards.dataset}/{wildcards.estimator}/{wildcards.variant}/seed_{wildcards.seed}"
         " --base-config {params.p[base]:q} --overrides {params.p[overrides]:q}"
         " --estimator {params.p[estimator]:q} --input {params.p[input]} --app {input.app}"
         " --scores {params.p[scores]:q} --trajectory {params.p[trajectory]:q}"
         " --score-app {input.score_app} --dir $(dirname {output})"
-        " --truth={params.p[truth]:q}"
+        " --truth={params.p[truth]:q} --threads {threads}"
 
 
 rule series:

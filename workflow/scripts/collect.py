@@ -82,6 +82,8 @@ def read_rows(m, out):
         row["events_file"] = st.get("events_file", "")
         row["outages"] = st.get("outages") or []  # [[start, end], ...] [s] (run_job.py)
         row["log"] = st.get("log", "")
+        for k in manifest.PROVENANCE_COLUMNS:  # a failed run has them too (None: an older run_job.py)
+            row[k] = st.get(k)
         row["message"] = st.get("message", "")
         row["job"] = job_name(job)
         rows.append(row)

@@ -33,6 +33,9 @@ OUTAGE_KEYS = ["count", "skipped", "distance_m", "largest_horizontal_rms_m", "la
                "end_horizontal_rms_m", "largest_over_distance_pct", "outside_epochs",
                "outside_horizontal_rms_m", "outside_heading_rms_deg"]
 OUTAGE_COLUMNS = ["outage_" + k for k in OUTAGE_KEYS]
+# Provenance of a run (run_job.py): the project's commit, the SHA-256 of its derived config, the
+# cores of the machine that ran it, the threads it was granted.
+PROVENANCE_COLUMNS = ["commit", "config_sha256", "cores", "threads"]
 # Columns every results.csv has, in this order (tests/workflow/test_results_schema.py).
 RESULT_COLUMNS = [
     "dataset", "estimator", "variant", "seed", "status",
@@ -40,7 +43,7 @@ RESULT_COLUMNS = [
     "final_pct", "horizontal_rms_m", "horizontal_max_m", "distance_m",
 ] + OUTAGE_COLUMNS + [
     "imu_samples", "wall_s", "samples_per_s", "events_total", "events", "log",
-]
+] + PROVENANCE_COLUMNS
 # Kinds of run events (wheelins/core/run_events.h), in the order of the
 # "events" column ("1 gap, 1 reacquisition").
 EVENT_KINDS = ["gap", "divergence", "reacquisition", "restart", "split"]
@@ -56,6 +59,8 @@ INPUTS = ("wheel", "body")
 SIMULATED_CONFIG = {"wheel": "wheel_imu.yaml", "body": "body_imu.yaml",
                     "wheel_gnss": "wheel_imu_gnss.yaml", "body_gnss": "body_imu_gnss.yaml"}
 GNSS_SUFFIX = "_gnss"
+# wheelins_run --estimator values that read smoother.threads (docs/config.md); the EKF runs on one.
+THREADED_RUNS = ("smoother", "batch")
 NO_SEED = "na"  # seed wildcard of a dataset given by its configs
 
 
@@ -158,6 +163,8 @@ def check(m, path, root):
             if not isinstance(vo, dict):
                 raise _err(path, vkey, "expected a mapping of config keys")
             est["variants"][str(vname)] = deep_merge(est["overrides"], vo)
+        est["threads"] = {v: _run_threads(path, "%s.variants.%s" % (key, v), est["run"], o)
+                          for v, o in est["variants"].items()}
         out["estimators"][name] = est
     if not out["estimators"]:
         raise _err(path, "estimators", "no estimator")
@@ -254,6 +261,23 @@ def config_kind(est):
     """The config an estimator's runs start from: its input (wheel, body), with `gnss: true` the
     input's GNSS-aided one (wheel_gnss, body_gnss; SIMULATED_CONFIG, a configs key)."""
     return est["input"] + (GNSS_SUFFIX if est["gnss"] else "")
+
+
+def threads(m, estimator, variant):
+    """The CPUs one run of estimator/variant uses, the rule's threads (checked by check())."""
+    return m["estimators"][estimator]["threads"][variant]
+
+
+def _run_threads(path, key, run, overrides):
+    """The smoothers' `smoother.threads` of a variant's overrides (the covariance Jacobians,
+    docs/config.md; default 1); 1 for the EKF, which runs on one."""
+    if run not in THREADED_RUNS:
+        return 1
+    section = overrides.get("smoother")
+    n = section.get("threads", 1) if isinstance(section, dict) else 1  # else wheelins_run names the key
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise _err(path, key + ".smoother.threads", "expected a positive integer, got %r" % (n,))
+    return n
 
 
 def job_dir(out, job):

@@ -20,6 +20,11 @@ status.json as event_counts (by kind), events_total and the first
 EVENTS_LISTED events (events_list). Exit status 3 of wheelins_run (the EKF
 diverged and recovered; every output is written) is a finished run: scored,
 status "ok", its divergences in the events.
+Provenance (manifest.PROVENANCE_COLUMNS of status.json and results.csv): the
+repository's commit ("-dirty" with changed tracked files), the SHA-256 of the
+derived config.yaml, the core count of the machine that ran the job
+(os.cpu_count(): a cluster node's) and the threads the job was granted
+(--threads, Snakemake's {threads}; a smoother.threads above it is capped).
 GNSS outages: when the run's output folder has gnss_outages.txt (the outages
 a GNSS-aided run applied, wheelins/core/outage_schedule.h), the outages are
 scored: from the run's scores file when it has an "outages" object, else
@@ -30,6 +35,7 @@ OutageFigures) and the intervals as "outages" ([[start, end], ...] [s], for
 the plots); without the file these are null and [] (no GNSS outages).
 """
 import argparse
+import hashlib
 import json
 import os
 import re
@@ -40,6 +46,8 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import derive_config  # noqa: E402
 from manifest import OUTAGE_COLUMNS, OUTAGE_KEYS  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # the repository
 
 SCORE_KEYS = {  # status.json key -> scores.json key (evaluation/score.h ToJson)
     "drift_mean_pct": "drift_mean_pct", "drift_std_pct": "drift_std_pct",
@@ -132,6 +140,35 @@ def outage_fields(scores):
     return {c: (o.get(k) if o is not None else None) for k, c in zip(OUTAGE_KEYS, OUTAGE_COLUMNS)}
 
 
+def project_commit(root):
+    """The commit of the repository at `root` (git rev-parse HEAD), with "-dirty" when a tracked
+    file differs from it; "unknown" outside a git checkout (a tarball) or without git."""
+    try:
+        head = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], stdout=subprocess.PIPE,
+                              stderr=subprocess.DEVNULL, text=True)
+        if head.returncode != 0:
+            return "unknown"
+        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no"],
+                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    except OSError:
+        return "unknown"
+    return head.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
+def file_sha256(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def capped_threads(overrides, granted):
+    """The overrides with a smoother.threads above the CPUs Snakemake granted (--cores, or the
+    Slurm job's --cpus-per-task) lowered to them: the run uses what it was scheduled for."""
+    section = overrides.get("smoother")
+    if isinstance(section, dict) and isinstance(section.get("threads"), int) and section["threads"] > granted:
+        overrides = dict(overrides, smoother=dict(section, threads=granted))
+    return overrides
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--job", required=True)
@@ -145,6 +182,8 @@ def main(argv=None):
     p.add_argument("--score-app", required=True)
     p.add_argument("--dir", required=True)
     p.add_argument("--truth", default="")
+    p.add_argument("--threads", type=int, default=1,
+                   help="CPUs granted to the job (Snakemake's {threads}); caps smoother.threads")
     a = p.parse_args(argv)
 
     os.makedirs(a.dir, exist_ok=True)
@@ -158,6 +197,10 @@ def main(argv=None):
     status["outages"] = []
     status["outages_file"] = ""
     status.update(event_fields(None))
+    # Provenance: the project's commit (this script's repository), the hash of the derived
+    # config the run read, the cores of the machine that ran it and the threads it was given.
+    status.update({"commit": project_commit(ROOT), "config_sha256": None, "cores": os.cpu_count(),
+                   "threads": a.threads})
     status["events_file"] = os.path.abspath(os.path.join(out_dir, EVENTS_FILE))
 
     def finish(state, message=""):
@@ -169,10 +212,12 @@ def main(argv=None):
 
     config = os.path.join(a.dir, "config.yaml")
     try:
-        cfg = derive_config.write(a.base_config, json.loads(a.overrides), config, "job " + a.job)
+        cfg = derive_config.write(a.base_config, capped_threads(json.loads(a.overrides), a.threads), config,
+                                  "job " + a.job)
     except (OSError, ValueError) as e:
         open(log, "w").write("deriving the config failed: %s\n" % e)
         return finish("failed", str(e))
+    status["config_sha256"] = file_sha256(config)
 
     cmd = [a.app, "--config", config, "--estimator", a.estimator, "--output", out_dir,
            "--minloglevel=1"]

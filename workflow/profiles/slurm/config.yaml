@@ -8,6 +8,12 @@
 # sbatch job; the report steps run on the login node (localrules). Adapt
 # the partition/account to your site; resources per rule can be set with
 # --set-resources (e.g. run:mem_mb=8000 for the batch smoother on a long route).
+# Each job asks for as many CPUs as its rule's threads (a run: its
+# estimator's smoother.threads, rules/runs.smk). Job states come from the
+# controller through status.py (scontrol/squeue; sacct only if the cluster
+# keeps accounting), so a job Slurm kills (time limit, memory, node failure)
+# is a failed job, not one Snakemake waits for forever. Tested against a real
+# one-node Slurm (scripts/slurm_local.sh, tests/workflow/test_workflow_slurm.py).
 cluster: >-
   mkdir -p slurm-logs &&
   sbatch --parsable
@@ -17,6 +23,7 @@ cluster: >-
   --time={resources.runtime}
   --output=slurm-logs/{rule}-%j.out
 cluster-cancel: scancel
+cluster-status: status.py   # next to this file (Snakemake looks in the profile)
 default-resources:
   - mem_mb=4000
   - runtime=60          # minutes
