@@ -6,7 +6,8 @@ simulation and run a Slurm job, and the job made to fail is named; the
 profile's status command (status.py, no sacct) tells finished, failed and
 cancelled Slurm jobs apart. Skipped, with the reason, where the machine
 cannot run Slurm (not root, packages not installable: exit 77 of
-slurm_local.sh). ctest labels `long;slurm` (docs/workflow.md "On a cluster").
+slurm_local.sh), unless WHEELINS_REQUIRE_SLURM=1 (CI sets it: there it must
+run). ctest labels `long;slurm` (docs/workflow.md "On a cluster").
 """
 import csv
 import importlib.util
@@ -24,6 +25,7 @@ SLURM_LOCAL = os.path.join(ROOT, "scripts", "slurm_local.sh")
 PROFILE = os.path.join(ROOT, "workflow", "profiles", "slurm")
 STATUS = os.path.join(PROFILE, "status.py")
 CANNOT_RUN = 77  # slurm_local.sh: this machine cannot run Slurm
+REQUIRE = "WHEELINS_REQUIRE_SLURM"  # "1" (.ci/run): a machine that cannot run Slurm fails the test
 SETTLE_S = 60  # a finished job's state settles within this (the node runs it at once)
 BATCH_THREADS = min(2, os.cpu_count())  # the node has os.cpu_count() CPUs
 
@@ -102,7 +104,7 @@ class RealSlurm(unittest.TestCase):
         if r.returncode != 0:
             subprocess.run([SLURM_LOCAL, "stop", cls.cluster])
             shutil.rmtree(cls.tmp, ignore_errors=True)
-            if r.returncode == CANNOT_RUN:
+            if r.returncode == CANNOT_RUN and os.environ.get(REQUIRE) != "1":
                 raise unittest.SkipTest("no local Slurm on this machine: " + r.stdout.strip().splitlines()[-1])
             raise RuntimeError("scripts/slurm_local.sh start failed:\n" + r.stdout[-3000:])
         cls.env = dict(os.environ, SLURM_CONF=os.path.join(cls.cluster, "slurm.conf"))
