@@ -172,6 +172,7 @@ def run(root, name, python, build):
     mpath = TABLES[name][0]
     out = os.path.join(root, RUN_OUT, name)
     cmd = ["snakemake", "-s", os.path.join(root, "workflow", "Snakefile"), "--cores", "2", "--keep-going",
+           "--rerun-incomplete",
            "--directory", root, "--config", "manifest=" + os.path.join(root, mpath), "out=" + out,
            "python=" + python, "build=" + os.path.abspath(build)]
     print("doc_tables: %s" % " ".join(cmd), flush=True)
