@@ -27,6 +27,7 @@ import os
 import shutil
 import subprocess
 import sys
+import textwrap
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import compare_stats  # noqa: E402
@@ -37,6 +38,7 @@ RESULTS_DIR = "docs/results"
 RUN_OUT = "out/doc_tables"
 BEGIN = "<!-- generated: %s (workflow/scripts/doc_tables.py, from %s) -->"
 END = "<!-- end generated: %s -->"
+DOC_WIDTH = 76  # the docs' prose lines
 
 
 class TableError(ValueError):
@@ -77,6 +79,11 @@ def fmt(x, with_interval=None):
     return "%.3f [%.3f, %.3f]" % (x, with_interval[0], with_interval[1])
 
 
+def markdown_row(cells):
+    """| a | b |  |  with an empty cell as "| |"."""
+    return "|" + "|".join(" %s " % c if c else " " for c in cells) + "|"
+
+
 def decisions_table(rows, m):
     """docs/smoother.md "Decisions": shared against own decisions (config/decisions.yaml). Per route
     and estimator/variant the mean over the seeds of the drift MEAN, the vehicle heading RMS and the
@@ -112,11 +119,11 @@ def decisions_table(rows, m):
                         notes.append("%s / %s on %s" % (
                             fmt((comp.get((ds, est, "own", ratio_metrics[0])) or {}).get("mean_ratio")),
                             fmt((comp.get((ds, est, "shared", ratio_metrics[0])) or {}).get("mean_ratio")), ds))
-                lines.append("| %s | %s | %s |" % (ds, name, " | ".join(cells + ratios)))
+                lines.append(markdown_row([ds, name] + cells + ratios))
     ref = "%s/%s" % c["reference"]
     if notes:
-        lines += ["", "(The window rows' own/shared ratios are those of their ratios to %s; of the "
-                  "drift, own / shared: %s.)" % (ref, ", ".join(notes))]
+        lines += ["", textwrap.fill("(The window rows' own/shared ratios are those of their ratios to %s; "
+                                    "of the drift, own / shared: %s.)" % (ref, ", ".join(notes)), DOC_WIDTH)]
     return "\n".join(lines)
 
 
