@@ -52,6 +52,7 @@
 #include "wheelins/smoother/sliding_window.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/vehicle_batch.h"
+#include "wheelins/smoother/vehicle_window.h"
 #include "wheelins/ekf/vehicle_ekf.h"
 #include "wheelins/estimation/vehicle_geometry.h"
 #include "wheelins/core/vehicle_config.h"
@@ -319,7 +320,9 @@ int RunSmoother() {
 
 // A vehicle config (several IMUs, wheelins/core/vehicle_config.h;
 // docs/vehicle.md): the wheel IMUs fused, --estimator batch in one graph
-// (smoother/vehicle_batch.h), ekf in the stacked EKF (ekf/vehicle_ekf.h).
+// (smoother/vehicle_batch.h), ekf in the stacked EKF (ekf/vehicle_ekf.h),
+// smoother in one sliding window (smoother/vehicle_window.h: also each
+// wheel's traj_smoothed.txt, vehicle_smoothed.txt, scores_smoothed.json).
 // Each wheel's outputs, summary.txt and scores.json (against its own
 // wheel's truth) in DIR/<name>/; in DIR the vehicle's summary, vehicle.txt
 // (the v origin: rear axle centre) and, with the vehicle's truth, its
@@ -327,14 +330,14 @@ int RunSmoother() {
 int RunVehicle() {
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
   const VehicleRunConfig vehicle = LoadVehicleRunConfig(root, ModuleSections());
-  if (FLAGS_estimator != "batch" && FLAGS_estimator != "ekf") {
+  if (FLAGS_estimator != "batch" && FLAGS_estimator != "ekf" && FLAGS_estimator != "smoother") {
     throw InputError(vehicle.config_path, "--estimator " + FLAGS_estimator,
-                     "a vehicle config (several IMUs) runs with --estimator batch or ekf; the "
-                     "several-IMU sliding window is not available yet (docs/vehicle.md)");
+                     "a vehicle config (several IMUs) runs with --estimator batch, ekf or smoother");
   }
   const ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
   const smoother::SmootherOptions smoother_options =
       smoother::ReadSmootherOptions(root.Child("smoother"));
+  const smoother::WindowOptions window_options = smoother::ReadWindowOptions(root.Child("smoother"));
   const smoother::RigidTieOptions ties = smoother::ReadRigidTieOptions(root.Child("ties"));
   std::string notes;
   if (root.Has("gnss")) notes += "  gnss: not used by the vehicle runs yet (docs/vehicle.md)\n";
@@ -369,6 +372,7 @@ int RunVehicle() {
     std::string name, out_dir, summary, label;
     const Trajectory* vehicle = nullptr;
     RunEvents events;
+    const Trajectory* smoothed = nullptr;  // the window's smoothed wheel centre
   };
   std::vector<Wheel> wheels;
   std::string summary, timing;
@@ -384,6 +388,13 @@ int RunVehicle() {
     timing = batch.timing;
     for (const smoother::VehicleChainOutput& c : batch.chains)
       wheels.push_back({c.name, c.out_dir, c.summary, c.label, &c.vehicle, c.events});
+  } else if (FLAGS_estimator == "smoother") {
+    batch = smoother::RunVehicleWindow(chains, smoother_options, window_options, ties, out_dir);
+    summary = batch.summary;
+    timing = batch.timing;
+    for (const smoother::VehicleChainOutput& c : batch.chains)
+      wheels.push_back(
+          {c.name, c.out_dir, c.summary, c.label, &c.vehicle, c.events, &c.vehicle_smoothed});
   } else {
     notes += "  ties: the stacked EKF holds the wheel radii and the track width (estimate_radius_ratio "
              "and track_width_std are the batch's)\n";
@@ -400,9 +411,18 @@ int RunVehicle() {
     const Wheel& w = wheels[i];
     TruthScoring truth(chains[i].run, {});
     std::string wheel_summary = w.summary + EventsText(w.events, w.out_dir);
-    if (truth.enabled())
-      wheel_summary += ScoresText(truth, ScoreTrajectory(truth, *w.vehicle), w.label,
-                                  estimation::Mode::kWheelImu, w.out_dir, w.events);
+    if (truth.enabled()) {
+      wheel_summary += ScoresText(truth, ScoreTrajectory(truth, *w.vehicle), w.label +
+                                  (w.smoothed ? " causal" : ""), estimation::Mode::kWheelImu,
+                                  w.out_dir, w.events);
+      if (w.smoothed != nullptr) {  // as the single window: scores_smoothed.json
+        const evaluation::Scores scores = ScoreTrajectory(truth, *w.smoothed);
+        wheel_summary += evaluation::FormatTable(scores, w.label + " smoothed") +
+                         "  (smoothed: vehicle_smoothed.txt, scores_smoothed.json)\n";
+        WriteTextFile(w.out_dir + "/scores_smoothed.json",
+                      evaluation::ToJson(scores, w.label + " smoothed", &w.events) + "\n");
+      }
+    }
     WriteTextFile(w.out_dir + "/summary.txt", wheel_summary);
     summary += wheel_summary;
     tracks.push_back(w.vehicle);

@@ -9,6 +9,7 @@ wheelins_library(smoother
     ${CMAKE_CURRENT_SOURCE_DIR}/src/marginalization.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/sliding_window.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/window_marginals.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/window_solve.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/window_run.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/window_diagnostics.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/smoother_options.cc
@@ -16,6 +17,9 @@ wheelins_library(smoother
     ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_outputs.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/solve_passes.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/vehicle_batch.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/vehicle_ties.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/vehicle_window.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/vehicle_window_run.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/vehicle_run.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/src/replay_navigator.cc
   PUBLIC_DEPS wheelins::wheelins_core wheelins::factors wheelins::estimation wheelins::frontend Ceres::ceres Eigen3::Eigen

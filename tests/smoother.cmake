@@ -19,3 +19,5 @@ wheelins_test(test_smoother_decisions SOURCES test_smoother_decisions.cc DEPS sm
 wheelins_test(test_vehicle_batch SOURCES test_vehicle_batch.cc DEPS simulator wheelins_core)
 target_compile_definitions(test_vehicle_batch PRIVATE WHEELINS_RUN_BIN="$<TARGET_FILE:wheelins_run>")
 add_dependencies(test_vehicle_batch wheelins_run)
+# The several-IMU sliding window (docs/vehicle.md "The sliding window").
+wheelins_test(test_vehicle_window SOURCES test_vehicle_window.cc DEPS smoother ekf simulator evaluation)

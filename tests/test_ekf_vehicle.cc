@@ -23,7 +23,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "support/test_temp_path.h"
+#include "support/two_rear_wheels.h"
 #include "wheelins/core/config.h"
 #include "wheelins/core/error.h"
 #include "wheelins/core/io.h"
@@ -35,29 +35,15 @@
 namespace wheelins::ekf {
 namespace {
 
-const std::string kTwoRearWheels =
-    std::string(WHEELINS_TEST_DATA_DIR) + "/vehicle_two_rear_wheels.yaml";
 constexpr double kDriftIncrement = 20.0;  // [m] (a 68 m route)
 // Ties: at most this fraction of the wheel epochs untied or rejected.
 constexpr double kMaxUntiedFraction = 0.05;
 
-struct TwoWheels {
-  simulator::SimulationConfig config;
-  simulator::Dataset dataset;
-  std::string dir;
-  static const TwoWheels& Get() {
-    static const TwoWheels instance;
-    return instance;
-  }
-
- private:
-  TwoWheels()
-      : config(simulator::LoadSimulationConfig(kTwoRearWheels)),
-        dataset(simulator::Simulate(config)),
-        dir(test::TestTempPath("ekf_vehicle")) {
-    simulator::WriteDataset(config, dataset, dir);
-  }
-};
+using TwoWheels = test::TwoRearWheels;
+const TwoWheels& Data() {
+  static const TwoWheels instance("ekf_vehicle");
+  return instance;
+}
 
 std::vector<VehicleEkfChain> Chains(const TwoWheels& x) {
   std::vector<VehicleEkfChain> chains;
@@ -90,7 +76,7 @@ evaluation::Scores SingleWheel(const VehicleEkfChain& chain, const TruthSeries& 
 }
 
 TEST(VehicleEkf, StackedTwoRearWheelsBeatTheMeanOfTheSingleWheels) {
-  const TwoWheels& x = TwoWheels::Get();
+  const TwoWheels& x = Data();
   const std::vector<VehicleEkfChain> chains = Chains(x);
   ASSERT_EQ(chains.size(), 2u);
   ASSERT_EQ(x.dataset.wheels.size(), 2u);
@@ -131,7 +117,7 @@ TEST(VehicleEkf, StackedTwoRearWheelsBeatTheMeanOfTheSingleWheels) {
 }
 
 TEST(VehicleEkf, JointCovarianceStaysPositiveSemiDefiniteAndTheTiesCorrelate) {
-  const TwoWheels& x = TwoWheels::Get();
+  const TwoWheels& x = Data();
   VehicleEkf v(Chains(x), VehicleTieOptions());
   std::vector<ImuData> imu;
   for (std::size_t i = 0; i < v.size(); ++i) imu.push_back(ReadImu(v.spec(i).run.imu));
@@ -165,7 +151,7 @@ TEST(VehicleEkf, JointCovarianceStaysPositiveSemiDefiniteAndTheTiesCorrelate) {
 }
 
 TEST(VehicleEkf, RefusesOneImuAndWheelsOnNoCommonAxle) {
-  const TwoWheels& x = TwoWheels::Get();
+  const TwoWheels& x = Data();
   std::vector<VehicleEkfChain> chains = Chains(x);
   const std::vector<VehicleEkfChain> one(chains.begin(), chains.begin() + 1);
   try {

@@ -110,8 +110,9 @@ TEST(VehicleBatch, TwoRearWheelsFusedBeatTheSingleWheelRuns) {
 }
 
 // --estimator ekf on the same config runs the stacked EKF (ekf/vehicle_ekf.h)
-// with the same outputs; the sliding window is refused naming the flag.
-TEST(VehicleBatch, TheAppRunsTheStackedEkfAndRefusesTheWindow) {
+// with the same outputs; --estimator smoother the vehicle sliding window
+// (smoother/vehicle_window.h) with the single window's smoothed files too.
+TEST(VehicleBatch, TheAppRunsTheStackedEkfAndTheWindow) {
   const std::filesystem::path dir = test::TestTempPath("vehicle_ekf");
   std::filesystem::remove_all(dir);
   const simulator::SimulationConfig c = simulator::LoadSimulationConfig(kFourWheels);
@@ -127,12 +128,21 @@ TEST(VehicleBatch, TheAppRunsTheStackedEkfAndRefusesTheWindow) {
     EXPECT_TRUE(std::filesystem::exists(out + f)) << f;
   }
   EXPECT_NE(r.output.find("Score of ekf wheel_imu rear_left"), std::string::npos) << r.output;
+  const std::string window = (dir / "w").string();
   const test::ProgramResult w =
       test::RunProgram(std::string(WHEELINS_RUN_BIN) + " --config " + data +
-                       "/vehicle.yaml --estimator smoother --output " + (dir / "w").string() +
+                       "/vehicle.yaml --estimator smoother --output " + window +
                        " --progress=off --minloglevel=1");
-  EXPECT_NE(w.status, 0);
-  EXPECT_NE(w.output.find("--estimator smoother"), std::string::npos) << w.output;
+  ASSERT_EQ(w.status, 0) << w.output;
+  for (const std::string f : {"/vehicle.txt", "/scores.json", "/summary.txt", "/timing.txt",
+                              "/rear_left/traj.txt", "/rear_left/traj_smoothed.txt",
+                              "/rear_left/vehicle_smoothed.txt", "/rear_left/scores_smoothed.json",
+                              "/rear_right/scores.json", "/rear_right/summary.txt"}) {
+    EXPECT_TRUE(std::filesystem::exists(window + f)) << f;
+  }
+  EXPECT_NE(w.output.find("Score of smoother wheel_imu rear_left causal"), std::string::npos)
+      << w.output;
+  EXPECT_NE(w.output.find("rigid axle rear_left - rear_right"), std::string::npos) << w.output;
   std::filesystem::remove_all(dir);
 }
 

@@ -27,7 +27,6 @@ namespace wheelins {
 namespace smoother {
 namespace {
 
-constexpr double kWarmStartTrustRegionRadius = 1e10;  // Ceres' LM: 1 / initial damping
 constexpr double kWindowTimeTolerance = 1e-9;  // [s]
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
@@ -65,10 +64,18 @@ SlidingWindowSmoother::SlidingWindowSmoother(const RunConfig& run,
   // two runs of the same data (issue 21 item 4). Without it both scan the
   // residual blocks in program order; a window holds a few dozen.
   po.enable_fast_removal = false;
-  problem_ = std::make_unique<ceres::Problem>(po);
+  own_problem_ = std::make_unique<ceres::Problem>(po);
+  problem_ = own_problem_.get();
 }
 
 SlidingWindowSmoother::~SlidingWindowSmoother() = default;
+
+void SlidingWindowSmoother::ShareProblem(ceres::Problem* problem,
+                                         std::function<void()> solve_pending) {
+  own_problem_.reset();
+  problem_ = problem;
+  solve_pending_ = std::move(solve_pending);
+}
 
 void SlidingWindowSmoother::SetOdometer(const OdoSeries& odo) {
   filter_->SetOdometer(odo);
@@ -113,20 +120,9 @@ std::vector<double*> SlidingWindowSmoother::Blocks(WNode* n) const {
   return {blocks.begin(), blocks.end()};
 }
 
-namespace {
-// The first block of `blocks` (in Blocks() order, that of kNodeBlocks,
-// graph_factors.h) holding a non-finite value; null if none.
-const char* NonFiniteBlock(const std::vector<double*>& blocks) {
-  for (std::size_t i = 0; i < blocks.size(); ++i) {
-    for (int k = 0; k < kNodeBlocks[i].size; ++k)
-      if (!std::isfinite(blocks[i][k])) return kNodeBlocks[i].name;
-  }
-  return nullptr;
-}
-}  // namespace
 
 void SlidingWindowSmoother::AddNodeBlocks(WNode* n) {
-  smoother::AddNodeBlocks(problem_.get(), &n->node, layout_, quaternion_manifold_.get());
+  smoother::AddNodeBlocks(problem_, &n->node, layout_, quaternion_manifold_.get());
 }
 
 void SlidingWindowSmoother::AddImu(const ImuSample& raw_in, bool after_gap) {
@@ -139,8 +135,9 @@ void SlidingWindowSmoother::AddImu(const ImuSample& raw_in, bool after_gap) {
   if (after_gap && started_ && buffer_.empty() && pending_.empty() && history_.size > 0 &&
       std::abs(filter_->nav().t - history_.prev.t) <= kWindowTimeTolerance &&
       nodes_.back()->node.t < history_.prev.t - kWindowTimeTolerance) {
+    if (awaiting_solve_) solve_pending_();
     AddNode(*filter_);
-    NodeAdded(/*emit_causal=*/false);  // its sample's causal epoch is out already
+    AfterAddNode(/*emit_causal=*/false);  // its sample's causal epoch is out already
   }
   // Buffered until the front end's epoch of its time (the front end may
   // call back several epochs in one AddImu: its static period is replayed).
@@ -216,6 +213,7 @@ void SlidingWindowSmoother::ConsumeOwn(double t, bool gap_epoch) {
 }
 
 void SlidingWindowSmoother::OnEpoch(const frontend::Navigator& f) {
+  if (awaiting_solve_) solve_pending_();  // the shared solve of the previous node first
   const double t = f.nav().t;
   // A node at every update epoch and at the first sample after an IMU gap
   // (the front end's state after its re-acquisition; docs/smoother.md,
@@ -244,10 +242,19 @@ void SlidingWindowSmoother::OnEpoch(const frontend::Navigator& f) {
       const estimation::AlignmentResult& a = f.navigation_stats().alignment;
       if (a.from_static) own_front_->SetRestStatistics(a.rest_gyro_rms, a.rest_accel_std);
     }
+    NodeAdded(/*emit_causal=*/true);
   } else {
     AddNode(f);
+    AfterAddNode(/*emit_causal=*/true);
   }
-  NodeAdded(/*emit_causal=*/true);
+}
+
+void SlidingWindowSmoother::AfterAddNode(bool emit_causal) {
+  if (awaiting_solve_) {  // after the owner's solve (ShareProblem)
+    awaiting_emit_causal_ = emit_causal;
+    return;
+  }
+  NodeAdded(emit_causal);
 }
 
 void SlidingWindowSmoother::NodeAdded(bool emit_causal) {
@@ -337,7 +344,7 @@ void SlidingWindowSmoother::AddMeasurements(WNode* n) {
     if (!r.accepted && !options_.use_rejected_updates) continue;
     const frontend::Measurement& m = *r.measurement;
     const ceres::CostFunction* cost =
-        AddMeasurementFactor(problem_.get(), &x, m, run_, options_, nullptr, nullptr);
+        AddMeasurementFactor(problem_, &x, m, run_, options_, installation_, nullptr);
     labels_[cost] = m.kind().name + " factor at " + GraphTimeString(x.t);
     CountMeasurement(m.kind(), &stats_.measurements);
     n->costs.push_back(cost);
@@ -373,7 +380,7 @@ void SlidingWindowSmoother::AddNode(const frontend::Navigator& f) {
     gap.heading_change = GapHeadingChange(a.front_C_n_b, b->front_C_n_b,
                                           GapDirection(run_, mode_));
   }
-  AddIntervalFactors(problem_.get(), &x, &y, preint_, gap, run_, mode_, layout_,
+  AddIntervalFactors(problem_, &x, &y, preint_, gap, run_, mode_, layout_,
                      [&](const ceres::CostFunction* c, FactorKind, const std::string& name) {
                        labels_[c] = name;
                        a.costs.push_back(c);
@@ -384,7 +391,11 @@ void SlidingWindowSmoother::AddNode(const frontend::Navigator& f) {
   stats_.max_window_nodes = std::max(stats_.max_window_nodes, nodes_.size());
   preint_.reset();
   interval_gap_ = 0.0;
-
+  if (solve_pending_) {  // a shared problem: its owner solves (ShareProblem)
+    ++since_solve_;
+    awaiting_solve_ = true;
+    return;
+  }
   if (++since_solve_ < window_.solve_every) return;
   since_solve_ = 0;
   std::string failure;
@@ -400,56 +411,6 @@ void SlidingWindowSmoother::AddNode(const frontend::Navigator& f) {
   } catch (const MarginalizationError& err) {
     Restart(f, GraphTimeString(y.t) + ": " + err.what());
   }
-}
-
-bool SlidingWindowSmoother::Solve(int max_iterations, std::string* failure) {
-  // Values before the solve: a failed solve is undone.
-  std::vector<Node> backup;
-  backup.reserve(nodes_.size());
-  for (const auto& n : nodes_) backup.push_back(n->node);
-  ceres::Solver::Options so = SolverOptions(options_);
-  so.max_num_iterations = max_iterations;
-  // Warm started from the previous solve (and the navigator for the newest node):
-  // start Levenberg-Marquardt with almost no damping, i.e. Gauss-Newton
-  // steps (LM still shrinks the region after a step that does not reduce
-  // the cost). Ceres' default radius (1e4) damps the first steps of every
-  // solve; with 2 iterations per solve that left car-track3's first 1200 s
-  // at a heading RMS of 0.314 deg instead of the converged 0.259 deg.
-  so.initial_trust_region_radius = kWarmStartTrustRegionRadius;
-  if (solve_hook_) solve_hook_(SolvePhase::kBefore, &nodes_.back()->node);
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, problem_.get(), &summary);
-  if (solve_hook_) solve_hook_(SolvePhase::kAfter, &nodes_.back()->node);
-  ++stats_.solves;
-  stats_.iterations += summary.iterations.empty() ? 0 : summary.iterations.size() - 1;
-  stats_.solve_seconds.push_back(summary.total_time_in_seconds);
-  stats_.solve_preprocess_seconds += summary.preprocessor_time_in_seconds;
-  stats_.solve_evaluation_seconds +=
-      summary.residual_evaluation_time_in_seconds + summary.jacobian_evaluation_time_in_seconds;
-  stats_.solve_linear_seconds += summary.linear_solver_time_in_seconds;
-  if (summary.termination_type == ceres::NO_CONVERGENCE) ++stats_.no_convergence;
-  const double t = nodes_.back()->node.t;
-  std::string cause;
-  if (summary.termination_type == ceres::FAILURE || !summary.IsSolutionUsable()) {
-    cause = "the window solve failed (" +
-            std::string(ceres::TerminationTypeToString(summary.termination_type)) +
-            "): " + DescribeSolverMessage(summary.message);
-  } else if (!std::isfinite(summary.final_cost)) {
-    cause = "the window cost is not finite after the solve";
-  }
-  for (const auto& n : nodes_) {
-    if (const char* block = NonFiniteBlock(Blocks(n.get()))) {
-      // After a failed solve too: names the node (and its state) that holds the NaN.
-      cause += (cause.empty() ? "" : "; ") + std::string("the node at ") +
-               GraphTimeString(n->node.t) + " is not finite after the solve (" + block + ")";
-      break;
-    }
-  }
-  if (cause.empty()) return true;
-  const std::string bad = FindBadFactor();
-  for (std::size_t i = 0; i < nodes_.size(); ++i) nodes_[i]->node = backup[i];
-  *failure = GraphTimeString(t) + ": " + cause + (bad.empty() ? "" : "; " + bad);
-  return false;
 }
 
 void SlidingWindowSmoother::Restart(const frontend::Navigator& f, const std::string& failure) {
@@ -529,7 +490,24 @@ void SlidingWindowSmoother::EmitSmoothed(const WNode& n) {
 }
 
 void SlidingWindowSmoother::Finish() {
+  FinishData();
+  if (nodes_.empty()) return;
+  if (since_solve_ > 0) {
+    std::string failure;
+    // The last solve: to convergence (smoother.max_iterations).
+    if (!Solve(options_.max_iterations, &failure)) {
+      LOG(WARNING) << "sliding window: final solve: " << failure
+                   << "; the nodes leave at their last good values";
+      stats_.failures.push_back(failure);
+    }
+    since_solve_ = 0;
+  }
+  EmitRemaining();
+}
+
+void SlidingWindowSmoother::FinishData() {
   filter_->Finish();
+  if (awaiting_solve_) solve_pending_();
   while (!buffer_.empty()) {  // samples after the front end's last epoch
     const auto [raw, after_gap] = buffer_.front();
     buffer_.pop_front();
@@ -541,16 +519,9 @@ void SlidingWindowSmoother::Finish() {
   last.samples = std::move(interval_samples_);
   last.after_gap = std::move(interval_after_gap_);
   last.closed = false;
-  if (since_solve_ > 0) {
-    std::string failure;
-    // The last solve: to convergence (smoother.max_iterations).
-    if (!Solve(options_.max_iterations, &failure)) {
-      LOG(WARNING) << "sliding window: final solve: " << failure
-                   << "; the nodes leave at their last good values";
-      stats_.failures.push_back(failure);
-    }
-    since_solve_ = 0;
-  }
+}
+
+void SlidingWindowSmoother::EmitRemaining() {
   while (!nodes_.empty()) {
     EmitSmoothed(*nodes_.front());
     nodes_.pop_front();

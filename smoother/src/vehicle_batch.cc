@@ -13,22 +13,10 @@
 #include "wheelins/factors/cost.h"
 #include "wheelins/factors/rigid_axle.h"
 #include "wheelins/smoother/solve_passes.h"
+#include "wheelins/smoother/vehicle_ties.h"
 
 namespace wheelins {
 namespace smoother {
-namespace {
-
-// The prior on a track width block: (w - w0) / sigma.
-struct TrackWidthPrior {
-  double w0, sigma;
-  template <typename T>
-  bool operator()(const T* w, T* r) const {
-    r[0] = (w[0] - T(w0)) / T(sigma);
-    return true;
-  }
-};
-
-}  // namespace
 
 std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(
     const std::vector<VehicleChainSpec>& chains) {
@@ -44,32 +32,7 @@ std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(
 VehicleBatch::VehicleBatch(std::vector<VehicleChainSpec> chains, const SmootherOptions& options,
                            const RigidTieOptions& ties)
     : specs_(std::move(chains)), options_(options), tie_options_(ties) {
-  if (specs_.size() < 2) {
-    throw InputError(specs_.empty() ? std::string() : specs_.front().run.config_path, "key imus",
-                     "a vehicle run needs at least two IMUs (one IMU: run its own config)");
-  }
-  if (options_.decisions == Decisions::kOwn) {
-    throw InputError(specs_.front().run.config_path, "key smoother.decisions",
-                     "own decisions are not available for a vehicle run (the chains run on their "
-                     "front ends' decisions): use shared");
-  }
-  if (!(tie_options_.position_std > 0.0) || !(tie_options_.axle_std > 0.0) ||
-      !(tie_options_.max_lag >= 0.0)) {
-    throw InputError(specs_.front().run.config_path, "key vehicle",
-                     "the rigid tie's std must be > 0 and its max lag >= 0");
-  }
-  const auto pairs = AxlePairs(specs_);
-  for (std::size_t i = 0; i < specs_.size(); ++i) {
-    const bool tied = std::any_of(pairs.begin(), pairs.end(),
-                                  [i](const auto& p) { return p.first == i || p.second == i; });
-    if (!tied) {
-      throw InputError(specs_[i].run.config_path, "key imus." + specs_[i].name,
-                       std::string("IMU '") + specs_[i].name + "' is tied to no other IMU (" +
-                           (specs_[i].steered ? "a steered wheel"
-                                              : "no other non-steered wheel on its axle") +
-                           "): it would run alone");
-    }
-  }
+  CheckVehicleChains(specs_, options_, tie_options_);
 }
 
 VehicleBatch::~VehicleBatch() = default;
@@ -91,24 +54,10 @@ void VehicleBatch::Build(const std::vector<const ImuData*>& imu) {
     progress.label = progress_.label + " " + specs_[i].name;
     chain->SetProgress(progress);
     chain->ShareProblem(problem_.get());
-    std::unique_ptr<InstallationBlocks> blocks;
-    if (tie_options_.estimate_radius_ratio && i > 0) {
-      const WheelInstallation& w = specs_[i].run.installation;
-      blocks = std::make_unique<InstallationBlocks>();
-      Eigen::Map<Vec3>(blocks->lever_arm_b) = w.lever_arm_b;
-      blocks->mount[factors::kMountPitch] = w.mount_pitch;
-      blocks->mount[factors::kMountHeading] = w.mount_heading;
-      blocks->radius_scale[0] = 1.0;
-      chain->SetInstallationBlocks(blocks.get());
-    }
+    std::unique_ptr<InstallationBlocks> blocks = RadiusScaleBlocks(specs_, i, tie_options_);
+    if (blocks) chain->SetInstallationBlocks(blocks.get());
     chain->Build(*imu[i]);
-    if (blocks) {
-      // Only the radius scale is free (header); a chain with no wheel
-      // factor has none of the blocks.
-      for (double* b : {blocks->lever_arm_b, blocks->mount}) {
-        if (problem_->HasParameterBlock(b)) problem_->SetParameterBlockConstant(b);
-      }
-    }
+    HoldInstallation(problem_.get(), blocks.get());
     installation_.push_back(std::move(blocks));
     chains_.push_back(std::move(chain));
   }
@@ -120,48 +69,25 @@ void VehicleBatch::Build(const std::vector<const ImuData*>& imu) {
 void VehicleBatch::AddTies(std::size_t a, std::size_t b) {
   std::vector<Node>& na = chains_[a]->mutable_nodes();
   std::vector<Node>& nb = chains_[b]->mutable_nodes();
+  const AxleTie tie = MakeAxleTie(specs_, a, b, tie_options_);
   TieCount count;
   count.a = a;
   count.b = b;
-  const WheelInstallation& inst_a = specs_[a].run.installation;
-  const WheelInstallation& inst_b = specs_[b].run.installation;
-  factors::RigidAxleModel model;
-  model.d = (specs_[b].p_v_wheel - specs_[a].p_v_wheel).y();
-  model.sigma_p = tie_options_.position_std;
-  model.sigma_a = tie_options_.axle_std;
-  const double side = model.d > 0.0 ? 1.0 : -1.0;
-  count.track_width = std::abs(model.d);
-  track_blocks_.push_back(std::make_unique<double>(count.track_width));
+  count.track_width = tie.track_width;
+  track_blocks_.push_back(std::make_unique<double>(tie.track_width));
   double* track = track_blocks_.back().get();
   count.estimated_track = track;
-  problem_->AddParameterBlock(track, 1);
-  if (tie_options_.track_width_std > 0.0) {
-    problem_->AddResidualBlock(new ceres::AutoDiffCostFunction<TrackWidthPrior, 1, 1>(
-                                   new TrackWidthPrior{count.track_width,
-                                                       tie_options_.track_width_std}),
-                               nullptr, track);
-    problem_->SetParameterLowerBound(track, 0, 0.5 * count.track_width);
-  } else {
-    problem_->SetParameterBlockConstant(track);
-  }
+  AddTrackWidthBlock(problem_.get(), tie, tie_options_, track);
   for (Node& x : na) {
-    const auto it = std::lower_bound(nb.begin(), nb.end(), x.t,
-                                     [](const Node& n, double t) { return n.t < t; });
-    Node* best = nullptr;
-    if (it != nb.end()) best = &*it;
-    if (it != nb.begin() && (best == nullptr || x.t - (it - 1)->t < best->t - x.t)) {
-      best = &*(it - 1);
-    }
-    if (best == nullptr || std::abs(best->t - x.t) > tie_options_.max_lag) {
+    const auto best = NearestWithin(nb.begin(), nb.end(), x.t, tie_options_.max_lag,
+                                    [](const Node& n) { return n.t; });
+    if (best == nb.end()) {
       ++count.untied;
       continue;
     }
-    model.dt = best->t - x.t;
-    problem_->AddResidualBlock(
-        factors::RigidAxleTrackCost::Create(model, side, inst_a, inst_b), nullptr, x.p_n,
-        x.q_n_b, x.v_n, best->p_n, best->q_n_b, best->v_n, track);
+    AddAxleTie(problem_.get(), tie, &x, &*best, track);
     ++count.ties;
-    count.max_lag = std::max(count.max_lag, std::abs(model.dt));
+    count.max_lag = std::max(count.max_lag, std::abs(best->t - x.t));
   }
   VLOG(1) << "vehicle batch: " << count.ties << " rigid-axle ties " << specs_[a].name << " - "
           << specs_[b].name << ", " << count.untied << " nodes untied";

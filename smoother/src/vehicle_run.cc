@@ -9,6 +9,7 @@
 #include "wheelins/estimation/outputs.h"
 #include "wheelins/estimation/summary.h"
 #include "wheelins/smoother/vehicle_batch.h"
+#include "wheelins/smoother/vehicle_ties.h"
 
 namespace wheelins {
 namespace smoother {
@@ -17,27 +18,15 @@ namespace {
 std::string VehicleSummary(const VehicleBatch& b, const RigidTieOptions& ties) {
   std::ostringstream os;
   os << "vehicle batch: " << b.size() << " IMUs in one graph (docs/vehicle.md)\n";
+  std::vector<VehicleChainSpec> specs;
+  std::vector<std::string> nodes;
+  std::vector<double> scale;
   for (std::size_t i = 0; i < b.size(); ++i) {
-    const VehicleChainSpec& s = b.spec(i);
-    os << "  imu " << s.name << ": " << s.run.config_path << ", wheel centre in v ["
-       << s.p_v_wheel.x() << ", " << s.p_v_wheel.y() << ", " << s.p_v_wheel.z() << "] m, "
-       << b.chain(i).counts().nodes << " nodes; outputs in " << s.name << "/";
-    if (ties.estimate_radius_ratio && i > 0) {
-      os << "; wheel radius scale against " << b.spec(0).name << " " << std::setprecision(7)
-         << b.radius_scale(i) << std::setprecision(6) << " (estimated)";
-    }
-    os << "\n";
+    specs.push_back(b.spec(i));
+    nodes.push_back(std::to_string(b.chain(i).counts().nodes) + " nodes");
+    scale.push_back(b.radius_scale(i));
   }
-  for (const TieCount& t : b.ties()) {
-    os << "  rigid axle " << b.spec(t.a).name << " - " << b.spec(t.b).name << ": " << t.ties
-       << " ties (" << t.untied << " nodes of " << b.spec(t.a).name << " with no node of "
-       << b.spec(t.b).name << " within " << ties.max_lag << " s; largest lag " << t.max_lag
-       << " s), std " << ties.position_std << " m, " << ties.axle_std * kRadToDeg
-       << " deg; track width " << t.track_width << " m configured, "
-       << std::setprecision(5) << *t.estimated_track << std::setprecision(6) << " m "
-       << (ties.track_width_std > 0.0 ? "estimated (prior std " + std::to_string(ties.track_width_std) + " m)"
-                                      : "held") << "\n";
-  }
+  os << VehicleChainLines(specs, nodes, scale, b.ties(), ties);
   const SolveReport& r = b.report();
   std::ostringstream cost;
   cost.precision(9);

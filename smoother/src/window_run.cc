@@ -72,6 +72,8 @@ std::string Timing(const std::vector<double>& v) {
   return os.str();
 }
 
+}  // namespace
+
 std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions& o,
                           const WindowOptions& w, std::size_t epochs, std::size_t smoothed) {
   const WindowStats& st = s.stats();
@@ -128,8 +130,6 @@ std::string WindowTiming(const SlidingWindowSmoother& s, const WindowOptions& w,
   line("run time", std::to_string(seconds) + " s (EKF front end, window and I/O)");
   return text.str();
 }
-
-}  // namespace
 
 WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
                           const frontend::NavigatorFactory& navigator, const std::string& out_dir,

@@ -76,6 +76,8 @@
 #include "wheelins/smoother/preintegration.h"
 #include "wheelins/smoother/smoother_options.h"
 
+#include <ceres/solver.h>
+
 namespace ceres {
 class Problem;
 class CostFunction;
@@ -172,6 +174,18 @@ class SlidingWindowSmoother {
   using SolveHook = std::function<void(SolvePhase, Node* newest)>;
   void SetSolveHook(SolveHook hook) { solve_hook_ = std::move(hook); }
 
+  // Several windows in one Ceres problem (vehicle_window.h), before the
+  // first AddImu: the window's blocks and factors go into `problem` (made
+  // with enable_fast_removal false and DO_NOT_TAKE_OWNERSHIP of manifolds),
+  // a new node's solve is left to the owner of the problem (VehicleWindow
+  // solves all windows at once, then each one's old nodes leave), and
+  // `solve_pending` is called when the window must go on (a later epoch)
+  // while a node still waits for that solve.
+  void ShareProblem(ceres::Problem* problem, std::function<void()> solve_pending);
+  // The wheel-speed factors over these blocks (a vehicle chain's free wheel
+  // radius scale, vehicle_ties.h); before the first AddImu; not owned.
+  void SetInstallationBlocks(InstallationBlocks* blocks) { installation_ = blocks; }
+
   // One raw sample, in time order.
   void AddImu(const ImuSample& raw, bool after_gap = false);
   // Final solve; every node left leaves (smoothed sink). Throws InputError
@@ -193,6 +207,7 @@ class SlidingWindowSmoother {
   const RunConfig& run() const { return run_; }
 
  private:
+  friend class VehicleWindow;  // drives the shared solve (vehicle_window.h)
   struct WNode;
   void OnEpoch(const frontend::Navigator& f);
   void Consume(const ImuSample& raw, bool after_gap);
@@ -206,6 +221,20 @@ class SlidingWindowSmoother {
   void AddMeasurements(WNode* n);
   void AddNode(const frontend::Navigator& f);
   bool Solve(int max_iterations, std::string* failure);
+  // The pieces of Solve (the vehicle window solves several windows at once):
+  // ceres::Solve of the problem, the solve's statistics, the failure of the
+  // solve for this window ("" if none), the nodes' values before it.
+  ceres::Solver::Summary RunSolver(int max_iterations);
+  void RecordSolve(const ceres::Solver::Summary& summary);
+  std::string SolveFailure(const ceres::Solver::Summary& summary) const;
+  std::vector<Node> NodeValues() const;
+  void RestoreNodes(const std::vector<Node>& values);
+  // A new node's causal epoch and propagation, or with a shared problem
+  // after the owner's solve.
+  void AfterAddNode(bool emit_causal);
+  // Finish without the final solve, and the nodes' leaving after it.
+  void FinishData();
+  void EmitRemaining();
   void LeaveOldNodes();
   void Leave(bool marginalize);
   void Restart(const frontend::Navigator& f, const std::string& failure);
@@ -243,7 +272,12 @@ class SlidingWindowSmoother {
   estimation::Mode mode_ = estimation::Mode::kWheelImu;
   factors::ErrorStateLayout layout_;
   std::unique_ptr<ceres::EigenQuaternionManifold> quaternion_manifold_;
-  std::unique_ptr<ceres::Problem> problem_;
+  std::unique_ptr<ceres::Problem> own_problem_;
+  ceres::Problem* problem_ = nullptr;  // own_problem_ or the shared one
+  std::function<void()> solve_pending_;  // shared problem (ShareProblem)
+  bool awaiting_solve_ = false;          // the newest node waits for the shared solve
+  bool awaiting_emit_causal_ = true;
+  InstallationBlocks* installation_ = nullptr;
   std::deque<std::unique_ptr<WNode>> nodes_;
   std::unordered_map<const ceres::CostFunction*, std::string> labels_;
   std::vector<frontend::AppliedMeasurement> pending_;
@@ -302,6 +336,13 @@ WindowRunResult RunWindow(const ConfigReader& root, const RunConfig& run,
                           const VehicleSink& causal_vehicle = nullptr,
                           const VehicleSink& smoothed_vehicle = nullptr,
                           std::vector<std::shared_ptr<frontend::MeasurementSource>> sources = {});
+
+// The texts of RunWindow: its summary (`epochs` causal and `smoothed`
+// epochs written) and its timing (`seconds` of wall clock).
+std::string WindowSummary(const SlidingWindowSmoother& s, const SmootherOptions& options,
+                          const WindowOptions& window, std::size_t epochs, std::size_t smoothed);
+std::string WindowTiming(const SlidingWindowSmoother& s, const WindowOptions& window,
+                         double seconds);
 
 // Mean, 99th percentile and maximum of a list of timings (0s when empty).
 struct TimingSummary {

@@ -148,7 +148,8 @@ struct VehicleChainOutput {
   std::string out_dir;
   std::string summary;  // its batch summary (BatchSummary)
   std::string label;    // "batch wheel_imu rear_left"
-  Trajectory vehicle;   // its wheel centre, C_n_v
+  Trajectory vehicle;   // its wheel centre, C_n_v (the window's: causal)
+  Trajectory vehicle_smoothed;  // the window's smoothed one (empty for the batch)
   RunEvents events;
 };
 struct VehicleRunResult {
