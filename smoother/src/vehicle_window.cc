@@ -17,6 +17,11 @@ namespace smoother {
 namespace {
 
 constexpr double kTimeTolerance = 1e-9;  // [s]
+// The joint solve's sparse Cholesky: Eigen's. Measured on robot2w-track1
+// (two chains, 535 parameters, a busy 2-core machine): SuiteSparse's
+// CHOLMOD (the single window's default) 14.7 ms per linear solve, Eigen's
+// 3.7 ms; on one chain both take the same (1.6-1.7 s in all).
+constexpr ceres::SparseLinearAlgebraLibraryType kJointLibrary = ceres::EIGEN_SPARSE;
 
 }  // namespace
 
@@ -151,10 +156,11 @@ void VehicleWindow::SolveShared(bool final) {
       if (runner == nullptr && !w->nodes_.empty()) runner = w.get();
     }
     const ceres::Solver::Summary summary =
-        runner->RunSolver(final ? options_.max_iterations : window_.iterations);
+        runner->RunSolver(final ? options_.max_iterations : window_.iterations, kJointLibrary);
     VLOG(1) << "vehicle window solve: " << problem_->NumParameterBlocks() << " parameter blocks, "
             << problem_->NumResidualBlocks() << " residual blocks, " << problem_->NumParameters()
-            << " parameters; " << summary.num_effective_parameters << " effective, " << summary.linear_solver_time_in_seconds * 1e3 << " ms linear";
+            << " parameters; linear solver " << summary.linear_solver_time_in_seconds * 1e3
+            << " ms";
     std::string failure;
     for (const auto& w : windows_) {
       w->RecordSolve(summary);
@@ -202,6 +208,8 @@ void VehicleWindow::CountPrior(std::size_t i) {
   const auto* prior = dynamic_cast<const MarginalPriorCost*>(windows_[i]->prior_cost_);
   if (prior == nullptr) return;
   ++prior_counts_.priors;
+  VLOG(2) << "vehicle window: chain " << i << " prior over " << prior->prior().blocks.size()
+          << " blocks, rank " << prior->prior().rank() << " of " << prior->prior().tangent_dim();
   bool cross = false, track = false;
   for (const MarginalPrior::Block& b : prior->prior().blocks) {
     for (const auto& axle : axles_) track = track || b.values == &axle->track;

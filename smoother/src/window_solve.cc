@@ -6,6 +6,7 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,8 @@ void SlidingWindowSmoother::RestoreNodes(const std::vector<Node>& values) {
   for (std::size_t i = 0; i < nodes_.size() && i < values.size(); ++i) nodes_[i]->node = values[i];
 }
 
-ceres::Solver::Summary SlidingWindowSmoother::RunSolver(int max_iterations) {
+ceres::Solver::Summary SlidingWindowSmoother::RunSolver(
+    int max_iterations, std::optional<ceres::SparseLinearAlgebraLibraryType> library) {
   ceres::Solver::Options so = SolverOptions(options_);
   so.max_num_iterations = max_iterations;
   // Warm started from the previous solve (and the navigator for the newest node):
@@ -60,6 +62,7 @@ ceres::Solver::Summary SlidingWindowSmoother::RunSolver(int max_iterations) {
   // solve; with 2 iterations per solve that left car-track3's first 1200 s
   // at a heading RMS of 0.314 deg instead of the converged 0.259 deg.
   so.initial_trust_region_radius = kWarmStartTrustRegionRadius;
+  if (library) so.sparse_linear_algebra_library_type = *library;
   const bool hook = solve_hook_ && !nodes_.empty();
   if (hook) solve_hook_(SolvePhase::kBefore, &nodes_.back()->node);
   ceres::Solver::Summary summary;

@@ -59,6 +59,7 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -224,7 +225,11 @@ class SlidingWindowSmoother {
   // The pieces of Solve (the vehicle window solves several windows at once):
   // ceres::Solve of the problem, the solve's statistics, the failure of the
   // solve for this window ("" if none), the nodes' values before it.
-  ceres::Solver::Summary RunSolver(int max_iterations);
+  // `library`: the sparse library of the normal equations' Cholesky factor
+  // (default: SolverOptions'; the vehicle window's, vehicle_window.h).
+  ceres::Solver::Summary RunSolver(
+      int max_iterations,
+      std::optional<ceres::SparseLinearAlgebraLibraryType> library = std::nullopt);
   void RecordSolve(const ceres::Solver::Summary& summary);
   std::string SolveFailure(const ceres::Solver::Summary& summary) const;
   std::vector<Node> NodeValues() const;
