@@ -24,9 +24,9 @@
 // Solve: after the samples of one time stamp, when a chain has a new node,
 // ONE solve of the whole problem (all chains' windows and the ties between
 // them; smoother.window_iterations Levenberg-Marquardt iterations, the
-// single window's warm start), then each chain's nodes older than its
-// newest - smoother.window leave (its own rule), and each chain emits its
-// new node's causal epoch. smoother.solve_every counts each chain's new
+// single window's warm start, Eigen's sparse Cholesky: vehicle_window.cc),
+// then each chain's nodes older than its newest - smoother.window leave
+// (its own rule), and each chain emits its new node's causal epoch. smoother.solve_every counts each chain's new
 // nodes, as in the single window. A node that leaves is marginalised with
 // EVERY factor on it (marginalization.h, Marginalizer::AddFromProblem over
 // the shared problem): its chain's factors, its ties to the other chains'
