@@ -52,6 +52,7 @@
 #include "wheelins/smoother/sliding_window.h"
 #include "wheelins/smoother/batch_smoother.h"
 #include "wheelins/smoother/vehicle_batch.h"
+#include "wheelins/smoother/vehicle_window.h"
 #include "wheelins/ekf/vehicle_ekf.h"
 #include "wheelins/estimation/vehicle_geometry.h"
 #include "wheelins/core/vehicle_config.h"
@@ -99,20 +100,13 @@ void RejectVehicleSections(const ConfigReader& root) {
 // are written; the summary lists the times).
 constexpr int kExitDiverged = 3;
 
-// The estimated gyro axle coupling (ekf/error_state_ekf.h, kNg), e.g.
-// "N(y,x) = -0.1493 deg (std 0.0051), N(z,x) = ...": d_k = u_k^T N a, the
-// element N(i, j) itself for an axle along IMU axis j.
+// The estimated gyro axle coupling (ekf/error_state_ekf.h, kNg) with its std.
 std::string AxleCouplingText(const ekf::ErrorStateEkf& e) {
-  const factors::AxleCoupling& c = e.layout().coupling;
-  static const char* const kAxis = "xyz";
-  std::ostringstream os;
+  double sd[factors::kNgDim];
   for (int k = 0; k < factors::kNgDim; ++k) {
-    const double d = c.across_b[k].dot(e.errors().ng * c.axle_b);
-    const double sd = std::sqrt(std::max(0.0, e.P()(factors::kNg + k, factors::kNg + k)));
-    os << (k > 0 ? ", " : "") << "N(" << kAxis[c.across_axis[k]] << "," << kAxis[c.axle_axis]
-       << ") = " << d * kRadToDeg << " deg (std " << sd * kRadToDeg << ")";
+    sd[k] = std::sqrt(std::max(0.0, e.P()(factors::kNg + k, factors::kNg + k)));
   }
-  return os.str();
+  return estimation::AxleCouplingText(e.layout().coupling, e.errors().ng, sd);
 }
 
 std::string Summary(const RunConfig& run, estimation::Mode mode, const ekf::ErrorStateEkf& ekf,
@@ -319,7 +313,9 @@ int RunSmoother() {
 
 // A vehicle config (several IMUs, wheelins/core/vehicle_config.h;
 // docs/vehicle.md): the wheel IMUs fused, --estimator batch in one graph
-// (smoother/vehicle_batch.h), ekf in the stacked EKF (ekf/vehicle_ekf.h).
+// (smoother/vehicle_batch.h), ekf in the stacked EKF (ekf/vehicle_ekf.h),
+// smoother in one sliding window (smoother/vehicle_window.h: also each
+// wheel's traj_smoothed.txt, vehicle_smoothed.txt, scores_smoothed.json).
 // Each wheel's outputs, summary.txt and scores.json (against its own
 // wheel's truth) in DIR/<name>/; in DIR the vehicle's summary, vehicle.txt
 // (the v origin: rear axle centre) and, with the vehicle's truth, its
@@ -327,16 +323,26 @@ int RunSmoother() {
 int RunVehicle() {
   const ConfigReader root = ConfigReader::Load(FLAGS_config);
   const VehicleRunConfig vehicle = LoadVehicleRunConfig(root, ModuleSections());
-  if (FLAGS_estimator != "batch" && FLAGS_estimator != "ekf") {
+  if (FLAGS_estimator != "batch" && FLAGS_estimator != "ekf" && FLAGS_estimator != "smoother") {
     throw InputError(vehicle.config_path, "--estimator " + FLAGS_estimator,
-                     "a vehicle config (several IMUs) runs with --estimator batch or ekf; the "
-                     "several-IMU sliding window is not available yet (docs/vehicle.md)");
+                     "a vehicle config (several IMUs) runs with --estimator batch, ekf or smoother");
   }
-  const ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
+  ekf::EkfOptions options = ekf::ReadEkfOptions(root.Child("ekf"));
   const smoother::SmootherOptions smoother_options =
       smoother::ReadSmootherOptions(root.Child("smoother"));
+  const smoother::WindowOptions window_options = smoother::ReadWindowOptions(root.Child("smoother"));
   const smoother::RigidTieOptions ties = smoother::ReadRigidTieOptions(root.Child("ties"));
   std::string notes;
+  // A vehicle run estimates every wheel gyro's axle coupling unless the
+  // config says otherwise: the ties compare the wheels' attitudes, which the
+  // spin-axis column of each gyro's non-orthogonality biases differently
+  // (docs/vehicle.md "Measured").
+  if (!root.Child("ekf").Has("estimate_gyro_axle_coupling") &&
+      options.state_dim == factors::kFull) {
+    options.estimate_gyro_axle_coupling = true;
+    notes += "  gyro axle coupling: estimated in every wheel chain (the vehicle runs' default; "
+             "ekf.estimate_gyro_axle_coupling: false holds it at zero)\n";
+  }
   if (root.Has("gnss")) notes += "  gnss: not used by the vehicle runs yet (docs/vehicle.md)\n";
   root.CheckNoUnknownKeys();
   std::vector<smoother::VehicleChainSpec> chains;
@@ -369,6 +375,7 @@ int RunVehicle() {
     std::string name, out_dir, summary, label;
     const Trajectory* vehicle = nullptr;
     RunEvents events;
+    const Trajectory* smoothed = nullptr;  // the window's smoothed wheel centre
   };
   std::vector<Wheel> wheels;
   std::string summary, timing;
@@ -384,6 +391,13 @@ int RunVehicle() {
     timing = batch.timing;
     for (const smoother::VehicleChainOutput& c : batch.chains)
       wheels.push_back({c.name, c.out_dir, c.summary, c.label, &c.vehicle, c.events});
+  } else if (FLAGS_estimator == "smoother") {
+    batch = smoother::RunVehicleWindow(chains, smoother_options, window_options, ties, out_dir);
+    summary = batch.summary;
+    timing = batch.timing;
+    for (const smoother::VehicleChainOutput& c : batch.chains)
+      wheels.push_back(
+          {c.name, c.out_dir, c.summary, c.label, &c.vehicle, c.events, &c.vehicle_smoothed});
   } else {
     notes += "  ties: the stacked EKF holds the wheel radii and the track width (estimate_radius_ratio "
              "and track_width_std are the batch's)\n";
@@ -400,9 +414,18 @@ int RunVehicle() {
     const Wheel& w = wheels[i];
     TruthScoring truth(chains[i].run, {});
     std::string wheel_summary = w.summary + EventsText(w.events, w.out_dir);
-    if (truth.enabled())
-      wheel_summary += ScoresText(truth, ScoreTrajectory(truth, *w.vehicle), w.label,
-                                  estimation::Mode::kWheelImu, w.out_dir, w.events);
+    if (truth.enabled()) {
+      wheel_summary += ScoresText(truth, ScoreTrajectory(truth, *w.vehicle), w.label +
+                                  (w.smoothed ? " causal" : ""), estimation::Mode::kWheelImu,
+                                  w.out_dir, w.events);
+      if (w.smoothed != nullptr) {  // as the single window: scores_smoothed.json
+        const evaluation::Scores scores = ScoreTrajectory(truth, *w.smoothed);
+        wheel_summary += evaluation::FormatTable(scores, w.label + " smoothed") +
+                         "  (smoothed: vehicle_smoothed.txt, scores_smoothed.json)\n";
+        WriteTextFile(w.out_dir + "/scores_smoothed.json",
+                      evaluation::ToJson(scores, w.label + " smoothed", &w.events) + "\n");
+      }
+    }
     WriteTextFile(w.out_dir + "/summary.txt", wheel_summary);
     summary += wheel_summary;
     tracks.push_back(w.vehicle);
