@@ -28,6 +28,36 @@ struct TrackWidthPrior {
   }
 };
 
+// A scalar held at or above a bound: Plus(x, delta) = max(lo, x + delta),
+// Minus(y, x) = y - x, both Jacobians 1 (the step is that of the free
+// scalar, clamped: what Ceres does with a parameter bound, without its
+// projected line search).
+class LowerBounded : public ceres::Manifold {
+ public:
+  explicit LowerBounded(double lo) : lo_(lo) {}
+  int AmbientSize() const override { return 1; }
+  int TangentSize() const override { return 1; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    x_plus_delta[0] = std::max(lo_, x[0] + delta[0]);
+    return true;
+  }
+  bool PlusJacobian(const double*, double* jacobian) const override {
+    jacobian[0] = 1.0;
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    y_minus_x[0] = y[0] - x[0];
+    return true;
+  }
+  bool MinusJacobian(const double*, double* jacobian) const override {
+    jacobian[0] = 1.0;
+    return true;
+  }
+
+ private:
+  double lo_;
+};
+
 }  // namespace
 
 std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(
@@ -114,6 +144,7 @@ void VehicleBatch::Build(const std::vector<const ImuData*>& imu) {
   }
   tie_counts_.clear();
   track_blocks_.clear();
+  track_manifolds_.clear();
   for (const auto& [a, b] : AxlePairs(specs_)) AddTies(a, b);
 }
 
@@ -140,7 +171,13 @@ void VehicleBatch::AddTies(std::size_t a, std::size_t b) {
                                    new TrackWidthPrior{count.track_width,
                                                        tie_options_.track_width_std}),
                                nullptr, track);
-    problem_->SetParameterLowerBound(track, 0, 0.5 * count.track_width);
+    // The lower bound through the block's manifold, not
+    // Problem::SetParameterLowerBound: a bounded Ceres problem runs a
+    // projected line search after every trust-region step, one more
+    // Jacobian evaluation of the whole graph per iteration (car2w-track3:
+    // factor evaluation 1.7 x, docs/vehicle.md "Speed").
+    track_manifolds_.push_back(std::make_unique<LowerBounded>(0.5 * count.track_width));
+    problem_->SetManifold(track, track_manifolds_.back().get());
   } else {
     problem_->SetParameterBlockConstant(track);
   }

@@ -62,7 +62,11 @@ RigidTieOptions ReadRigidTieOptions(const ConfigReader& ties) {
 VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
                                  const SmootherOptions& options, const RigidTieOptions& ties,
                                  const std::string& out_dir, const BatchProgress& progress) {
-  const auto t_start = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  const auto t_start = Clock::now();
   std::vector<ImuData> imu;
   imu.reserve(chains.size());
   for (const VehicleChainSpec& c : chains) {
@@ -72,8 +76,14 @@ VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
   for (const ImuData& d : imu) views.push_back(&d);
   VehicleBatch batch(std::move(chains), options, ties);
   batch.SetProgress(progress);
+  const double read_seconds = seconds_since(t_start);
+  const auto t_build = Clock::now();
   batch.Build(views);
+  const double build_seconds = seconds_since(t_build);
+  const auto t_solve = Clock::now();
   batch.Solve();
+  const double solve_seconds = seconds_since(t_solve);
+  const auto t_outputs = Clock::now();
 
   VehicleRunResult result;
   for (std::size_t i = 0; i < batch.size(); ++i) {
@@ -94,11 +104,22 @@ VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
     result.chains.push_back(std::move(out));
   }
   result.summary = VehicleSummary(batch, ties);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const double outputs_seconds = seconds_since(t_outputs);
+  const double seconds = seconds_since(t_start);
+  // The phases (docs/vehicle.md "Speed"): the std is each chain's, inside
+  // Solve (FinishSharedSolve).
+  const SolveReport& r = batch.report();
+  double std_seconds = 0.0;
+  for (std::size_t i = 0; i < batch.size(); ++i) std_seconds += batch.chain(i).report().covariance_seconds;
   std::ostringstream timing;
   timing << "run time: " << seconds << " s (" << batch.size()
-         << " front ends, the one solve and I/O); solver " << batch.report().solve_seconds << " s\n";
+         << " front ends, the one solve and I/O); solver " << r.solve_seconds << " s\n"
+         << "  IMU files read [s]: " << read_seconds << "\n"
+         << "  front ends and graph [s]: " << build_seconds << "\n"
+         << "  solve [s]: " << solve_seconds << " (Ceres " << r.solve_seconds
+         << ": factor evaluation " << r.evaluation_seconds << ", linear solver "
+         << r.linear_solver_seconds << "; std " << std_seconds << ")\n"
+         << "  outputs [s]: " << outputs_seconds << "\n";
   result.timing = timing.str();
   return result;
 }

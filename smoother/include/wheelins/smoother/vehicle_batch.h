@@ -46,6 +46,7 @@
 #include "wheelins/smoother/smoother_options.h"
 
 namespace ceres {
+class Manifold;
 class Problem;
 }
 
@@ -128,6 +129,8 @@ class VehicleBatch {
   // Chain i's installation blocks (estimate_radius_ratio, i >= 1); must
   // outlive problem_.
   std::vector<std::unique_ptr<InstallationBlocks>> installation_;
+  // The track width blocks' manifolds (the lower bound); must outlive problem_.
+  std::vector<std::unique_ptr<ceres::Manifold>> track_manifolds_;
   // Declared after chains_ (destroyed before them: it refers to their
   // quaternion manifolds).
   std::unique_ptr<ceres::Problem> problem_;
