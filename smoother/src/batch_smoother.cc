@@ -228,6 +228,11 @@ void BatchSmoother::RunFrontEnd(const OdoSeries* odometer) {
 }
 
 void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
+  PrepareGraph(imu, odometer);
+  AddFactors();
+}
+
+void BatchSmoother::PrepareGraph(const ImuData& imu, const OdoSeries* odometer) {
   imu_ = &imu;
   odometer_ = odometer;
   nodes_.clear();
@@ -278,7 +283,6 @@ void BatchSmoother::Build(const ImuData& imu, const OdoSeries* odometer) {
     }
     preint_.push_back(pre);
   }
-  AddFactors();
 }
 
 void BatchSmoother::AddFactors() {

@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <sstream>
+#include <thread>
 
 #include "wheelins/core/error.h"
 #include "wheelins/estimation/vehicle_geometry.h"
@@ -131,16 +133,41 @@ void VehicleBatch::Build(const std::vector<const ImuData*>& imu) {
       blocks->radius_scale[0] = 1.0;
       chain->SetInstallationBlocks(blocks.get());
     }
-    chain->Build(*imu[i]);
-    if (blocks) {
+    installation_.push_back(std::move(blocks));
+    chains_.push_back(std::move(chain));
+  }
+  // The chains' front ends and preintegration touch only their own chain:
+  // one thread per chain (the results are those of one thread: nothing is
+  // shared; a shared front-end progress reporter keeps them in turn). The
+  // factors then go into the one problem in chain order.
+  std::vector<std::exception_ptr> failed(chains_.size());
+  const auto prepare = [&](std::size_t i) {
+    try {
+      chains_[i]->PrepareGraph(*imu[i]);
+    } catch (...) {
+      failed[i] = std::current_exception();
+    }
+  };
+  if (progress_.front_end == nullptr) {
+    std::vector<std::thread> threads;
+    for (std::size_t i = 1; i < chains_.size(); ++i) threads.emplace_back(prepare, i);
+    prepare(0);
+    for (std::thread& t : threads) t.join();
+  } else {
+    for (std::size_t i = 0; i < chains_.size(); ++i) prepare(i);
+  }
+  for (const std::exception_ptr& e : failed) {
+    if (e) std::rethrow_exception(e);
+  }
+  for (std::size_t i = 0; i < chains_.size(); ++i) {
+    chains_[i]->AddGraph();
+    if (InstallationBlocks* blocks = installation_[i].get()) {
       // Only the radius scale is free (header); a chain with no wheel
       // factor has none of the blocks.
       for (double* b : {blocks->lever_arm_b, blocks->mount}) {
         if (problem_->HasParameterBlock(b)) problem_->SetParameterBlockConstant(b);
       }
     }
-    installation_.push_back(std::move(blocks));
-    chains_.push_back(std::move(chain));
   }
   tie_counts_.clear();
   track_blocks_.clear();

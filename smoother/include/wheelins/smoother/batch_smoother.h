@@ -190,6 +190,12 @@ class BatchSmoother {
   // Runs the navigator over `imu` and builds the graph. `odometer` is
   // needed in ODO/INS mode. Throws InputError (degenerate window, ...).
   void Build(const ImuData& imu, const OdoSeries* odometer = nullptr);
+  // Build in its two steps (Build = PrepareGraph, then AddGraph): the
+  // front end and the preintegration (this chain's own data only: chains
+  // of one vehicle run them in parallel, vehicle_batch.h), then the nodes
+  // and factors added to the problem (one chain at a time).
+  void PrepareGraph(const ImuData& imu, const OdoSeries* odometer = nullptr);
+  void AddGraph() { AddFactors(); }
   // Checks every factor at the current node values, optimises, re-integrates
   // and computes the marginal std. Throws InputError on failure. With own
   // decisions (SmootherOptions::decisions), then builds the graph again from
