@@ -1,9 +1,12 @@
 // wheelins_run's several-IMU batch (vehicle_batch.h, RunVehicleBatch).
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "wheelins/core/io.h"
 #include "wheelins/estimation/outputs.h"
@@ -85,23 +88,37 @@ VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
   const double solve_seconds = seconds_since(t_solve);
   const auto t_outputs = Clock::now();
 
+  // Each chain's outputs into its own folder: one thread per chain (they
+  // read only the solved batch).
   VehicleRunResult result;
-  for (std::size_t i = 0; i < batch.size(); ++i) {
-    const BatchSmoother& chain = batch.chain(i);
-    VehicleChainOutput out;
-    out.name = batch.spec(i).name;
-    out.out_dir = out_dir + "/" + out.name;
-    std::filesystem::create_directories(out.out_dir);
-    estimation::RunOutputs outputs(out.out_dir);
-    chain.Epochs([&](const estimation::OutputEpoch& e) {
-      outputs.Write(e);
-      out.vehicle.push_back(e.vehicle);
-    });
-    outputs.Close();
-    out.summary = BatchSummary(chain, options, outputs.epochs());
-    out.label = "batch " + estimation::ModeName(chain.mode()) + " " + out.name;
-    out.events = chain.events();
-    result.chains.push_back(std::move(out));
+  result.chains.resize(batch.size());
+  std::vector<std::exception_ptr> failed(batch.size());
+  const auto write = [&](std::size_t i) {
+    try {
+      const BatchSmoother& chain = batch.chain(i);
+      VehicleChainOutput& out = result.chains[i];
+      out.name = batch.spec(i).name;
+      out.out_dir = out_dir + "/" + out.name;
+      std::filesystem::create_directories(out.out_dir);
+      estimation::RunOutputs outputs(out.out_dir);
+      chain.Epochs([&](const estimation::OutputEpoch& e) {
+        outputs.Write(e);
+        out.vehicle.push_back(e.vehicle);
+      });
+      outputs.Close();
+      out.summary = BatchSummary(chain, options, outputs.epochs());
+      out.label = "batch " + estimation::ModeName(chain.mode()) + " " + out.name;
+      out.events = chain.events();
+    } catch (...) {
+      failed[i] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t i = 1; i < batch.size(); ++i) threads.emplace_back(write, i);
+  write(0);
+  for (std::thread& t : threads) t.join();
+  for (const std::exception_ptr& e : failed) {
+    if (e) std::rethrow_exception(e);
   }
   result.summary = VehicleSummary(batch, ties);
   const double outputs_seconds = seconds_since(t_outputs);
