@@ -115,7 +115,8 @@ void BM_VehicleBatchCarTrack3(benchmark::State& state) {
   // The rear wheels, as wheelins_run builds them (apps/wheelins_run.cc).
   std::vector<VehicleChainSpec> chains;
   for (std::size_t i = 0; i < vehicle.imus.size(); ++i) {
-    if (vehicle.imus[i].wheel == VehicleWheel::kBody || IsFrontWheel(vehicle.imus[i].wheel)) continue;
+    const VehicleWheel wheel = vehicle.imus[i].wheel;
+    if (wheel == VehicleWheel::kBody || IsFrontWheel(wheel)) continue;
     VehicleChainSpec c;
     c.name = vehicle.imus[i].name;
     c.run = VehicleImuRun(vehicle, i);

@@ -1,7 +1,7 @@
 // wheelins_run's several-IMU batch (vehicle_batch.h, RunVehicleBatch).
 #include <chrono>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
@@ -127,7 +127,9 @@ VehicleRunResult RunVehicleBatch(std::vector<VehicleChainSpec> chains,
   // Solve (FinishSharedSolve).
   const SolveReport& r = batch.report();
   double std_seconds = 0.0;
-  for (std::size_t i = 0; i < batch.size(); ++i) std_seconds += batch.chain(i).report().covariance_seconds;
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    std_seconds += batch.chain(i).report().covariance_seconds;
+  }
   std::ostringstream timing;
   timing << "run time: " << seconds << " s (" << batch.size()
          << " front ends, the one solve and I/O); solver " << r.solve_seconds << " s\n"

@@ -15,6 +15,9 @@
 // anchor: updates.clock_anchor, so that the nodes of two IMUs sampled alike
 // coincide).
 //
+// Build: every chain's front end and preintegration (its own data only)
+// one thread per chain, then its factors into the problem in chain order.
+//
 // Solve: one solve of the whole problem (SolvePasses, solve_passes.h: the
 // re-integration passes over every chain's IMU factors), then each chain's
 // marginal std from its own factors (BatchSmoother::FinishSharedSolve:
