@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <sstream>
+#include <thread>
 
 #include "wheelins/core/error.h"
 #include "wheelins/estimation/vehicle_geometry.h"
@@ -57,13 +59,39 @@ void VehicleBatch::Build(const std::vector<const ImuData*>& imu) {
     chain->SetSplitPriorTiltOnly(true);  // the ties bridge its gaps (header)
     std::unique_ptr<InstallationBlocks> blocks = RadiusScaleBlocks(specs_, i, tie_options_);
     if (blocks) chain->SetInstallationBlocks(blocks.get());
-    chain->Build(*imu[i]);
-    HoldInstallation(problem_.get(), blocks.get());
     installation_.push_back(std::move(blocks));
     chains_.push_back(std::move(chain));
   }
+  // The chains' front ends and preintegration touch only their own chain:
+  // one thread per chain (the results are those of one thread: nothing is
+  // shared; a shared front-end progress reporter keeps them in turn). The
+  // factors then go into the one problem in chain order.
+  std::vector<std::exception_ptr> failed(chains_.size());
+  const auto prepare = [&](std::size_t i) {
+    try {
+      chains_[i]->PrepareGraph(*imu[i]);
+    } catch (...) {
+      failed[i] = std::current_exception();
+    }
+  };
+  if (progress_.front_end == nullptr) {
+    std::vector<std::thread> threads;
+    for (std::size_t i = 1; i < chains_.size(); ++i) threads.emplace_back(prepare, i);
+    prepare(0);
+    for (std::thread& t : threads) t.join();
+  } else {
+    for (std::size_t i = 0; i < chains_.size(); ++i) prepare(i);
+  }
+  for (const std::exception_ptr& e : failed) {
+    if (e) std::rethrow_exception(e);
+  }
+  for (std::size_t i = 0; i < chains_.size(); ++i) {
+    chains_[i]->AddGraph();
+    HoldInstallation(problem_.get(), installation_[i].get());
+  }
   tie_counts_.clear();
   track_blocks_.clear();
+  track_manifolds_.clear();
   for (const auto& [a, b] : AxlePairs(specs_)) AddTies(a, b);
 }
 
@@ -78,7 +106,11 @@ void VehicleBatch::AddTies(std::size_t a, std::size_t b) {
   track_blocks_.push_back(std::make_unique<double>(tie.track_width));
   double* track = track_blocks_.back().get();
   count.estimated_track = track;
-  AddTrackWidthBlock(problem_.get(), tie, tie_options_, track);
+  // The lower bound through the block's manifold (vehicle_ties.h): a
+  // bounded Ceres problem runs a projected line search after every
+  // trust-region step, one more Jacobian evaluation of the whole graph per
+  // iteration (car2w-track3: factor evaluation 1.7 x, docs/vehicle.md "Speed").
+  AddTrackWidthBlock(problem_.get(), tie, tie_options_, track, &track_manifolds_);
   for (Node& x : na) {
     const auto best = NearestWithin(nb.begin(), nb.end(), x.t, tie_options_.max_lag,
                                     [](const Node& n) { return n.t; });

@@ -25,6 +25,36 @@ struct TrackWidthPrior {
   }
 };
 
+// A scalar held at or above a bound: Plus(x, delta) = max(lo, x + delta),
+// Minus(y, x) = y - x, both Jacobians 1 (the step is that of the free
+// scalar, clamped: what Ceres does with a parameter bound, without its
+// projected line search).
+class LowerBounded : public ceres::Manifold {
+ public:
+  explicit LowerBounded(double lo) : lo_(lo) {}
+  int AmbientSize() const override { return 1; }
+  int TangentSize() const override { return 1; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    x_plus_delta[0] = std::max(lo_, x[0] + delta[0]);
+    return true;
+  }
+  bool PlusJacobian(const double*, double* jacobian) const override {
+    jacobian[0] = 1.0;
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    y_minus_x[0] = y[0] - x[0];
+    return true;
+  }
+  bool MinusJacobian(const double*, double* jacobian) const override {
+    jacobian[0] = 1.0;
+    return true;
+  }
+
+ private:
+  double lo_;
+};
+
 }  // namespace
 
 void CheckVehicleChains(const std::vector<VehicleChainSpec>& chains, const SmootherOptions& options,
@@ -72,14 +102,20 @@ AxleTie MakeAxleTie(const std::vector<VehicleChainSpec>& chains, std::size_t a, 
 }
 
 void AddTrackWidthBlock(ceres::Problem* problem, const AxleTie& tie, const RigidTieOptions& ties,
-                        double* track) {
+                        double* track, std::vector<std::unique_ptr<ceres::Manifold>>* bounds) {
   *track = tie.track_width;
   problem->AddParameterBlock(track, 1);
   if (ties.track_width_std > 0.0) {
     problem->AddResidualBlock(new ceres::AutoDiffCostFunction<TrackWidthPrior, 1, 1>(
                                   new TrackWidthPrior{tie.track_width, ties.track_width_std}),
                               nullptr, track);
-    problem->SetParameterLowerBound(track, 0, 0.5 * tie.track_width);
+    const double lower = 0.5 * tie.track_width;
+    if (bounds != nullptr) {
+      bounds->push_back(std::make_unique<LowerBounded>(lower));
+      problem->SetManifold(track, bounds->back().get());
+    } else {
+      problem->SetParameterLowerBound(track, 0, lower);
+    }
   } else {
     problem->SetParameterBlockConstant(track);
   }

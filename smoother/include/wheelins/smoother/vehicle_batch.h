@@ -25,6 +25,9 @@
 // start late) has no nodes there: the other chains go on untied, the
 // summary says so (estimation::SpanNotes).
 //
+// Build: every chain's front end and preintegration (its own data only)
+// one thread per chain, then its factors into the problem in chain order.
+//
 // Solve: one solve of the whole problem (SolvePasses, solve_passes.h: the
 // re-integration passes over every chain's IMU factors), then each chain's
 // marginal std from its own factors (BatchSmoother::FinishSharedSolve:
@@ -57,6 +60,7 @@
 #include "wheelins/smoother/smoother_options.h"
 
 namespace ceres {
+class Manifold;
 class Problem;
 }
 
@@ -139,6 +143,8 @@ class VehicleBatch {
   // Chain i's installation blocks (estimate_radius_ratio, i >= 1); must
   // outlive problem_.
   std::vector<std::unique_ptr<InstallationBlocks>> installation_;
+  // The track width blocks' manifolds (the lower bound); must outlive problem_.
+  std::vector<std::unique_ptr<ceres::Manifold>> track_manifolds_;
   // Declared after chains_ (destroyed before them: it refers to their
   // quaternion manifolds).
   std::unique_ptr<ceres::Problem> problem_;

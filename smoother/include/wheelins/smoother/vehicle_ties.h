@@ -28,6 +28,7 @@
 namespace ceres {
 class Problem;
 class CostFunction;
+class Manifold;
 }  // namespace ceres
 
 namespace wheelins {
@@ -52,9 +53,14 @@ AxleTie MakeAxleTie(const std::vector<VehicleChainSpec>& chains, std::size_t a, 
                     const RigidTieOptions& ties);
 
 // Adds the track width block *track (set to the configured width) to the
-// problem with its prior, or held (header).
+// problem with its prior, or held (header), at or above half the configured
+// width: with `bounds`, through a clamping manifold stored there (it must
+// outlive the problem; no projected line search, which a bounded problem
+// runs after every step: the batch), else Problem::SetParameterLowerBound
+// (the window, whose marginalization takes the block as it is).
 void AddTrackWidthBlock(ceres::Problem* problem, const AxleTie& tie, const RigidTieOptions& ties,
-                        double* track);
+                        double* track,
+                        std::vector<std::unique_ptr<ceres::Manifold>>* bounds = nullptr);
 
 // Adds the tie between node x of chain a and node y of chain b; returns its
 // cost (owned by the problem).
