@@ -35,20 +35,6 @@ class VehicleEkf::Link final : public CovarianceLink {
   std::size_t chain_;
 };
 
-namespace {
-
-std::vector<std::pair<std::size_t, std::size_t>> PairsOf(const std::vector<VehicleEkfChain>& c) {
-  std::vector<Vec3> p;
-  std::vector<bool> steered;
-  for (const VehicleEkfChain& x : c) {
-    p.push_back(x.p_v_wheel);
-    steered.push_back(x.steered);
-  }
-  return estimation::AxlePairs(p, steered);
-}
-
-}  // namespace
-
 VehicleEkf::VehicleEkf(std::vector<VehicleEkfChain> chains, const VehicleTieOptions& ties)
     : specs_(std::move(chains)), tie_options_(ties) {
   if (specs_.size() < 2) {
@@ -59,7 +45,7 @@ VehicleEkf::VehicleEkf(std::vector<VehicleEkfChain> chains, const VehicleTieOpti
     throw InputError(specs_.front().run.config_path, "key vehicle",
                      "the rigid tie's std must be > 0 and its max lag >= 0");
   }
-  pairs_ = PairsOf(specs_);
+  pairs_ = estimation::AxlePairsOfChains(specs_);
   const std::size_t n = specs_.size();
   for (std::size_t i = 0; i < n; ++i) {
     VehicleEkfChain& s = specs_[i];

@@ -22,13 +22,7 @@ namespace smoother {
 
 std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(
     const std::vector<VehicleChainSpec>& chains) {
-  std::vector<Vec3> p_v_wheel;
-  std::vector<bool> steered;
-  for (const VehicleChainSpec& c : chains) {
-    p_v_wheel.push_back(c.p_v_wheel);
-    steered.push_back(c.steered);
-  }
-  return estimation::AxlePairs(p_v_wheel, steered);
+  return estimation::AxlePairsOfChains(chains);
 }
 
 VehicleBatch::VehicleBatch(std::vector<VehicleChainSpec> chains, const SmootherOptions& options,

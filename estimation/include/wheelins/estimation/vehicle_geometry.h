@@ -23,6 +23,18 @@ constexpr double kAxleTolerance = 1e-3;  // [m]
 // steered.size() == p_v_wheel.size().
 std::vector<std::pair<std::size_t, std::size_t>> AxlePairs(const std::vector<Vec3>& p_v_wheel,
                                                            const std::vector<bool>& steered);
+// The same for any chain type with members p_v_wheel and steered (the
+// estimators' chain specs: smoother::VehicleChainSpec, ekf::VehicleEkfChain).
+template <class Chain>
+std::vector<std::pair<std::size_t, std::size_t>> AxlePairsOfChains(const std::vector<Chain>& chains) {
+  std::vector<Vec3> p_v_wheel;
+  std::vector<bool> steered;
+  for (const Chain& c : chains) {
+    p_v_wheel.push_back(c.p_v_wheel);
+    steered.push_back(c.steered);
+  }
+  return AxlePairs(p_v_wheel, steered);
+}
 
 // The trajectory of the v origin from the wheels' vehicle points (each a
 // wheel centre with the vehicle attitude C_n_v, estimation::VehiclePoint).
